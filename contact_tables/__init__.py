@@ -1,10 +1,11 @@
-"""contact_tables: the offline stage, wheel/rail contact geometry tables over (y, psi).
+"""contact_tables: the offline stage, wheel/rail contact geometry tables over (y, psi) or (y, psi, phi).
 
 ::
 
     import contact_tables
     asm = contact_tables.Assembly(wheel="S1002", rail="60E1", inclination=1/40)
     table = contact_tables.build_table(asm)             # xarray.Dataset
+    wheel = contact_tables.build_single_wheel_table(asm, phi=[-0.01, 0.0, 0.01])  # one wheel
     contact_tables.write_table(table, "s1002_60e1.nc")  # atomic
     contact_tables.equivalent_conicity(table, 0.003)    # EN 15302 method A
 
@@ -18,11 +19,13 @@ from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaErr
 from .io import open_table, write_table
 from .packing import PackedAssembly, pack
 from .search import search_pose
+from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 
 __all__ = [
     "Assembly",
     "ScanSpec",
     "build_table",
+    "build_single_wheel_table",
     "write_table",
     "open_table",
     "equivalent_conicity",
@@ -33,6 +36,7 @@ __all__ = [
     "search_pose",
     "DEFAULT_Y",
     "DEFAULT_PSI",
+    "DEFAULT_PHI",
     "AssemblyError",
     "ContactSearchError",
     "GridError",

@@ -95,8 +95,13 @@ def _check_grid(values, name: str, unit: str) -> np.ndarray:
 
 
 def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: Assembly, spec: ScanSpec,
-             progress: bool = False, chunk: int | None = None) -> dict[str, np.ndarray]:  # fmt: skip
-    """Run the kernel over the grid, in chunks of psi columns; raw kernel outputs."""
+             progress: bool = False, chunk: int | None = None, fixed_roll: float = 0.0,
+             sides: int = 2) -> dict[str, np.ndarray]:  # fmt: skip
+    """Run the kernel over the grid, in chunks of psi columns; raw kernel outputs.
+
+    Without ``assembly.solve_roll`` the roll is ``fixed_roll`` [rad]; ``sides=1`` solves the
+    left side alone (a single wheel).
+    """
     ny, npsi, k = y.size, psi.size, spec.candidates
     out = {
         "cand": np.full((ny, npsi, 2, k, search.N_FIELDS), np.nan),
@@ -120,7 +125,8 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         njumps = np.ascontiguousarray(out["njumps"][part])
         search.scan_table(
             packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
-            packed.rail_count, y, np.ascontiguousarray(psi[part]), assembly.solve_roll, spec.prominence, k,
+            packed.rail_count, y, np.ascontiguousarray(psi[part]), assembly.solve_roll, fixed_roll, sides,
+            spec.prominence, k,
             spec.jump_tolerance, pieces["cand"], pieces["valid"], pieces["roll"], pieces["axle"], pieces["active"],
             pieces["overflow"], pieces["status"], jumps, njumps,
         )  # fmt: skip
@@ -203,13 +209,18 @@ def _hertz(assembly: Assembly, spec: ScanSpec, radius, angle, kappa_w, kappa_r, 
     wheel_angle = angle - np.array([1.0, -1.0])[None, None, :, None] * roll[:, :, None, None]
     A = 0.5 * np.cos(wheel_angle) / radius
     B = 0.5 * (kappa_w + kappa_r)
-    a, b, stiffness = hertz_ellipse(A, B, assembly.reference_load, assembly.youngs_modulus, assembly.poisson_ratio)
-    kalker = kalker_coefficients(a, b, assembly.poisson_ratio)
     conformal = (kappa_w + kappa_r) < spec.conformal_curvature
+    # Hertz needs B > 0; a flagged near-conformal (or concave-looking, B <= 0) contact takes the
+    # least relative curvature that is not flagged, so its ellipse is wide but finite.
+    hertzian_B = np.where(conformal, 0.5 * spec.conformal_curvature, B)
+    a, b, stiffness = hertz_ellipse(A, hertzian_B, assembly.reference_load, assembly.youngs_modulus,
+                                    assembly.poisson_ratio)  # fmt: skip
+    kalker = kalker_coefficients(a, b, assembly.poisson_ratio)
     return A, B, a, b, stiffness, kalker, conformal
 
 
-def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw) -> xr.Dataset:
+def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = True) -> xr.Dataset:
+    """The raw scan as a schema Dataset; ``derived=False`` leaves out the conicity and the attributes."""
     cand = raw["cand"]
     valid = raw["valid"]
     field_of = {name: np.where(valid, cand[..., index], np.nan) for name, index in (
@@ -303,8 +314,10 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw) -> xr.Dataset:
             continue
         variables[name] = (dims, data[name], variable_attrs(name))
     table = xr.Dataset(variables, coords=coords)
-    table["equivalent_conicity"] = ("amplitude", _conicity_or_nan(table, spec), variable_attrs("equivalent_conicity"))
-    table.attrs.update(_global_attrs(assembly, spec, table))
+    if derived:
+        conicity = _conicity_or_nan(table, spec)
+        table["equivalent_conicity"] = ("amplitude", conicity, variable_attrs("equivalent_conicity"))
+        table.attrs.update(_global_attrs(assembly, spec, table))
     return table
 
 

@@ -14,6 +14,7 @@ so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the gri
     [grid]                     # metres and radians
     y = {min = -0.012, max = 0.012, step = 1e-4}
     psi = {min = -0.03, max = 0.03, step = 0.0025}
+    phi = {min = -0.02, max = 0.02, step = 0.005}   # single wheel (--single-wheel) only
 
     [scan]
     candidates = 3
@@ -39,6 +40,7 @@ from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
 from .conicity import equivalent_conicity
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
+from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 
 __all__ = ["register", "run"]
 
@@ -125,6 +127,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     build.add_argument("--psi", help="yaw angles MIN:MAX:STEP in mrad (default -30:30:2.5)")
     build.add_argument("--candidates", type=int, help="candidate slots per side (1-3)")
     build.add_argument(
+        "--single-wheel",
+        action="store_true",
+        help="one wheel on its rail over (y, psi, phi), for independent wheels (table_kind single_wheel)",
+    )
+    build.add_argument("--phi", help="single wheel: roll angles MIN:MAX:STEP in mrad (default -20:20:5)")
+    build.add_argument("--side", choices=SIDES, default="left", help="single wheel: which wheel of the assembly")
+    build.add_argument(
         "--smooth",
         type=float,
         metavar="MM",
@@ -141,6 +150,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     jumps = subparsers.add_parser("jumps", help="list the contact jumps of a table")
     jumps.add_argument("table", type=Path)
     jumps.add_argument("--psi", type=float, help="only this yaw angle [mrad]")
+    jumps.add_argument("--phi", type=float, help="single-wheel table: only this roll angle [mrad]")
     jumps.set_defaults(handler=_jumps, runner=run)
 
     conicity = subparsers.add_parser("conicity", help="equivalent conicity (EN 15302) of a table or a profile pair")
@@ -153,38 +163,104 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _build(args: argparse.Namespace) -> int:
     assembly, y, psi, spec = _assembly_and_grid(args)
-    table = build_table(assembly, y, psi, candidates=spec.candidates, spec=spec, progress=not args.no_progress)
+    if args.single_wheel:
+        grid = tomllib.loads(Path(args.spec).read_text()).get("grid", {}) if args.spec else {}
+        phi = (
+            _range(args.phi, 1e-3, "phi")
+            if args.phi
+            else _grid_from_table(grid["phi"], "phi")
+            if "phi" in grid
+            else DEFAULT_PHI
+        )
+        table = build_single_wheel_table(
+            assembly, y, psi, phi, side=args.side, candidates=spec.candidates, spec=spec, progress=not args.no_progress
+        )
+        poses = f"{y.size} x {psi.size} x {phi.size}"
+    else:
+        if args.phi:
+            raise GridError("--phi is a single-wheel grid; add --single-wheel (a wheelset's roll is solved)")
+        table = build_table(assembly, y, psi, candidates=spec.candidates, spec=spec, progress=not args.no_progress)
+        poses = f"{y.size} x {psi.size}"
     table.attrs["history"] += f"; {getattr(args, 'command_line', 'wheelrail build')}"
     write_table(table, args.output)
-    print(f"wrote {args.output}: {y.size} x {psi.size} poses in {table.attrs['build_seconds']:.2f} s")
+    print(f"wrote {args.output}: {poses} poses in {table.attrs['build_seconds']:.2f} s")
     return 0
 
 
-def _format_jump(table, side: str, k_psi: int, k: int) -> str:
+def _format_jump(column, label: str, k: int) -> str:
+    """One jump of a column (the jump variables at one psi and side, or psi and phi)."""
+
     def value(name: str) -> float:
-        return float(table[name].sel(side=side).values[k_psi, k])
+        return float(column[name].values[k])
 
     return (
-        f"{side:<5} psi {table['psi'].values[k_psi] * 1e3:7.2f} mrad  y {value('jump_y') * 1e3:8.4f} mm  "
+        f"{label}  y {value('jump_y') * 1e3:8.4f} mm  "
         f"wheel {value('jump_s_wheel_before') * 1e3:7.2f} -> {value('jump_s_wheel_after') * 1e3:7.2f} mm  "
         f"rail {value('jump_s_rail_before') * 1e3:7.2f} -> {value('jump_s_rail_after') * 1e3:7.2f} mm  "
         f"delta {value('jump_contact_angle_before'):.3f} -> {value('jump_contact_angle_after'):.3f} rad"
     )
 
 
-def _jump_lines(table, psi_mrad: float | None = None) -> list[str]:
+def _jump_lines(table, psi_mrad: float | None = None, phi_mrad: float | None = None) -> list[str]:
+    """The table's jumps, a line each (a single-wheel table's per roll angle, optionally one)."""
+    single = table.attrs["table_kind"] == "single_wheel"
     lines = []
     for k_psi, psi in enumerate(table["psi"].values):
         if psi_mrad is not None and abs(psi * 1e3 - psi_mrad) > 1e-9:
             continue
-        for side in SIDES:
-            for k in np.flatnonzero(np.isfinite(table["jump_y"].sel(side=side).values[k_psi])):
-                lines.append(_format_jump(table, side, k_psi, int(k)))
+        at_psi = table.isel(psi=k_psi)
+        if single:
+            columns = [
+                (f"phi {phi * 1e3:6.2f} mrad", at_psi.isel(phi=k))
+                for k, phi in enumerate(table["phi"].values)
+                if phi_mrad is None or abs(phi * 1e3 - phi_mrad) < 1e-9
+            ]
+        else:
+            columns = [(f"{side:<5}", at_psi.sel(side=side)) for side in SIDES]
+        for name, column in columns:
+            label = f"{name} psi {psi * 1e3:7.2f} mrad"
+            for k in np.flatnonzero(np.isfinite(column["jump_y"].values)):
+                lines.append(_format_jump(column, label, int(k)))
     return lines
+
+
+def _inspect_single_wheel(path: Path, table) -> int:
+    attrs = table.attrs
+    y, psi, phi = (table[name].values for name in ("y", "psi", "phi"))
+    print(f"table       {path}  ({attrs['title']}, schema {attrs['schema_version']})")
+    print(
+        f"grid        y {y[0] * 1e3:.2f} .. {y[-1] * 1e3:.2f} mm ({y.size}), psi {psi[0] * 1e3:.2f} .. "
+        f"{psi[-1] * 1e3:.2f} mrad ({psi.size}), phi {phi[0] * 1e3:.2f} .. {phi[-1] * 1e3:.2f} mrad ({phi.size}), "
+        f"{table['candidate'].size} candidates"
+    )
+    for kind in ("wheel", "rail"):
+        key = f"{kind}_profile"
+        print(f"{kind:<11} {attrs[key]}  sha256 {attrs[key + '_sha256'][:16]}...")
+    print(f"wheel       the {attrs['wheel_side']} wheel, centre at track y {attrs['wheel_centre_y'] * 1e3:.1f} mm")
+    print(f"contact     max contact angle {attrs['max_contact_angle']:.3f} rad")
+    print("jumps at psi = 0, phi = 0:")
+    zero_psi, zero_phi = psi[int(np.argmin(np.abs(psi)))], phi[int(np.argmin(np.abs(phi)))]
+    for line in _jump_lines(table, zero_psi * 1e3, zero_phi * 1e3) or ["  none"]:
+        print("  " + line)
+    _status_warnings(table)
+    made = f"{attrs['created']} by wheelrail {attrs['software_version']}"
+    print(f"made        {made} in {attrs.get('build_seconds', '?')} s")
+    return 0
+
+
+def _status_warnings(table) -> None:
+    status = table["status"].values
+    meanings = table["status"].attrs["flag_meanings"].split()
+    for bit, meaning in zip(table["status"].attrs["flag_masks"], meanings, strict=True):
+        count = int(np.count_nonzero(status & bit))
+        if count:
+            print(f"warning     {count} of {status.size} poses are {meaning.replace('_', ' ')}")
 
 
 def _inspect(args: argparse.Namespace) -> int:
     table = open_table(args.table)
+    if table.attrs["table_kind"] == "single_wheel":
+        return _inspect_single_wheel(args.table, table)
     attrs = table.attrs
     y, psi = table["y"].values, table["psi"].values
     print(f"table       {args.table}  ({attrs['title']}, schema {attrs['schema_version']})")
@@ -216,12 +292,7 @@ def _inspect(args: argparse.Namespace) -> int:
     zero = int(np.argmin(np.abs(psi)))
     for line in _jump_lines(table, psi[zero] * 1e3) or ["  none"]:
         print("  " + line)
-    status = table["status"].values
-    meanings = table["status"].attrs["flag_meanings"].split()
-    for bit, meaning in zip(table["status"].attrs["flag_masks"], meanings, strict=True):
-        count = int(np.count_nonzero(status & bit))
-        if count:
-            print(f"warning     {count} of {status.size} poses are {meaning.replace('_', ' ')}")
+    _status_warnings(table)
     decreasing = json.loads(attrs.get("delta_r_decreasing", "[]"))
     if decreasing:
         spans = ", ".join(f"{a * 1e3:.2f}..{b * 1e3:.2f}" for a, b in decreasing)
@@ -234,7 +305,7 @@ def _inspect(args: argparse.Namespace) -> int:
 
 def _jumps(args: argparse.Namespace) -> int:
     table = open_table(args.table)
-    lines = _jump_lines(table, args.psi)
+    lines = _jump_lines(table, args.psi, args.phi)
     print("\n".join(lines) if lines else "no jumps")
     return 0
 
@@ -242,6 +313,8 @@ def _jumps(args: argparse.Namespace) -> int:
 def _conicity(args: argparse.Namespace) -> int:
     if args.table is not None:
         table = open_table(args.table)
+        if table.attrs["table_kind"] != "wheelset":
+            raise TableSchemaError(f"{args.table}: a single-wheel table; the conicity needs a wheelset table")
     else:
         args.psi = "0:0:1"
         assembly, y, psi, spec = _assembly_and_grid(args)

@@ -11,7 +11,15 @@ import xarray as xr
 
 from .errors import TableSchemaError
 
-__all__ = ["SCHEMA_VERSION", "VARIABLES", "STATUS_FLAGS", "validate", "variable_attrs"]
+__all__ = [
+    "SCHEMA_VERSION",
+    "VARIABLES",
+    "SINGLE_WHEEL_VARIABLES",
+    "TABLE_KINDS",
+    "STATUS_FLAGS",
+    "validate",
+    "variable_attrs",
+]
 
 SCHEMA_VERSION = 1
 
@@ -69,10 +77,37 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "equivalent_conicity": (("amplitude",), "1", "equivalent conicity (EN 15302 method A) at psi = 0", "tan_gamma_e"),
 }
 
+#: Variables of a wheelset table that a single-wheel table does not have: its roll is a
+#: coordinate and it has no partner wheel (no Delta r, no conicity).
+_WHEELSET_ONLY = ("roll_angle", "delta_r", "equivalent_conicity", "jump_roll_angle_before", "jump_roll_angle_after")
+_SINGLE_DIMS = {
+    _POSE: ("y", "psi", "phi"),
+    _SIDE: ("y", "psi", "phi"),
+    _CAND: ("y", "psi", "phi", "candidate"),
+    _JUMP: ("psi", "phi", "jump"),
+}
+_SINGLE_LONG_NAMES = {
+    "vertical_displacement": "wheel centre height above nominal where the wheel touches",
+    "jump_vertical_displacement_before": "wheel centre height above nominal just before the jump",
+    "jump_vertical_displacement_after": "wheel centre height above nominal just after the jump",
+}
+#: name -> (dims, units, long_name, symbol) of a single-wheel table (``table_kind = "single_wheel"``):
+#: one wheel on one rail over (y, psi, phi), no ``side`` dimension.
+SINGLE_WHEEL_VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
+    name: (_SINGLE_DIMS[dims], units, _SINGLE_LONG_NAMES.get(name, long_name), symbol)
+    for name, (dims, units, long_name, symbol) in VARIABLES.items()
+    if name not in _WHEELSET_ONLY
+}
+
 COORDINATES = {
     "y": ("m", "wheelset lateral displacement, positive to the left"),
     "psi": ("rad", "wheelset yaw angle, positive nose to the left"),
     "amplitude": ("m", "amplitude of the kinematic oscillation"),
+}
+SINGLE_WHEEL_COORDINATES = {
+    "y": ("m", "wheel lateral displacement from its nominal position, positive to the left"),
+    "psi": ("rad", "wheel yaw angle about its centre, positive nose to the left"),
+    "phi": ("rad", "wheel roll angle about its centre, about +x"),
 }
 
 #: Bit flags of ``status`` (CF flag_masks / flag_meanings).
@@ -88,6 +123,9 @@ CANDIDATE_FLAGS = {"ill_conditioned": 1, "edge": 2, "conformal": 4}
 #: Bit flags of ``jump_branch_ends``: the branch touching before the jump does not continue past
 #: it (a fold: its minimum vanishes), the branch touching after it does not reach back before it.
 JUMP_END_FLAGS = {"before_branch_ends": 1, "after_branch_ends": 2}
+
+#: Table kinds (global attribute ``table_kind``).
+TABLE_KINDS = ("wheelset", "single_wheel")
 
 REQUIRED_ATTRS = (
     "schema_version",
@@ -110,9 +148,16 @@ REQUIRED_ATTRS = (
 )
 
 
-def variable_attrs(name: str) -> dict[str, object]:
+#: Global attributes of a single-wheel table: one wheel and one rail, the side of the
+#: assembly they come from, and the nominal track y of the wheel centre.
+SINGLE_WHEEL_REQUIRED_ATTRS = tuple(
+    key for key in REQUIRED_ATTRS if not key.startswith(("wheel_profile_", "rail_profile_"))
+) + ("wheel_profile", "rail_profile", "wheel_profile_sha256", "rail_profile_sha256", "wheel_side", "wheel_centre_y")
+
+
+def variable_attrs(name: str, single_wheel: bool = False) -> dict[str, object]:
     """``units``, ``long_name``, ``symbol`` (and CF flag attributes) of a schema variable."""
-    _, units, long_name, symbol = VARIABLES[name]
+    _, units, long_name, symbol = (SINGLE_WHEEL_VARIABLES if single_wheel else VARIABLES)[name]
     attrs: dict[str, object] = {"units": units, "long_name": long_name, "symbol": symbol}
     if name == "status":
         attrs["flag_masks"] = list(STATUS_FLAGS.values())
@@ -127,12 +172,12 @@ def variable_attrs(name: str) -> dict[str, object]:
 
 
 def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
-    """Check a wheelset contact table against schema version 1.
+    """Check a contact table (wheelset or single wheel) against schema version 1.
 
     Raises
     ------
     TableSchemaError
-        Naming the first problem (version, missing variable or attribute, dimensions, units).
+        Naming the first problem (version, kind, missing variable or attribute, dimensions, units).
     """
     version = ds.attrs.get("schema_version")
     if version != SCHEMA_VERSION:
@@ -141,21 +186,25 @@ def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
             f"{source}: schema_version {shown} is not {SCHEMA_VERSION}; rebuild the table with this "
             "version of wheelrail ('wheelrail build ...')"
         )
-    if ds.attrs.get("table_kind") != "wheelset":
-        raise TableSchemaError(f"{source}: table_kind {ds.attrs.get('table_kind')!r} is not 'wheelset'")
-    missing = [key for key in REQUIRED_ATTRS if key not in ds.attrs]
+    kind = ds.attrs.get("table_kind")
+    if kind not in TABLE_KINDS:
+        raise TableSchemaError(f"{source}: table_kind {kind!r} is not one of {list(TABLE_KINDS)}")
+    single = kind == "single_wheel"
+    required = SINGLE_WHEEL_REQUIRED_ATTRS if single else REQUIRED_ATTRS
+    missing = [key for key in required if key not in ds.attrs]
     if missing:
         raise TableSchemaError(f"{source}: missing global attributes {missing}")
-    for name, (units, _) in COORDINATES.items():
+    coordinates = SINGLE_WHEEL_COORDINATES if single else COORDINATES
+    for name, (units, _) in coordinates.items():
         if name not in ds.coords:
             raise TableSchemaError(f"{source}: missing coordinate {name!r}")
         if ds[name].attrs.get("units") != units:
             raise TableSchemaError(
                 f"{source}: coordinate {name!r} has units {ds[name].attrs.get('units')!r}, not {units!r}"
             )
-    if list(ds["side"].values) != ["left", "right"]:
+    if not single and list(ds["side"].values) != ["left", "right"]:
         raise TableSchemaError(f"{source}: side must be ['left', 'right'], got {list(ds['side'].values)}")
-    for name, (dims, units, _, _) in VARIABLES.items():
+    for name, (dims, units, _, _) in (SINGLE_WHEEL_VARIABLES if single else VARIABLES).items():
         if name not in ds:
             raise TableSchemaError(f"{source}: missing variable {name!r}")
         if ds[name].dims != dims:
@@ -164,7 +213,7 @@ def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
             raise TableSchemaError(
                 f"{source}: variable {name!r} has units {ds[name].attrs.get('units')!r}, not {units!r}"
             )
-    for name in ("y", "psi"):
+    for name in coordinates:
         values = ds[name].values
         if values.size > 1 and not (values[1:] > values[:-1]).all():
             raise TableSchemaError(f"{source}: coordinate {name!r} is not strictly increasing")

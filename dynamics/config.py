@@ -6,6 +6,7 @@ The schema (every value in SI units; paths relative to the config file)::
     model = "bogie"              # "wheelset" or "bogie"
     preset = "manchester-1"      # dynamics/presets/NAME.toml
     car_body = true              # bogie: half car body on the secondary suspension
+    independent_wheels = false   # true: each wheel on its own bearing (IRW pair, BI bogie)
     [vehicle.parameters]         # optional overrides of any VehicleParameters field
     primary_longitudinal_stiffness = 31.391e6
 
@@ -79,7 +80,7 @@ from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_pres
 __all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "critical_speed_options"]
 
 _SECTIONS = {
-    "vehicle": {"model", "preset", "car_body", "parameters"},
+    "vehicle": {"model", "preset", "car_body", "independent_wheels", "parameters"},
     "contact": {"table", "creep", "friction", "assembly", "grid", "scan"},
     "track": None,  # a list of sections, checked on its own
     "irregularities": {"file", "seed", "alignment_psd", "cross_level_psd", "wavelengths"},
@@ -204,6 +205,7 @@ def _vehicle(data: dict, table: ContactTable) -> Vehicle:
     except (TypeError, ValueError) as error:
         raise ConfigError(f"[vehicle.parameters]: {error}") from None
     options = {"car_body": bool(data.get("car_body", True))} if model == "bogie" else {}
+    options["independent_wheels"] = bool(data.get("independent_wheels", False))
     return Vehicle(parameters, model, table, **options)
 
 

@@ -286,7 +286,8 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run):
     names = vehicle.state_names
     per_wheelset = [names[n :: models.N_WHEELSET][: vehicle.wheelsets] for n in range(models.N_WHEELSET)]
     state_units = {"lateral_displacement": "m", "yaw_angle": "rad", "lateral_velocity": "m s-1",
-                   "yaw_rate": "rad s-1", "spin_perturbation": "rad s-1"}  # fmt: skip
+                   "yaw_rate": "rad s-1", "spin_perturbation_left": "rad s-1",
+                   "spin_perturbation_right": "rad s-1"}  # fmt: skip
     for n, name in enumerate(models.WHEELSET_STATE):
         columns = [names.index(c) for c in per_wheelset[n]]
         data[name] = (("time", "wheelset"), state[:, columns], {"units": state_units[name]})

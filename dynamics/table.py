@@ -77,6 +77,11 @@ class ContactTable:
     @classmethod
     def _packed(cls, table: xr.Dataset) -> ContactTable:
         """Pack a validated contact table Dataset."""
+        if table.attrs["table_kind"] != "wheelset":
+            raise TableMismatchError(
+                f"{table.attrs.get('title', 'table')}: a {table.attrs['table_kind']} table; the wheelset, bogie and "
+                "axle-bridge models take a wheelset table (contact_tables.build_table)"
+            )
         order = ("y", "psi", "side", "candidate")
         valid = np.ascontiguousarray(table["valid"].transpose(*order).values > 0, dtype=np.float64)
         fields = np.stack([table[name].transpose(*order).values for name in FIELDS], axis=-1)

@@ -40,6 +40,9 @@ class VehicleParameters:
         [kg]
     wheelset_yaw_inertia, wheelset_spin_inertia : float
         About the vertical axis and about the axle. [kg m2]
+    wheel_spin_inertia : float
+        One independent wheel about its axle (independent-wheel models); 0, the default,
+        takes half the wheelset's. [kg m2]
     primary_lateral_stiffness, primary_longitudinal_stiffness : float
         Per axlebox. [N m-1]
     primary_lateral_damping, primary_longitudinal_damping : float
@@ -95,6 +98,7 @@ class VehicleParameters:
     half_bogie_distance: float
     car_body_height: float
     frame_height: float
+    wheel_spin_inertia: float = 0.0
     bump_clearance: float = math.inf
     bump_travel: tuple[float, ...] = ()
     bump_force: tuple[float, ...] = ()
@@ -145,6 +149,10 @@ class Vehicle:
     car_body : bool
         Bogie model only: True adds a half car body moving laterally on the secondary
         suspension; False lets the body follow the track.
+    independent_wheels : bool
+        Each wheel spins freely on its own bearing: an independently rotating wheel pair on
+        an axle bridge (``"wheelset"``), a bogie with four independent wheels (``"bogie"``,
+        the seed paper's BI). The lateral and yaw geometry stays the wheelset table's.
     free_spin, with_contact_angle, with_spin : bool
         Model switches: the rotation perturbation degree of freedom, the contact angle in
         the force directions (gravitational stiffness) with the roll and height rates in the
@@ -162,6 +170,7 @@ class Vehicle:
     model: str
     table: ContactTable
     car_body: bool = True
+    independent_wheels: bool = False
     free_spin: bool = True
     with_contact_angle: bool = True
     with_spin: bool = True
@@ -195,6 +204,8 @@ class Vehicle:
             wheelset_mass=p.wheelset_mass,
             wheelset_yaw_inertia=p.wheelset_yaw_inertia,
             wheelset_spin_inertia=p.wheelset_spin_inertia,
+            wheel_spin_inertia=p.wheel_spin_inertia if p.wheel_spin_inertia > 0 else p.wheelset_spin_inertia / 2.0,
+            independent_wheels=self.independent_wheels,
             primary_lateral_stiffness=p.primary_lateral_stiffness,
             primary_lateral_damping=p.primary_lateral_damping,
             primary_longitudinal_stiffness=p.primary_longitudinal_stiffness,

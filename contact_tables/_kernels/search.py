@@ -545,7 +545,21 @@ def _solve_roll(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi0, starts
 
 @jit
 def solve_pose(
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, y, psi, phi_guess, solve_roll, prominence, gaps, cand
+    wheel,
+    wcount,
+    woffset,
+    rail,
+    rstart,
+    rstep,
+    rcount,
+    y,
+    psi,
+    phi_guess,
+    solve_roll,
+    prominence,
+    gaps,
+    cand,
+    n_sides=2,
 ):
     """Contact of one wheelset pose: roll, axle heights and every candidate.
 
@@ -557,13 +571,16 @@ def solve_pose(
     y, psi : float
         Lateral displacement [m] and yaw [rad] of the wheelset.
     phi_guess : float
-        Warm start of the roll. [rad]
+        Warm start of the roll, or the roll itself when it is not solved. [rad]
     solve_roll : bool
-        False keeps the roll at 0 and solves each side's height on its own (EN 15302).
+        False keeps the roll at ``phi_guess`` and solves each side's height on its own
+        (EN 15302 with 0; a single wheel at its roll).
     prominence : float
         Candidate prominence threshold. [m]
     gaps : float64 (n_max,)
         Scratch space.
+    n_sides : int
+        2 for a wheelset; 1 solves the left side alone (a single wheel, roll not solved).
     cand : float64 (2, MAX_SCAN, N_FIELDS)
         Output: per side, candidates from the field side to the flange side (fields
         ``C_*``; ``C_GAP`` with the wheelset resting on the rails, ``C_Y`` in track y).
@@ -587,19 +604,19 @@ def solve_pose(
     ncand = np.zeros(2, dtype=np.int64)
     width = 2.0 * SCAN_STRIDE * max(station_spacing(wheel, 0, wcount[0]), station_spacing(wheel, 1, wcount[1]))
     status = 0
-    phi = phi_guess if solve_roll else 0.0
+    phi = phi_guess
     overflow = 0
     scanned_at = np.nan
     for _ in range(4):
         pose = make_pose(y, psi, phi)
         overflow = 0
-        for side in range(2):
+        for side in range(n_sides):
             overflow += _scan_candidates(
                 wheel, wcount, rail, rstart, rstep, rcount, pose, side, prominence, gaps, found, cand_t, ncand
             )
         starts[:, :] = cand_t
         scanned_at = phi
-        if ncand[0] == 0 or ncand[1] == 0:
+        if ncand[0] == 0 or (n_sides == 2 and ncand[1] == 0):
             status |= STATUS_NO_CONTACT
             break
         if not solve_roll:
@@ -614,7 +631,7 @@ def solve_pose(
         status |= STATUS_OVERFLOW
     pose = make_pose(y, psi, phi)
     axle = np.zeros(2)
-    for side in range(2):
+    for side in range(n_sides):
         if ncand[side] > 0:
             axle[side] = -_side_minimum(
                 wheel, wcount, rail, rstart, rstep, rcount, pose, side, starts, cand_t, ncand, width
@@ -623,9 +640,9 @@ def solve_pose(
         if abs(axle[0] - axle[1]) > 1e-12:
             status |= STATUS_SEARCH_FAILED  # the balance did not settle on one set of minima
         axle[0] = axle[1] = 0.5 * (axle[0] + axle[1])
-    for side in range(2):
+    for side in range(n_sides):
         _merge_duplicates(cand_t, ncand, side)
-    for side in range(2):
+    for side in range(n_sides):
         side_pose = _side_pose(pose, side)
         for c in range(ncand[side]):
             t = polish_minimum(
@@ -793,7 +810,7 @@ def _before_is_active(
     other = 1 - side
     starts[side, 0], starts[side, 1] = t_lo, t_hi
     starts[other, 0], starts[other, 1] = other_lo, other_hi
-    phi = 0.0
+    phi = phi_guess  # the roll itself when it is not solved
     if solve_roll:
         # One descent from the given positions, then the roll balance starts at the minima found
         # (a branch that is gone at y would otherwise be slid down again at every roll tried).
@@ -821,13 +838,16 @@ def _before_is_active(
 
 @parallel_jit
 def scan_table(
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, solve_roll, prominence, k_max,
-    jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow, out_status, out_jumps, out_njumps,
+    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, solve_roll, fixed_roll, n_sides,
+    prominence, k_max, jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow, out_status,
+    out_jumps, out_njumps,
 ):  # fmt: skip
     """Solve every pose of a (y, psi) grid; detect and refine the jumps along y.
 
     ``prange`` runs over psi; along y each column is solved in order, warm-started from the
-    previous pose, so the result does not depend on the number of threads.
+    previous pose, so the result does not depend on the number of threads. Without
+    ``solve_roll`` the roll is ``fixed_roll`` [rad]; ``n_sides`` (1 or 2) as in
+    :func:`solve_pose` (with 1, the right side's outputs are left as they are).
 
     Outputs: ``out_cand`` (ny, npsi, 2, k_max, N_FIELDS), ``out_valid`` (ny, npsi, 2, k_max),
     ``out_pose`` (ny, npsi) roll, ``out_axle`` (ny, npsi, 2) axle heights, ``out_active``
@@ -848,9 +868,11 @@ def scan_table(
         phi_prev2 = 0.0
         for iy in range(ny):
             guess = phi_prev if iy < 2 else 2.0 * phi_prev - phi_prev2
+            if not solve_roll:
+                guess = fixed_roll
             phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
                 wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, guess, solve_roll, prominence,
-                gaps, cand,
+                gaps, cand, n_sides,
             )  # fmt: skip
             phi_prev2, phi_prev = phi_prev, phi
             out_pose[iy, ip] = phi
@@ -858,7 +880,7 @@ def scan_table(
             out_axle[iy, ip, 1] = axle_r
             out_status[iy, ip] = status
             dropped = overflow
-            for side in range(2):
+            for side in range(n_sides):
                 n = ncand[side]
                 before = max(iy - 1, 0)
                 _assign_labels(
@@ -879,7 +901,7 @@ def scan_table(
             out_overflow[iy, ip] = dropped
             if dropped > 0:
                 out_status[iy, ip] |= STATUS_OVERFLOW
-        for side in range(2):
+        for side in range(n_sides):
             count = 0
             for iy in range(1, ny):
                 a, b = out_active[iy - 1, ip, side], out_active[iy, ip, side]

@@ -2,8 +2,11 @@
 
 Every body is described relative to the track at its own position, in the track frame that
 moves along the centreline at the speed ``V`` (``docs/conventions.md``): lateral
-displacement ``y`` (+ left), yaw ``psi`` (+ nose left). A wheelset also has its spin
-perturbation ``omega = Omega - V / r0`` (the rotation perturbation). The models carry the
+displacement ``y`` (+ left), yaw ``psi`` (+ nose left). A wheelset also has the spin
+perturbation ``omega = Omega - V / r0`` (the rotation perturbation) of each wheel: equal on a
+rigid axle; with independent wheels (an independently rotating pair on an axle bridge, as in
+the seed paper's BI bogie) each wheel turns on its own bearing, so no longitudinal creep
+couples the two sides. The models carry the
 track-frame terms: the quasi-static lateral acceleration ``-g sin(theta) - V^2 kappa`` of
 every mass (curvature ``kappa``, track roll ``theta`` from cant and cross level), the track's
 yaw acceleration ``V^2 dkappa/ds`` and the wheel-load transfer from cant deficiency.
@@ -30,12 +33,19 @@ from .wheelset_forces import new_scratch, wheelset_forces
 GRAVITY = 9.80665  # [m s-2]
 
 #: State of one wheelset, in this order.
-WHEELSET_STATE = ("lateral_displacement", "yaw_angle", "lateral_velocity", "yaw_rate", "spin_perturbation")
+WHEELSET_STATE = (
+    "lateral_displacement",
+    "yaw_angle",
+    "lateral_velocity",
+    "yaw_rate",
+    "spin_perturbation_left",
+    "spin_perturbation_right",
+)
 #: State of the bogie frame and the half car body, after the two wheelsets.
 FRAME_STATE = ("frame_lateral_displacement", "frame_yaw_angle", "frame_lateral_velocity", "frame_yaw_rate")
 BODY_STATE = ("body_lateral_displacement", "body_lateral_velocity")
 N_WHEELSET = len(WHEELSET_STATE)
-WS_Y, WS_PSI, WS_VY, WS_VPSI, WS_OMEGA = range(N_WHEELSET)
+WS_Y, WS_PSI, WS_VY, WS_VPSI, WS_OMEGA_L, WS_OMEGA_R = range(N_WHEELSET)
 FRAME = 2 * N_WHEELSET
 BODY = FRAME + len(FRAME_STATE)
 
@@ -61,6 +71,8 @@ class ModelParameters(NamedTuple):
     wheelset_mass: float
     wheelset_yaw_inertia: float
     wheelset_spin_inertia: float
+    wheel_spin_inertia: float  # one independent wheel about its axle [kg m2]
+    independent_wheels: bool  # each wheel spins on its own bearing
     primary_lateral_stiffness: float  # per axlebox [N m-1]
     primary_lateral_damping: float  # [N s m-1]
     primary_longitudinal_stiffness: float
@@ -147,8 +159,8 @@ def wheelset_contact(
 ):  # fmt: skip
     """Contact forces of the wheelset whose state starts at ``x[offset]``, at distance ``s``.
 
-    Returns ``(status, lateral force [N], yaw moment [N m], axle moment [N m], lateral
-    acceleration of the track frame [m s-2])``.
+    Returns ``(status, lateral force [N], yaw moment [N m], axle moments of the left and
+    right wheels [N m], lateral acceleration of the track frame [m s-2])``.
     """
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
     theta = track_at(track, track_start, track_step, s, T_THETA)
@@ -157,20 +169,21 @@ def wheelset_contact(
     y, psi, vy = wheelset_state_relative_to_rails(
         track, track_start, track_step, s, speed, x[offset + WS_Y], x[offset + WS_PSI], x[offset + WS_VY]
     )
-    spin_rate = speed / p.rolling_radius + (x[offset + WS_OMEGA] if p.free_spin else 0.0)
-    status, lateral, yaw, axle = wheelset_forces(
+    rolling = speed / p.rolling_radius
+    spin_l = rolling + (x[offset + WS_OMEGA_L] if p.free_spin else 0.0)
+    spin_r = rolling + (x[offset + WS_OMEGA_R] if p.free_spin else 0.0)
+    status, lateral, yaw, axle_l, axle_r = wheelset_forces(
         contact, source, scratch, law, p.shear_modulus, p.friction, p.reference_load, p.radius_l, p.radius_r,
         p.with_contact_angle, p.with_spin, y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa,
-        spin_rate,
-        speed * (1.0 - kappa * y),
-        p.wheel_load + transfer, p.wheel_load - transfer, out_candidates, out_wheels,
+        spin_l, spin_r, speed * (1.0 - kappa * y), p.wheel_load + transfer, p.wheel_load - transfer, out_candidates,
+        out_wheels,
     )  # fmt: skip
-    return status, lateral, yaw, axle, lateral_acceleration
+    return status, lateral, yaw, axle_l, axle_r, lateral_acceleration
 
 
 @jit
-def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle, support_y, support_vy, support_yaw, support_vyaw,
-                            lateral_acceleration, track_yaw_acceleration, acceleration):  # fmt: skip
+def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, support_y, support_vy, support_yaw,
+                            support_vyaw, lateral_acceleration, track_yaw_acceleration, acceleration):  # fmt: skip
     """Fill ``dx`` for one wheelset on primary springs to a support moving as given.
 
     Returns the primary force and moment on the wheelset (the support takes the opposite).
@@ -185,7 +198,15 @@ def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle, support_y, sup
     dx[offset + WS_PSI] = vpsi
     dx[offset + WS_VY] = (lateral + spring_y) / p.wheelset_mass + lateral_acceleration
     dx[offset + WS_VPSI] = (yaw + spring_yaw) / p.wheelset_yaw_inertia - track_yaw_acceleration
-    dx[offset + WS_OMEGA] = axle / p.wheelset_spin_inertia - acceleration / p.rolling_radius if p.free_spin else 0.0
+    # the spins: d(Omega - V / r0)/dt = M / I - a / r0 (a: the forward acceleration)
+    if not p.free_spin:
+        dx[offset + WS_OMEGA_L] = dx[offset + WS_OMEGA_R] = 0.0
+    elif p.independent_wheels:
+        dx[offset + WS_OMEGA_L] = axle_l / p.wheel_spin_inertia - acceleration / p.rolling_radius
+        dx[offset + WS_OMEGA_R] = axle_r / p.wheel_spin_inertia - acceleration / p.rolling_radius
+    else:
+        dx[offset + WS_OMEGA_L] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / p.rolling_radius
+        dx[offset + WS_OMEGA_R] = dx[offset + WS_OMEGA_L]
     return spring_y, spring_yaw
 
 
@@ -202,15 +223,15 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     """
     p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
     if p.model == MODEL_WHEELSET:
-        status, lateral, yaw, axle, lateral_acceleration = wheelset_contact(
+        status, lateral, yaw, axle_l, axle_r, lateral_acceleration = wheelset_contact(
             p, contact, sources[0], scratch[0], law, track, track_start, track_step, x, 0, s, speed, out_candidates[0],
             out_wheels[0],
         )  # fmt: skip
         if status != interp.OK:
             return EVENT_LEFT_TABLE
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
-        _wheelset_accelerations(p, x, dx, 0, lateral, yaw, axle, 0.0, 0.0, 0.0, 0.0, lateral_acceleration, track_yaw,
-                                acceleration)  # fmt: skip
+        _wheelset_accelerations(p, x, dx, 0, lateral, yaw, axle_l, axle_r, 0.0, 0.0, 0.0, 0.0, lateral_acceleration,
+                                track_yaw, acceleration)  # fmt: skip
         return EVENT_NONE
     # Two-axle bogie: wheelset 0 leads at +a, wheelset 1 trails at -a.
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
@@ -222,7 +243,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     for w in range(2):
         x_w = a if w == 0 else -a
         s_w = s + x_w
-        status, lateral, yaw, axle, lateral_acceleration = wheelset_contact(
+        status, lateral, yaw, axle_l, axle_r, lateral_acceleration = wheelset_contact(
             p, contact, sources[w], scratch[w], law, track, track_start, track_step, x, w * N_WHEELSET, s_w, speed,
             out_candidates[w], out_wheels[w],
         )  # fmt: skip
@@ -234,8 +255,8 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
         support_yaw = psi_f - kappa * x_w
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s_w, T_KAPPA)
         spring_y, spring_yaw = _wheelset_accelerations(
-            p, x, dx, w * N_WHEELSET, lateral, yaw, axle, support_y, vy_f + x_w * vpsi_f, support_yaw, vpsi_f,
-            lateral_acceleration, track_yaw, acceleration,
+            p, x, dx, w * N_WHEELSET, lateral, yaw, axle_l, axle_r, support_y, vy_f + x_w * vpsi_f, support_yaw,
+            vpsi_f, lateral_acceleration, track_yaw, acceleration,
         )  # fmt: skip
         frame_force -= spring_y
         frame_moment -= spring_yaw + x_w * spring_y
@@ -305,7 +326,7 @@ def lateral_force_sweep(model, ys, psi, speed, out, out_candidates, out_wheels):
     x = np.zeros(N_WHEELSET)
     for q in range(ys.size):
         x[WS_Y], x[WS_PSI] = ys[q], psi
-        status, lateral, _, _, _ = wheelset_contact(
+        status, lateral, _, _, _, _ = wheelset_contact(
             p, contact, sources[0], scratch[0], law, track, track_start, track_step, x, 0, 50.0, speed,
             out_candidates[0], out_wheels[0],
         )  # fmt: skip

@@ -96,7 +96,8 @@ def _contact_creep(law, f, side, normal, y, psi, y_dot, z_dot, yaw_rate, roll_ra
 @jit
 def wheelset_forces(
     contact, source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
-    with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate, speed, load_l, load_r, out_candidates, out_wheels,
+    with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate_l, spin_rate_r, speed, load_l, load_r, out_candidates,
+    out_wheels,
 ):  # fmt: skip
     """Contact forces on a wheelset at pose ``(y, psi)`` relative to the rails.
 
@@ -131,8 +132,8 @@ def wheelset_forces(
         from the table's slopes). [rad s-1]
     yaw_rate : float
         Absolute yaw rate (the wheelset's plus the track's ``V kappa``). [rad s-1]
-    spin_rate : float
-        Spin about the axle, positive rolling forward. [rad s-1]
+    spin_rate_l, spin_rate_r : float
+        Spin of each wheel about the axle, positive rolling forward (equal on a rigid axle). [rad s-1]
     speed : float
         Forward speed of the wheelset centre. [m s-1]
     load_l, load_r : float
@@ -148,14 +149,16 @@ def wheelset_forces(
     -------
     status : int
         ``interp.OK`` or the lookup's status.
-    lateral_force, yaw_moment, axle_moment : float
-        Sum over both wheels on the wheelset: track-y force [N], moment about track z [N m]
-        and about the axle [N m].
+    lateral_force, yaw_moment : float
+        Sum over both wheels on the wheelset: track-y force [N] and moment about track z [N m].
+    axle_moment_l, axle_moment_r : float
+        Moment of each wheel's contact forces about the axle [N m] (their sum turns a rigid
+        wheelset; an independent wheel turns with its own).
     """
     fields, valid, active, pose, work, per_candidate = scratch
     status = contact(source, y, psi, fields, valid, active, pose, work)
     if status != interp.OK:
-        return status, 0.0, 0.0, 0.0
+        return status, 0.0, 0.0, 0.0, 0.0
     roll = pose[0]
     n_pose = interp.N_POSE
     roll_rate = (pose[n_pose] * y_dot + pose[2 * n_pose] * psi_dot) if with_contact_angle else 0.0
@@ -163,9 +166,10 @@ def wheelset_forces(
     gaps, angles, stiffness = per_candidate[0], per_candidate[1], per_candidate[2]
     vertical_per_normal, normal, first_normal = per_candidate[3], per_candidate[4], per_candidate[5]
     k_max = valid.shape[1]
-    lateral = yaw = axle = 0.0
+    lateral = yaw = axle_l = axle_r = 0.0
     for side in range(2):
         load = load_l if side == 0 else load_r
+        spin_rate = spin_rate_l if side == 0 else spin_rate_r
         axle_height = (radius_l if side == 0 else radius_r) + pose[1 + side]
         rise_rate = (
             (pose[n_pose + 1 + side] * y_dot + pose[2 * n_pose + 1 + side] * psi_dot) if with_contact_angle else 0.0
@@ -227,7 +231,10 @@ def wheelset_forces(
             mz = px * force_y - py * force_x + out[C_MZ] * cd
             lateral += force_y
             yaw += mz
-            axle += mx * ax + my * ay + mz * az
+            if side == 0:
+                axle_l += mx * ax + my * ay + mz * az
+            else:
+                axle_r += mx * ax + my * ay + mz * az
             wheel_y += force_y
             wheel_z += force_z
             wear += wear_number(out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN], False)
@@ -239,4 +246,4 @@ def wheelset_forces(
         out_wheels[side, W_FLANGE_ANGLE] = flange_angle
         out_wheels[side, W_WEAR] = wear
         out_wheels[side, W_POWER] = power
-    return interp.OK, lateral, yaw, axle
+    return interp.OK, lateral, yaw, axle_l, axle_r

@@ -98,6 +98,59 @@ def test_kinematic_oscillation_of_the_full_model_includes_the_tilted_contact_pla
     np.testing.assert_allclose(_wavelengths(result), expected, rtol=2e-3)
 
 
+def test_independent_wheels_show_no_kinematic_oscillation(cone_table):
+    # The same free wheelset, its wheels on their own bearings (an IRW pair on an axle
+    # bridge): without longitudinal creep nothing turns a lateral offset into a yaw moment,
+    # so the kinematic mode is gone. Linearised at 5 m/s the rigid wheelset has an
+    # oscillatory pair at Klingel's frequency (with the tilted-plane factor of the test
+    # above), the IRW pair only real eigenvalues; simulated, the rigid wheelset oscillates
+    # while the IRW pair's lateral displacement runs one way until it leaves the table (it
+    # has no guidance: the seed paper's "poor centring"; a positive real eigenvalue).
+    speed = 5.0
+    rigid, independent = _free_wheelset(cone_table), _free_wheelset(cone_table, independent_wheels=True)
+    klingel_rate = 2 * math.pi * speed / _klingel(cone_table)
+    rigid_values = np.linalg.eigvals(dynamics.jacobian(rigid, speed, creep="kalker_linear"))
+    oscillating = rigid_values[np.abs(rigid_values.imag) > 1e-6]
+    assert oscillating.size == 2 and np.abs(oscillating.imag) == pytest.approx(klingel_rate, rel=0.05)
+    independent_values = np.linalg.eigvals(dynamics.jacobian(independent, speed, creep="kalker_linear"))
+    assert np.all(np.abs(independent_values.imag) < 1e-6 * np.abs(independent_values).max())
+    assert independent_values.real.max() > 1.0  # the yaw divergence [s-1]
+    duration = 3.2 * _klingel(cone_table) / speed
+    runs = [
+        dynamics.simulate(vehicle, speed=speed, duration=duration, initial={"lateral_displacement": 1e-3},
+                          creep="kalker_linear", output_step=0.002)
+        for vehicle in (rigid, independent)
+    ]  # fmt: skip
+    assert _wavelengths(runs[0]).size >= 2 and runs[0].attrs["event"] == "none"
+    y = runs[1]["lateral_displacement"].values[:, 0]
+    assert np.all(np.diff(y) <= 0.0)  # no return: not a single extremum
+    assert runs[1].attrs["event"] == "left_table"
+
+
+def test_independent_wheels_in_a_curve_roll_at_their_own_speeds(cone_table):
+    # Each wheel of an IRW pair rolls freely: in a curve of radius R the outer wheel travels
+    # V (1 + b / R) and the inner V (1 - b / R), so the settled spins are those speeds over
+    # the wheels' rolling radii, with no lateral shift needed to make up the difference (a
+    # rigid wheelset needs delta r = 2 b r0 / R, the test below). One contact per wheel (the
+    # cone): with two, as S1002/60E1 has near y = 0, the two points of one wheel would pull
+    # against each other. What is left of the longitudinal creepage balances the axle moment
+    # of the spin moment and the lateral force, below 1e-6 here.
+    table = cone_table
+    radius, speed = 1200.0, 10.0
+    vehicle = dynamics.presets.wheelset("manchester-1", table, independent_wheels=True)
+    track = dynamics.Track([dynamics.Straight(20.0), dynamics.Curve(radius=radius, length=300.0, transition=40.0)])
+    result = dynamics.simulate(vehicle, track, speed=speed, duration=25.0, creep="polach", friction=0.3)
+    assert result.attrs["event"] == "none"
+    end = result.isel(time=-1, wheelset=0)
+    p = vehicle.kernel_parameters(0.3)
+    touching = table.touching(float(end["lateral_displacement"]), float(end["yaw_angle"]))
+    for side, sign, name in ((0, -1.0, "spin_perturbation_left"), (1, 1.0, "spin_perturbation_right")):
+        travel = speed * (1.0 + sign * p.contact_half_distance / radius)
+        spin = speed / p.rolling_radius + float(end[name])
+        assert spin == pytest.approx(travel / touching["rolling_radius"][side], rel=2e-6)
+    assert np.abs(end["creepage_x"].values).max() < 1e-6
+
+
 def _textbook_matrix(m, inertia, ky, kpsi, f11, f22, b, conicity, r0, speed):
     """State matrix (state y, psi, y', psi') of the textbook model, dynamics-parameters.md (a2).
 
