@@ -2,8 +2,8 @@
 
 Run ``wheelrail --help`` for the list. ``profiles_db`` and ``contact_tables`` add their own
 command groups; this module assembles them (the top layer of the one-way import order) and
-adds the simulation commands ``simulate`` and ``critical-speed`` (config schema:
-:mod:`dynamics.config`).
+adds the simulation commands ``simulate``, ``critical-speed`` and ``compare-bogies`` (config
+schema: :mod:`dynamics.config`).
 """
 
 from __future__ import annotations
@@ -56,6 +56,14 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     critical.add_argument("--plot", type=Path, metavar="PNG", help="also plot the bifurcation diagram")
     critical.add_argument("--no-progress", action="store_true", help="no progress bars")
     critical.set_defaults(handler=_critical_speed, runner=_run_simulation)
+
+    compare = subparsers.add_parser(
+        "compare-bogies", help="the seed paper's comparison: wheelset and independent-wheel bogies (config: TOML)"
+    )
+    compare.add_argument("config", type=Path, help="a bogie run configuration with a [comparison] section")
+    compare.add_argument("-o", "--output", type=Path, required=True, help="folder for the results and the plots")
+    compare.add_argument("--no-progress", action="store_true", help="no progress bars")
+    compare.set_defaults(handler=_compare_bogies, runner=_run_simulation)
 
 
 def _run_simulation(args: argparse.Namespace) -> int:
@@ -136,6 +144,42 @@ def _critical_speed(args: argparse.Namespace) -> int:
         print(f"wrote {args.output}")
     if args.plot:
         _save_figure(plots.critical_speed_figure(result, stability), args.plot)
+    return 0
+
+
+def _compare_bogies(args: argparse.Namespace) -> int:
+    import time
+
+    from . import plots
+    from .compare import compare_bogies, section_spans, summarise
+    from .config import load_config
+    from .simulate import write_result
+
+    config = load_config(args.config, progress=not args.no_progress)
+    started = time.perf_counter()
+    results = compare_bogies(config, progress=not args.no_progress)
+    seconds = time.perf_counter() - started
+    args.output.mkdir(parents=True, exist_ok=True)
+    for (bogie, direction), result in results.items():
+        result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail compare-bogies')} ({args.config})"
+        write_result(result, args.output / f"{bogie}_{direction}.nc")
+    summary = summarise(results, config.track)
+    write_result(summary, args.output / "summary.nc")
+    simulated = sum(float(result["time"][-1]) for result in results.values())
+    print(f"wrote {len(results)} runs and summary.nc to {args.output}: {simulated:.1f} s simulated in "
+          f"{seconds:.1f} s")  # fmt: skip
+    print(f"{'bogie':<6}{'way':<5}{'section':<8}{'power [W]':>11}{'energy [kJ]':>12}{'flange/km':>10}"
+          f"{'flanging':>9}{'y rms [mm]':>11}")  # fmt: skip
+    for bogie in summary["bogie"].values:
+        for direction in summary["direction"].values:
+            for section in summary["section"].values:
+                row = summary.sel(bogie=bogie, direction=direction, section=section)
+                energy, per_km = float(row["dissipated_energy"]) / 1e3, float(row["flange_contacts_per_km"])
+                print(f"{bogie:<6}{direction:<5}{section:<8}{float(row['mean_dissipated_power']):>11.0f}"
+                      f"{energy:>12.2f}{per_km:>10.1f}{float(row['flange_time_fraction']):>9.1%}"
+                      f"{float(row['lateral_rms']) * 1e3:>11.2f}")  # fmt: skip
+    for name, figure in plots.comparison_figures(results, section_spans(config.track)).items():
+        _save_figure(figure, args.output / f"{name}.png")
     return 0
 
 

@@ -45,6 +45,10 @@ The schema (every value in SI units; paths relative to the config file)::
     output_step = 0.01
     stop_at_nadal = false
 
+    [comparison]                 # wheelrail compare-bogies (dynamics.compare)
+    bogies = ["BW", "BI"]        # wheelset bogie, independent-wheel bogie
+    directions = ["go", "back"]
+
     [critical_speed]             # wheelrail critical-speed
     start_speed = 80.0
     end_speed = 30.0
@@ -93,6 +97,7 @@ _SECTIONS = {
         "stop_at_nadal",
         "time_step",
     },  # fmt: skip
+    "comparison": {"bogies", "directions"},
     "critical_speed": {
         "start_speed",
         "end_speed",
@@ -118,6 +123,7 @@ class RunConfig:
     friction: float
     run: dict = field(default_factory=dict)
     critical_speed: dict = field(default_factory=dict)
+    comparison: dict = field(default_factory=dict)
 
 
 def table_cache_dir() -> Path:
@@ -277,7 +283,9 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     _check_keys("run", run, _SECTIONS["run"])
     critical = data.get("critical_speed", {})
     _check_keys("critical_speed", critical, _SECTIONS["critical_speed"])
-    return RunConfig(path, vehicle, track, creep, friction, run, critical)
+    comparison = data.get("comparison", {})
+    _check_keys("comparison", comparison, _SECTIONS["comparison"])
+    return RunConfig(path, vehicle, track, creep, friction, run, critical, comparison)
 
 
 def simulate_options(config: RunConfig) -> dict:

@@ -18,6 +18,7 @@ __all__ = [
     "plot_root_locus",
     "simulation_figure",
     "critical_speed_figure",
+    "comparison_figures",
 ]
 
 
@@ -120,3 +121,78 @@ def critical_speed_figure(result: xr.Dataset, stability: xr.Dataset | None = Non
     axes[0].set_title(f"{result.attrs['vehicle']} {result.attrs['model']}: bifurcation diagram")
     figure.tight_layout()
     return figure
+
+
+def _main_radius(result: xr.Dataset, wheelset: int) -> xr.DataArray:
+    """Rolling radius of each wheel's most loaded contact."""
+    loads = result["normal_force"].sel(wheelset=wheelset)
+    return result["rolling_radius"].sel(wheelset=wheelset).isel(candidate=loads.argmax("candidate"))
+
+
+def _shade_curves(ax, spans) -> None:
+    for label, start, end in spans:
+        if not label.startswith("ST"):
+            ax.axvspan(start, end, color="0.92", zorder=0)
+
+
+def comparison_figures(results: dict, spans) -> dict:
+    """Figures of a bogie comparison (:func:`dynamics.compare.compare_bogies`), by name.
+
+    ``"rolling_radius"``: per bogie and direction, the front and the rear wheelset's wheel
+    radii against time (flange contact shows as excursions; the seed paper's figures 9-10).
+    ``"lateral"``: the leading wheelset's lateral displacement in the track's frame against
+    track distance, go and back overlaid (running back, the vehicle's left is the track's
+    right). ``"power"``: the bogie's contact dissipated power against time (the
+    paper's figure 11). Curves are shaded on the distance axes.
+    """
+    import matplotlib.pyplot as plt
+
+    keys = list(results)
+    radius, axes = plt.subplots(2, len(keys), figsize=(4.2 * len(keys), 6.5), sharex="col", sharey="row",
+                                squeeze=False)  # fmt: skip
+    for column, key in enumerate(keys):
+        result = results[key]
+        for row, (wheelset, name) in enumerate(((0, "front"), (1, "rear"))):
+            ax = axes[row, column]
+            values = _main_radius(result, wheelset) * 1e3
+            for side, colour in (("left", "tab:red"), ("right", "tab:green")):
+                ax.plot(result["time"], values.sel(side=side), color=colour, linewidth=0.8, label=f"{side} wheel")
+            ax.set_title(f"{key[0]} {key[1]}: {name} wheels", fontsize="medium")
+            ax.grid(alpha=0.3)
+        axes[1, column].set_xlabel("time [s]")
+    axes[0, 0].set_ylabel("rolling radius [mm]")
+    axes[1, 0].set_ylabel("rolling radius [mm]")
+    axes[0, 0].legend(loc="upper left", fontsize="small")
+    radius.tight_layout()
+
+    bogies = sorted({key[0] for key in keys}, key=[key[0] for key in keys].index)
+    lateral, axes = plt.subplots(len(bogies), 1, figsize=(10, 2.6 * len(bogies)), sharex=True, squeeze=False)
+    for ax, bogie in zip(axes[:, 0], bogies, strict=True):
+        _shade_curves(ax, spans)
+        for key in keys:
+            if key[0] == bogie:
+                result = results[key]
+                to_track = 1.0 if key[1] == "go" else -1.0
+                ax.plot(result["track_distance"], to_track * result["lateral_displacement"].sel(wheelset=0) * 1e3,
+                        linewidth=0.8, label=key[1])  # fmt: skip
+        ax.set_ylabel(f"{bogie}: leading y [mm]")
+        ax.legend(loc="upper right", fontsize="small")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("track distance [m] (curves shaded); y in the track's frame, + to its left")
+    lateral.tight_layout()
+
+    power, axes = plt.subplots(len(bogies), 1, figsize=(10, 2.6 * len(bogies)), sharex=True, sharey=True,
+                               squeeze=False)  # fmt: skip
+    for ax, bogie in zip(axes[:, 0], bogies, strict=True):
+        for key in keys:
+            if key[0] == bogie:
+                result = results[key]
+                ax.plot(result["time"], result["dissipated_power"].sum(("wheelset", "side")) / 1e3, linewidth=0.8,
+                        label=key[1])  # fmt: skip
+        ax.set_ylabel(f"{bogie}: power [kW]")
+        ax.legend(loc="upper right", fontsize="small")
+        ax.grid(alpha=0.3)
+    axes[-1, 0].set_xlabel("time [s]")
+    power.suptitle("contact dissipated power per bogie (all wheels)")
+    power.tight_layout()
+    return {"rolling_radius": radius, "lateral": lateral, "power": power}

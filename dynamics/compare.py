@@ -1,0 +1,169 @@
+"""The seed paper's bogie comparison: wheelset bogie against independent-wheel bogies.
+
+Fisette et al. (``shared/reference``, section 3) run a half tram over a reference trajectory
+(straight, right curve, straight, left curve, straight) in both directions and compare the
+bogies by their wheel rolling radii over time (flange contact shows as radius excursions,
+their figures 9-10), their lateral positions and the contact's dissipated power (figure 11).
+:func:`compare_bogies` does the same for the bogies of :data:`BOGIES` from one run
+configuration (``wheelrail compare-bogies CONFIG.toml``; the frozen tram case is
+``examples/tram_comparison.toml``). The way back runs the mirrored track (sections in
+reverse order, curves turning the other way, irregularities mirrored); every result carries
+``track_distance``, the distance in the track's own frame, so go and back overlay.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import xarray as xr
+
+from .config import RunConfig, simulate_options
+from .simulate import simulate
+from .track import Curve, Irregularities, Straight, Track
+
+__all__ = ["BOGIES", "DIRECTIONS", "reverse_track", "compare_bogies", "summarise", "section_spans"]
+
+#: Bogie variants by the paper's names: vehicle options on the configuration's bogie.
+BOGIES = {
+    "BW": {"independent_wheels": False},  # two rigid wheelsets
+    "BI": {"independent_wheels": True},  # four independent wheels on two axle bridges, rigid frame
+}
+DIRECTIONS = ("go", "back")
+
+
+def reverse_track(track: Track) -> Track:
+    """The track run the other way: sections reversed, curves mirrored, irregularities mirrored.
+
+    Running backwards the vehicle's left is the track's right, so a left curve becomes a
+    right one and the alignment and cross level change sign; distance ``s`` becomes
+    ``L - s`` (``L`` the track's length).
+    """
+    sections = [
+        dataclasses.replace(section, radius=-section.radius) if isinstance(section, Curve) else section
+        for section in reversed(track.sections)
+    ]
+    irregularities = None
+    if track.irregularities is not None:
+        irr = track.irregularities
+        inside = irr.distance <= track.length
+        distance = track.length - irr.distance[inside][::-1]
+        irregularities = Irregularities(distance, -irr.alignment[inside][::-1], -irr.cross_level[inside][::-1])
+    return Track(sections, irregularities=irregularities, rail_distance=track.rail_distance)
+
+
+def section_spans(track: Track) -> list[tuple[str, float, float]]:
+    """``(label, start, end)`` of every section in track distance: ``ST1``, ``RC1`` (right curve), ``LC1`` ...
+
+    A curve's span runs over its arc and transitions.
+    """
+    spans, start, counts = [], 0.0, {"ST": 0, "RC": 0, "LC": 0}
+    for section in track.sections:
+        kind = "ST" if isinstance(section, Straight) else ("LC" if section.radius > 0 else "RC")
+        counts[kind] += 1
+        spans.append((f"{kind}{counts[kind]}", start, start + section.total_length))
+        start += section.total_length
+    return spans
+
+
+def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bool = False) -> dict:
+    """Run the configuration's bogie as each variant in ``bogies``, both ways over its track.
+
+    Parameters
+    ----------
+    config : RunConfig
+        A bogie configuration (``[vehicle] model = "bogie"``); ``[run] duration`` defaults
+        to the time to cover the track less 1 s.
+    bogies : list of str, optional
+        Keys of :data:`BOGIES`; default the configuration's ``[comparison] bogies``, or all.
+    directions : list of str, optional
+        ``"go"`` and/or ``"back"``; default ``[comparison] directions``, or both.
+    progress : bool
+        Progress bars of the runs.
+
+    Returns
+    -------
+    dict
+        ``{(bogie, direction): result Dataset}`` with the coordinate ``track_distance`` [m].
+    """
+    if config.vehicle.model != "bogie":
+        raise ValueError(f"{config.path}: the comparison needs [vehicle] model = 'bogie', not {config.vehicle.model!r}")
+    bogies = list(config.comparison.get("bogies", BOGIES) if bogies is None else bogies)
+    directions = list(config.comparison.get("directions", DIRECTIONS) if directions is None else directions)
+    unknown = [name for name in bogies if name not in BOGIES]
+    if unknown:
+        raise ValueError(f"unknown bogie(s) {unknown}; accepted: {', '.join(BOGIES)}")
+    bad = [d for d in directions if d not in DIRECTIONS]
+    if bad:
+        raise ValueError(f"unknown direction(s) {bad}; accepted: {', '.join(DIRECTIONS)}")
+    run = dict(config.run)
+    speed = run.get("speed")
+    if "duration" not in run and isinstance(speed, int | float) and speed > 0:
+        run["duration"] = config.track.length / speed - 1.0
+    options = simulate_options(dataclasses.replace(config, run=run))
+    tracks = {"go": config.track, "back": reverse_track(config.track)}
+    results = {}
+    for name in bogies:
+        vehicle = dataclasses.replace(config.vehicle, **BOGIES[name])
+        for direction in directions:
+            result = simulate(vehicle, tracks[direction], progress=progress, **options)
+            distance = result["distance"].values
+            along = distance if direction == "go" else config.track.length - distance
+            attrs = {"units": "m", "long_name": "distance in the track's frame"}
+            result = result.assign_coords(track_distance=("time", along, attrs))
+            result.attrs.update(bogie=name, direction=direction)
+            results[(name, direction)] = result
+    return results
+
+
+def summarise(results: dict, track: Track) -> xr.Dataset:
+    """Per bogie, direction and track section: power, energy, flange contacts, lateral excursion.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``(bogie, direction, section)``: ``mean_dissipated_power`` [W] (all wheels of the
+        bogie), ``dissipated_energy`` [J], ``flange_contacts_per_km`` [km-1] (each wheel's
+        flanging episodes in the section, one already running at its start included),
+        ``flange_time_fraction`` [1] and ``lateral_rms`` [m] (leading wheelset). Sections as
+        :func:`section_spans`, a row per section.
+    """
+    spans = section_spans(track)
+    bogies = sorted({key[0] for key in results}, key=list(BOGIES).index)
+    directions = [d for d in DIRECTIONS if any(key[1] == d for key in results)]
+    names = ("mean_dissipated_power", "dissipated_energy", "flange_contacts_per_km", "flange_time_fraction",
+             "lateral_rms")  # fmt: skip
+    values = {name: np.full((len(bogies), len(directions), len(spans)), np.nan) for name in names}
+    for (bogie, direction), result in results.items():
+        i, j = bogies.index(bogie), directions.index(direction)
+        along = result["track_distance"].values
+        time = result["time"].values
+        power = result["dissipated_power"].sum(("wheelset", "side")).values
+        flanging = result["flange_contact"].values > 0
+        for k, (_, start, end) in enumerate(spans):
+            inside = (along >= min(start, end)) & (along < max(start, end))
+            if inside.sum() < 2:
+                continue
+            seconds = time[inside]
+            values["mean_dissipated_power"][i, j, k] = power[inside].mean()
+            values["dissipated_energy"][i, j, k] = np.trapezoid(power[inside], seconds)
+            here = flanging[inside]
+            onsets = np.count_nonzero(here[0]) + np.count_nonzero(here[1:] & ~here[:-1])
+            covered = abs(along[inside][-1] - along[inside][0])
+            values["flange_contacts_per_km"][i, j, k] = onsets / covered * 1e3 if covered > 0 else math.nan
+            values["flange_time_fraction"][i, j, k] = flanging[inside].any(axis=(1, 2)).mean()
+            lateral = result["lateral_displacement"].values[inside, 0]
+            values["lateral_rms"][i, j, k] = np.sqrt(np.mean(lateral**2))
+    units = {"mean_dissipated_power": "W", "dissipated_energy": "J", "flange_contacts_per_km": "km-1",
+             "flange_time_fraction": "1", "lateral_rms": "m"}  # fmt: skip
+    return xr.Dataset(
+        {name: (("bogie", "direction", "section"), values[name], {"units": units[name]}) for name in names},
+        coords={
+            "bogie": bogies,
+            "direction": directions,
+            "section": [label for label, _, _ in spans],
+            "section_start": ("section", [start for _, start, _ in spans], {"units": "m"}),
+            "section_end": ("section", [end for _, _, end in spans], {"units": "m"}),
+        },
+    )

@@ -1,0 +1,126 @@
+"""The seed paper's bogie comparison on the frozen tram case (examples/tram_comparison.toml).
+
+Fisette et al. (shared/reference, section 3 and figure 11) find that the bogie with rigid
+wheelsets runs centred on straight track but dissipates clearly more contact power in the
+curves, while the independent-wheel bogies rely on the flanges to be guided and dissipate
+less in curves. The paper gives no numbers for these, so the assertions are its qualitative
+findings on the numbers this case produces; the case (vehicle preset, trajectory, speed,
+irregularity, initial offset) was frozen in its files before they were written. Measured:
+BW 9.9 kW against BI 7.6 kW in either curve (31 % more), no BW flange contact on the
+straights, BI flanging 1.5-2.5 % of each straight after a curve, its lateral rms 1.6 times
+BW's there.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import dynamics
+from dynamics.cli import main
+from dynamics.compare import compare_bogies, reverse_track, section_spans, summarise
+from dynamics.config import load_config
+
+CASE = Path(__file__).resolve().parents[2] / "examples" / "tram_comparison.toml"
+
+
+@pytest.fixture(scope="module")
+def comparison(tmp_path_factory, monkeypatch_module):
+    monkeypatch_module.setenv("WHEELRAIL_CACHE", str(tmp_path_factory.mktemp("tables")))
+    config = load_config(CASE, progress=False)
+    results = compare_bogies(config)
+    return config, results, summarise(results, config.track)
+
+
+@pytest.fixture(scope="module")
+def monkeypatch_module():
+    with pytest.MonkeyPatch.context() as patch:
+        yield patch
+
+
+def _straights_after_curves(summary, direction):
+    """Straight sections (track-frame labels) that the vehicle enters from a curve."""
+    labels = list(summary["section"].values)
+    order = labels if direction == "go" else labels[::-1]
+    return [b for a, b in zip(order[:-1], order[1:], strict=True) if not a.startswith("ST") and b.startswith("ST")]
+
+
+def test_every_run_covers_the_trajectory(comparison):
+    config, results, _ = comparison
+    assert set(results) == {("BW", "go"), ("BW", "back"), ("BI", "go"), ("BI", "back")}
+    for result in results.values():
+        assert result.attrs["event"] == "none"
+        assert float(result["distance"][-1]) > config.track.length - 10.0
+
+
+def test_wheelset_bogie_runs_on_the_tread_on_straight_track(comparison):
+    _, _, summary = comparison
+    straights = [label for label in summary["section"].values if label.startswith("ST")]
+    flanging = summary["flange_time_fraction"].sel(bogie="BW", section=straights)
+    assert float(flanging.max()) == 0.0
+
+
+def test_independent_wheel_bogie_is_guided_by_the_flanges_after_the_curves(comparison):
+    _, _, summary = comparison
+    for direction in ("go", "back"):
+        after = _straights_after_curves(summary, direction)
+        assert len(after) == 2
+        flanging = summary["flange_time_fraction"].sel(bogie="BI", direction=direction, section=after)
+        assert float(flanging.min()) > 0.0, direction
+    straights = [label for label in summary["section"].values if label.startswith("ST")]
+    rms = summary["lateral_rms"].sel(section=straights).mean(("direction", "section"))
+    assert float(rms.sel(bogie="BI")) > 1.2 * float(rms.sel(bogie="BW"))
+
+
+def test_wheelset_bogie_dissipates_clearly_more_in_the_curves(comparison):
+    _, _, summary = comparison
+    curves = [label for label in summary["section"].values if not label.startswith("ST")]
+    power = summary["mean_dissipated_power"].sel(section=curves)
+    ratio = power.sel(bogie="BW") / power.sel(bogie="BI")
+    assert float(ratio.min()) > 1.2
+    # and on the straights both dissipate little: under 1 % of their curving power
+    straights = [label for label in summary["section"].values if label.startswith("ST")]
+    assert float(summary["mean_dissipated_power"].sel(section=straights).max()) < 0.01 * float(power.min())
+
+
+def test_reverse_track_mirrors_the_curves_and_the_irregularities():
+    from dynamics.track import Irregularities, rational_psd
+
+    sections = [dynamics.Straight(30.0), dynamics.Curve(radius=-50.0, length=20.0, cant=0.05, transition=10.0),
+                dynamics.Straight(40.0)]  # fmt: skip
+    irregularities = Irregularities.from_psd(120.0, rational_psd(1e-7, 0.8, 0.02), seed=3)
+    track = dynamics.Track(sections, irregularities=irregularities)
+    back = reverse_track(track)
+    assert back.length == track.length
+    s = np.linspace(1.0, track.length - 1.0, 200)
+    curvature, cant = track.design(s)
+    curvature_back, cant_back = back.design(track.length - s)
+    np.testing.assert_allclose(curvature_back, -curvature, atol=1e-12)
+    np.testing.assert_allclose(cant_back, -cant, atol=1e-12)  # the outer rail stays the high one
+    distance = np.linspace(1.0, track.length - 1.0, 300)
+    alignment = np.interp(distance, irregularities.distance, irregularities.alignment)
+    mirrored = np.interp(track.length - distance, back.irregularities.distance, back.irregularities.alignment)
+    np.testing.assert_allclose(mirrored, -alignment, atol=1e-12)
+    assert [label for label, _, _ in section_spans(back)] == ["ST1", "LC1", "ST2"]
+
+
+def test_compare_bogies_cli_writes_runs_summary_and_plots(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("WHEELRAIL_CACHE", str(tmp_path / "tables"))
+    config = tmp_path / "short.toml"
+    text = CASE.read_text()
+    short = text.split("[[track]]")[0] + (
+        "[[track]]\ntype = \"straight\"\nlength = 30.0\n\n[[track]]\ntype = \"curve\"\nradius = 50.0\nlength = 10.0\n"
+        "cant = 0.05\ntransition = 10.0\n\n[run]\nspeed = 8.0\noutput_step = 0.01\n\n[comparison]\n"
+        "bogies = [\"BW\", \"BI\"]\ndirections = [\"go\"]\n"
+    )  # fmt: skip
+    config.write_text(short)
+    assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out"), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "wrote 2 runs and summary.nc" in out and "BI    go   LC1" in out
+    for name in ("BW_go.nc", "BI_go.nc", "summary.nc", "rolling_radius.png", "lateral.png", "power.png"):
+        assert (tmp_path / "out" / name).is_file(), name
+    config.write_text(short.replace('model = "bogie"', 'model = "wheelset"'))
+    assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out2"), "--no-progress"]) == 2
+    assert "needs [vehicle] model = 'bogie'" in capsys.readouterr().err
