@@ -29,7 +29,7 @@ demo: $(STAMP)
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail critical-speed examples/critical_speed.toml -o demo/critical_speed.nc --plot demo/critical_speed.png
 	$(BIN)/wheelrail build --wheel S1002 --rail 60E1 --inclination 1/40 --single-wheel --psi -80:80:10 --phi -20:20:5 -o demo/s1002_60e1_single_wheel.nc
 	$(BIN)/wheelrail inspect demo/s1002_60e1_single_wheel.nc
-	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail compare-bogies examples/tram_comparison.toml -o demo/tram_comparison
+	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail compare-bogies examples/tram_comparison.toml -o demo/tram_comparison --sweep steering_gain=-0.5,0
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

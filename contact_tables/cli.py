@@ -79,7 +79,15 @@ def _grid_from_table(entry, name: str) -> np.ndarray:
     return np.asarray(entry, dtype=float)
 
 
-def _assembly_and_grid(args: argparse.Namespace) -> tuple[Assembly, np.ndarray, np.ndarray, ScanSpec]:
+def _axis(option: str | None, grid: dict, name: str, default: np.ndarray) -> np.ndarray:
+    """A grid axis from its command-line option (mm or mrad), else the spec's ``[grid]``, else the default."""
+    if option:
+        return _range(option, 1e-3, name)
+    return _grid_from_table(grid[name], name) if name in grid else default
+
+
+def _assembly_and_grid(args: argparse.Namespace) -> tuple[Assembly, np.ndarray, np.ndarray, np.ndarray, ScanSpec]:
+    """The assembly, the y, psi and (single wheel) phi grids and the scan settings of a command."""
     spec_data = tomllib.loads(Path(args.spec).read_text()) if args.spec else {}
     fields = dict(spec_data.get("assembly", {}))
     for key in _PROFILE_KEYS:
@@ -94,20 +102,15 @@ def _assembly_and_grid(args: argparse.Namespace) -> tuple[Assembly, np.ndarray, 
         if isinstance(fields.get(key), str):
             fields[key] = resolve_profile(fields[key])
     grid = spec_data.get("grid", {})
-    y = _range(args.y, 1e-3, "y") if args.y else _grid_from_table(grid["y"], "y") if "y" in grid else DEFAULT_Y
-    psi = (
-        _range(args.psi, 1e-3, "psi")
-        if args.psi
-        else _grid_from_table(grid["psi"], "psi")
-        if "psi" in grid
-        else DEFAULT_PSI
-    )
+    y = _axis(args.y, grid, "y", DEFAULT_Y)
+    psi = _axis(args.psi, grid, "psi", DEFAULT_PSI)
+    phi = _axis(getattr(args, "phi", None), grid, "phi", DEFAULT_PHI)
     scan = dict(spec_data.get("scan", {}))
     if args.candidates is not None:
         scan["candidates"] = args.candidates
     if getattr(args, "smooth", None) is not None:
         scan["geometry_wavelength"] = args.smooth * 1e-3
-    return Assembly(**fields), y, psi, ScanSpec(**scan)
+    return Assembly(**fields), y, psi, phi, ScanSpec(**scan)
 
 
 def _add_assembly_options(parser: argparse.ArgumentParser) -> None:
@@ -162,16 +165,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
-    assembly, y, psi, spec = _assembly_and_grid(args)
+    assembly, y, psi, phi, spec = _assembly_and_grid(args)
     if args.single_wheel:
-        grid = tomllib.loads(Path(args.spec).read_text()).get("grid", {}) if args.spec else {}
-        phi = (
-            _range(args.phi, 1e-3, "phi")
-            if args.phi
-            else _grid_from_table(grid["phi"], "phi")
-            if "phi" in grid
-            else DEFAULT_PHI
-        )
         table = build_single_wheel_table(
             assembly, y, psi, phi, side=args.side, candidates=spec.candidates, spec=spec, progress=not args.no_progress
         )
@@ -317,7 +312,7 @@ def _conicity(args: argparse.Namespace) -> int:
             raise TableSchemaError(f"{args.table}: a single-wheel table; the conicity needs a wheelset table")
     else:
         args.psi = "0:0:1"
-        assembly, y, psi, spec = _assembly_and_grid(args)
+        assembly, y, psi, _, spec = _assembly_and_grid(args)
         table = build_table(assembly, y, psi, spec=spec, progress=False)
     values = equivalent_conicity(table, np.array(args.amplitude) * 1e-3, method=args.method)
     for amplitude, value in zip(args.amplitude, values, strict=True):

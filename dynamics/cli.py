@@ -62,6 +62,11 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     )
     compare.add_argument("config", type=Path, help="a bogie run configuration with a [comparison] section")
     compare.add_argument("-o", "--output", type=Path, required=True, help="folder for the results and the plots")
+    compare.add_argument(
+        "--sweep",
+        metavar="PARAMETER=V1,V2,...",
+        help="also sweep one articulated-bogie parameter (e.g. steering_gain=-1,-0.5,0,0.5) over the straights",
+    )
     compare.add_argument("--no-progress", action="store_true", help="no progress bars")
     compare.set_defaults(handler=_compare_bogies, runner=_run_simulation)
 
@@ -180,7 +185,30 @@ def _compare_bogies(args: argparse.Namespace) -> int:
                       f"{float(row['lateral_rms']) * 1e3:>11.2f}")  # fmt: skip
     for name, figure in plots.comparison_figures(results, section_spans(config.track)).items():
         _save_figure(figure, args.output / f"{name}.png")
+    if args.sweep:
+        _linkage_sweep(args, config)
     return 0
+
+
+def _linkage_sweep(args: argparse.Namespace, config) -> None:
+    from . import plots
+    from .compare import linkage_sweep
+    from .simulate import write_result
+
+    parameter, _, listed = args.sweep.partition("=")
+    try:
+        values = [float(value) for value in listed.split(",")]
+    except ValueError:
+        raise ValueError(f"--sweep {args.sweep!r}: expected PARAMETER=V1,V2,... with numbers") from None
+    sweep = linkage_sweep(config, parameter.strip(), values, progress=not args.no_progress)
+    write_result(sweep, args.output / "sweep.nc")
+    print(f"articulated bogie, straight track at {sweep.attrs['speed']:g} m/s, against {parameter}:")
+    print(f"{'value':>8}{'least damping [1/s]':>21}{'flange/km':>11}{'flanging':>10}{'y rms [mm]':>12}")
+    for n, value in enumerate(sweep["value"].values):
+        row = sweep.isel(value=n)
+        print(f"{value:>8g}{float(row['least_damping']):>21.3f}{float(row['flange_contacts_per_km']):>11.1f}"
+              f"{float(row['flange_time_fraction']):>10.1%}{float(row['lateral_rms']) * 1e3:>12.2f}")  # fmt: skip
+    _save_figure(plots.sweep_figure(sweep), args.output / "sweep.png")
 
 
 _RANGE = re.compile(r"^-?[0-9.]+:-?[0-9.]+(:[0-9.]+)?$")

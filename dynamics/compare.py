@@ -21,16 +21,39 @@ import xarray as xr
 
 from .config import RunConfig, simulate_options
 from .simulate import simulate
+from .stability import least_damping
 from .track import Curve, Irregularities, Straight, Track
+from .vehicle import Vehicle
 
-__all__ = ["BOGIES", "DIRECTIONS", "reverse_track", "compare_bogies", "summarise", "section_spans"]
+__all__ = [
+    "BOGIES",
+    "DIRECTIONS",
+    "bogie_vehicle",
+    "reverse_track",
+    "compare_bogies",
+    "summarise",
+    "section_spans",
+    "linkage_sweep",
+]
 
-#: Bogie variants by the paper's names: vehicle options on the configuration's bogie.
+#: Bogie variants by the paper's names: the model, the contact table it runs on, and options.
 BOGIES = {
-    "BW": {"independent_wheels": False},  # two rigid wheelsets
-    "BI": {"independent_wheels": True},  # four independent wheels on two axle bridges, rigid frame
+    "BW": ("bogie", "wheelset", {"independent_wheels": False}),  # two rigid wheelsets
+    "BI": ("bogie", "wheelset", {"independent_wheels": True}),  # independent wheels, axle bridges, rigid frame
+    "BA": ("articulated", "single_wheel", {}),  # two half-frames with a yaw joint and a steering linkage
 }
 DIRECTIONS = ("go", "back")
+
+
+def bogie_vehicle(config: RunConfig, name: str, parameters=None) -> Vehicle:
+    """The configuration's vehicle as the bogie variant ``name`` of :data:`BOGIES`."""
+    if name not in BOGIES:
+        raise ValueError(f"unknown bogie {name!r}; accepted: {', '.join(BOGIES)}")
+    model, kind, options = BOGIES[name]
+    if kind not in config.tables:
+        raise ValueError(f"{config.path}: no {kind.replace('_', '-')} table for {name}; list it in [comparison] bogies")
+    return Vehicle(parameters or config.vehicle.parameters, model, config.tables[kind],
+                   car_body=config.vehicle.car_body, **options)  # fmt: skip
 
 
 def reverse_track(track: Track) -> Track:
@@ -67,6 +90,15 @@ def section_spans(track: Track) -> list[tuple[str, float, float]]:
     return spans
 
 
+def _run_options(config: RunConfig) -> dict:
+    """``simulate`` options of ``[run]``; without a duration, the time to cover the track less 1 s."""
+    run = dict(config.run)
+    speed = run.get("speed")
+    if "duration" not in run and isinstance(speed, int | float) and speed > 0:
+        run["duration"] = config.track.length / speed - 1.0
+    return simulate_options(dataclasses.replace(config, run=run))
+
+
 def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bool = False) -> dict:
     """Run the configuration's bogie as each variant in ``bogies``, both ways over its track.
 
@@ -87,8 +119,8 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
     dict
         ``{(bogie, direction): result Dataset}`` with the coordinate ``track_distance`` [m].
     """
-    if config.vehicle.model != "bogie":
-        raise ValueError(f"{config.path}: the comparison needs [vehicle] model = 'bogie', not {config.vehicle.model!r}")
+    if config.vehicle.model == "wheelset":
+        raise ValueError(f"{config.path}: the comparison needs [vehicle] model = 'bogie', not 'wheelset'")
     bogies = list(config.comparison.get("bogies", BOGIES) if bogies is None else bogies)
     directions = list(config.comparison.get("directions", DIRECTIONS) if directions is None else directions)
     unknown = [name for name in bogies if name not in BOGIES]
@@ -97,15 +129,11 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
     bad = [d for d in directions if d not in DIRECTIONS]
     if bad:
         raise ValueError(f"unknown direction(s) {bad}; accepted: {', '.join(DIRECTIONS)}")
-    run = dict(config.run)
-    speed = run.get("speed")
-    if "duration" not in run and isinstance(speed, int | float) and speed > 0:
-        run["duration"] = config.track.length / speed - 1.0
-    options = simulate_options(dataclasses.replace(config, run=run))
+    options = _run_options(config)
     tracks = {"go": config.track, "back": reverse_track(config.track)}
     results = {}
     for name in bogies:
-        vehicle = dataclasses.replace(config.vehicle, **BOGIES[name])
+        vehicle = bogie_vehicle(config, name)
         for direction in directions:
             result = simulate(vehicle, tracks[direction], progress=progress, **options)
             distance = result["distance"].values
@@ -166,4 +194,46 @@ def summarise(results: dict, track: Track) -> xr.Dataset:
             "section_start": ("section", [start for _, start, _ in spans], {"units": "m"}),
             "section_end": ("section", [end for _, _, end in spans], {"units": "m"}),
         },
+    )
+
+
+def linkage_sweep(config: RunConfig, parameter: str, values, progress: bool = False) -> xr.Dataset:
+    """The articulated bogie's straight-track behaviour against one of its parameters.
+
+    For each value of the vehicle parameter ``parameter`` (``steering_gain``,
+    ``articulation_stiffness``, ...): the least damping of the model linearised on straight
+    track at the run's speed (the largest real part of its eigenvalues, zero modes left out:
+    > 0 grows), and the run over the configuration's track (go direction) summarised over its
+    straight sections: flange contacts per km and the time share flanging.
+
+    Returns
+    -------
+    xarray.Dataset
+        Over ``value``: ``least_damping`` [s-1], ``flange_contacts_per_km`` [km-1],
+        ``flange_time_fraction`` [1], ``lateral_rms`` [m] (straight sections together).
+    """
+    values = np.asarray(values, dtype=float)
+    base = bogie_vehicle(config, "BA").parameters  # (refused without a single-wheel table)
+    if parameter not in {f.name for f in dataclasses.fields(base)}:
+        raise ValueError(f"unknown vehicle parameter {parameter!r} to sweep")
+    speed = _run_options(config)["speed"]
+    straights = [label for label, _, _ in section_spans(config.track) if label.startswith("ST")]
+    out = {name: np.full(values.size, np.nan) for name in ("least_damping", "flange_contacts_per_km",
+                                                           "flange_time_fraction", "lateral_rms")}  # fmt: skip
+    for n, value in enumerate(values):
+        vehicle = bogie_vehicle(config, "BA", dataclasses.replace(base, **{parameter: float(value)}))
+        out["least_damping"][n] = least_damping(vehicle, speed, creep=config.creep, friction=config.friction)
+        swept = dataclasses.replace(config, vehicle=vehicle)
+        results = compare_bogies(swept, bogies=["BA"], directions=["go"], progress=progress)
+        summary = summarise(results, config.track).sel(bogie="BA", direction="go", section=straights)
+        lengths = summary["section_end"] - summary["section_start"]
+        out["flange_contacts_per_km"][n] = float((summary["flange_contacts_per_km"] * lengths).sum() / lengths.sum())
+        out["flange_time_fraction"][n] = float((summary["flange_time_fraction"] * lengths).sum() / lengths.sum())
+        out["lateral_rms"][n] = float(np.sqrt((summary["lateral_rms"] ** 2 * lengths).sum() / lengths.sum()))
+    units = {"least_damping": "s-1", "flange_contacts_per_km": "km-1", "flange_time_fraction": "1",
+             "lateral_rms": "m"}  # fmt: skip
+    return xr.Dataset(
+        {name: ("value", out[name], {"units": units[name]}) for name in out},
+        coords={"value": ("value", values, {"long_name": parameter})},
+        attrs={"parameter": parameter, "speed": speed},
     )

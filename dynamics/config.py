@@ -3,7 +3,7 @@
 The schema (every value in SI units; paths relative to the config file)::
 
     [vehicle]
-    model = "bogie"              # "wheelset" or "bogie"
+    model = "bogie"              # "wheelset", "bogie" or "articulated" (on a single-wheel table)
     preset = "manchester-1"      # dynamics/presets/NAME.toml
     car_body = true              # bogie: half car body on the secondary suspension
     independent_wheels = false   # true: each wheel on its own bearing (IRW pair, BI bogie)
@@ -11,7 +11,8 @@ The schema (every value in SI units; paths relative to the config file)::
     primary_longitudinal_stiffness = 31.391e6
 
     [contact]
-    table = "s1002_60e1.nc"      # a contact table file, or build one (cached):
+    table = "s1002_60e1.nc"      # a contact table file (single_wheel_table = FILE for the
+                                 # articulated bogie), or build them (cached):
     creep = "polach"             # kalker_linear, shen_hedrick_elkins, polach, fastsim
     friction = 0.3
     [contact.assembly]           # as `wheelrail build --spec` ([assembly], [grid], [scan])
@@ -46,7 +47,7 @@ The schema (every value in SI units; paths relative to the config file)::
     stop_at_nadal = false
 
     [comparison]                 # wheelrail compare-bogies (dynamics.compare)
-    bogies = ["BW", "BI"]        # wheelset bogie, independent-wheel bogie
+    bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
     directions = ["go", "back"]
 
     [critical_speed]             # wheelrail critical-speed
@@ -85,7 +86,7 @@ __all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "c
 
 _SECTIONS = {
     "vehicle": {"model", "preset", "car_body", "independent_wheels", "parameters"},
-    "contact": {"table", "creep", "friction", "assembly", "grid", "scan"},
+    "contact": {"table", "single_wheel_table", "creep", "friction", "assembly", "grid", "scan"},
     "track": None,  # a list of sections, checked on its own
     "irregularities": {"file", "seed", "alignment_psd", "cross_level_psd", "wavelengths"},
     "run": {
@@ -124,6 +125,7 @@ class RunConfig:
     run: dict = field(default_factory=dict)
     critical_speed: dict = field(default_factory=dict)
     comparison: dict = field(default_factory=dict)
+    tables: dict = field(default_factory=dict)  # kind -> ContactTable: those the runs need
 
 
 def table_cache_dir() -> Path:
@@ -162,16 +164,25 @@ def _grid(entry, name: str) -> np.ndarray:
     return np.asarray(entry, dtype=float)
 
 
-def _table(contact: dict, base: Path, progress: bool) -> ContactTable:
-    if "table" in contact:
+def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") -> ContactTable:
+    """The configuration's contact table of ``kind``: its file, or built (and cached) from the assembly.
+
+    A single-wheel table (``kind = "single_wheel"``, for the articulated bogie) comes from
+    ``[contact] single_wheel_table = FILE`` or from the same assembly and grid, at roll 0.
+    """
+    key_name = "table" if kind == "wheelset" else "single_wheel_table"
+    if key_name in contact:
         if "assembly" in contact:
-            raise ConfigError("[contact]: give either table = FILE or [contact.assembly], not both")
-        path = (base / contact["table"]).expanduser()
+            raise ConfigError(f"[contact]: give either {key_name} = FILE or [contact.assembly], not both")
+        path = (base / contact[key_name]).expanduser()
         if not path.exists():
-            raise ConfigError(f"[contact] table = {contact['table']!r}: no such file ({path})")
-        return ContactTable.open(path)
+            raise ConfigError(f"[contact] {key_name} = {contact[key_name]!r}: no such file ({path})")
+        table = ContactTable.open(path)
+        if (kind == "single_wheel") != table.single_wheel:
+            raise ConfigError(f"[contact] {key_name} = {contact[key_name]!r} is not a {kind.replace('_', '-')} table")
+        return table
     if "assembly" not in contact:
-        raise ConfigError("[contact]: give table = FILE (a contact table) or a [contact.assembly] to build one")
+        raise ConfigError(f"[contact]: give {key_name} = FILE (a contact table) or a [contact.assembly] to build one")
     fields = dict(contact["assembly"])
     for key in _PROFILE_KEYS:
         if isinstance(fields.get(key), str):
@@ -185,11 +196,16 @@ def _table(contact: dict, base: Path, progress: bool) -> ContactTable:
     y = _grid(grid["y"], "[contact.grid] y") if "y" in grid else contact_tables.DEFAULT_Y
     psi = _grid(grid["psi"], "[contact.grid] psi") if "psi" in grid else contact_tables.DEFAULT_PSI
     spec = contact_tables.ScanSpec(**contact.get("scan", {}))
-    key = json.dumps([assembly.to_json(), y.tolist(), psi.tolist(), dataclasses.asdict(spec)], sort_keys=True)
+    key = json.dumps([kind, assembly.to_json(), y.tolist(), psi.tolist(), dataclasses.asdict(spec)], sort_keys=True)
     cached = table_cache_dir() / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.nc"
     if not cached.exists():
         cached.parent.mkdir(parents=True, exist_ok=True)
-        table = contact_tables.build_table(assembly, y, psi, candidates=spec.candidates, spec=spec, progress=progress)
+        if kind == "wheelset":
+            table = contact_tables.build_table(assembly, y, psi, candidates=spec.candidates, spec=spec,
+                                               progress=progress)  # fmt: skip
+        else:
+            table = contact_tables.build_single_wheel_table(assembly, y, psi, [0.0], candidates=spec.candidates,
+                                                            spec=spec, progress=progress)  # fmt: skip
         contact_tables.write_table(table, cached)
     return ContactTable.open(cached)
 
@@ -210,7 +226,7 @@ def _vehicle(data: dict, table: ContactTable) -> Vehicle:
         parameters = dataclasses.replace(parameters, **overrides)
     except (TypeError, ValueError) as error:
         raise ConfigError(f"[vehicle.parameters]: {error}") from None
-    options = {"car_body": bool(data.get("car_body", True))} if model == "bogie" else {}
+    options = {"car_body": bool(data.get("car_body", True))} if model != "wheelset" else {}
     options["independent_wheels"] = bool(data.get("independent_wheels", False))
     return Vehicle(parameters, model, table, **options)
 
@@ -276,16 +292,21 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     if creep not in CREEP_MODELS:
         raise ConfigError(f"[contact] creep = {creep!r}; accepted: {', '.join(CREEP_MODELS)}")
     friction = _number("contact", contact, "friction", 0.3, positive=True)
-    table = _table(contact, base, progress)
-    vehicle = _vehicle(data.get("vehicle", {}), table)
+    comparison = data.get("comparison", {})
+    _check_keys("comparison", comparison, _SECTIONS["comparison"])
+    vehicle_data = data.get("vehicle", {})
+    articulated = vehicle_data.get("model") == "articulated"
+    kinds = {"single_wheel" if articulated else "wheelset"}
+    for bogie in comparison.get("bogies", []):
+        kinds.add("single_wheel" if bogie == "BA" else "wheelset")
+    tables = {kind: _table(contact, base, progress, kind) for kind in sorted(kinds)}
+    vehicle = _vehicle(vehicle_data, tables["single_wheel" if articulated else "wheelset"])
     track = _track(data.get("track", []), data.get("irregularities", {}), base)
     run = data.get("run", {})
     _check_keys("run", run, _SECTIONS["run"])
     critical = data.get("critical_speed", {})
     _check_keys("critical_speed", critical, _SECTIONS["critical_speed"])
-    comparison = data.get("comparison", {})
-    _check_keys("comparison", comparison, _SECTIONS["comparison"])
-    return RunConfig(path, vehicle, track, creep, friction, run, critical, comparison)
+    return RunConfig(path, vehicle, track, creep, friction, run, critical, comparison, tables)
 
 
 def simulate_options(config: RunConfig) -> dict:

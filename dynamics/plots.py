@@ -19,6 +19,7 @@ __all__ = [
     "simulation_figure",
     "critical_speed_figure",
     "comparison_figures",
+    "sweep_figure",
 ]
 
 
@@ -148,24 +149,26 @@ def comparison_figures(results: dict, spans) -> dict:
     import matplotlib.pyplot as plt
 
     keys = list(results)
-    radius, axes = plt.subplots(2, len(keys), figsize=(4.2 * len(keys), 6.5), sharex="col", sharey="row",
+    bogies = sorted({key[0] for key in keys}, key=[key[0] for key in keys].index)
+    directions = sorted({key[1] for key in keys}, key=[key[1] for key in keys].index)
+    size = (6.5 * len(directions), 4.6 * len(bogies))
+    radius, axes = plt.subplots(2 * len(bogies), len(directions), figsize=size, sharex="col", sharey=True,
                                 squeeze=False)  # fmt: skip
-    for column, key in enumerate(keys):
-        result = results[key]
-        for row, (wheelset, name) in enumerate(((0, "front"), (1, "rear"))):
-            ax = axes[row, column]
+    for key, result in results.items():
+        column = directions.index(key[1])
+        for half, (wheelset, name) in enumerate(((0, "front"), (1, "rear"))):
+            ax = axes[2 * bogies.index(key[0]) + half, column]
             values = _main_radius(result, wheelset) * 1e3
             for side, colour in (("left", "tab:red"), ("right", "tab:green")):
                 ax.plot(result["time"], values.sel(side=side), color=colour, linewidth=0.8, label=f"{side} wheel")
             ax.set_title(f"{key[0]} {key[1]}: {name} wheels", fontsize="medium")
+            ax.set_ylabel("radius [mm]")
             ax.grid(alpha=0.3)
-        axes[1, column].set_xlabel("time [s]")
-    axes[0, 0].set_ylabel("rolling radius [mm]")
-    axes[1, 0].set_ylabel("rolling radius [mm]")
+    for ax in axes[-1]:
+        ax.set_xlabel("time [s]")
     axes[0, 0].legend(loc="upper left", fontsize="small")
     radius.tight_layout()
 
-    bogies = sorted({key[0] for key in keys}, key=[key[0] for key in keys].index)
     lateral, axes = plt.subplots(len(bogies), 1, figsize=(10, 2.6 * len(bogies)), sharex=True, squeeze=False)
     for ax, bogie in zip(axes[:, 0], bogies, strict=True):
         _shade_curves(ax, spans)
@@ -196,3 +199,25 @@ def comparison_figures(results: dict, spans) -> dict:
     power.suptitle("contact dissipated power per bogie (all wheels)")
     power.tight_layout()
     return {"rolling_radius": radius, "lateral": lateral, "power": power}
+
+
+def sweep_figure(sweep: xr.Dataset):
+    """The articulated bogie's straight-track behaviour against the swept linkage parameter."""
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, 2, figsize=(10, 4))
+    value = sweep["value"]
+    axes[0].plot(value, sweep["least_damping"], "o-")
+    axes[0].axhline(0.0, color="k", linewidth=0.8)
+    axes[0].set_ylabel("least damping, linearised [1/s] (> 0 grows)")
+    axes[1].plot(value, sweep["flange_contacts_per_km"], "o-", label="flange contacts per km")
+    axes[1].set_ylabel("flange contacts per km, straight track")
+    twin = axes[1].twinx()
+    twin.plot(value, sweep["flange_time_fraction"] * 100, "s--", color="tab:red", label="time flanging")
+    twin.set_ylabel("time flanging [%]", color="tab:red")
+    for ax in axes:
+        ax.set_xlabel(sweep.attrs["parameter"])
+        ax.grid(alpha=0.3)
+    figure.suptitle(f"articulated bogie at {sweep.attrs['speed']:g} m/s: straight-track behaviour")
+    figure.tight_layout()
+    return figure

@@ -89,13 +89,16 @@ def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
     for key, value in (initial or {}).items():
         if key in names:
             matched = [names.index(key)]
-        elif vehicle.model == "bogie" and key in models.WHEELSET_STATE:
+        elif vehicle.model != "wheelset" and key in models.WHEELSET_STATE:
             matched = [names.index(f"{key}_{w}") for w in range(2)]  # both wheelsets ...
-            if f"frame_{key}" in names:
-                matched.append(names.index(f"frame_{key}"))  # ... and the frame: the whole bogie
+            for whole in (f"frame_{key}", f"articulation_{key}"):
+                if whole in names:
+                    matched.append(names.index(whole))  # ... and the frame: the whole bogie
         else:
             raise ValueError(f"unknown initial state {key!r}; the {vehicle.model} model has {', '.join(names)}")
         x[matched] = float(value)
+    if vehicle.model == "articulated":  # the pairs follow the articulation point and the half-frames
+        x = models.consistent_articulated_state(x, vehicle.parameters.half_wheelbase)
     return x
 
 
@@ -262,7 +265,7 @@ def simulate(
            "creep_law": creep, "friction": friction,
            "event": event, "event_time": event_time, "nadal_exceeded_time": nadal_time[0]}  # fmt: skip
     return _dataset(vehicle, out_time[:written], out_state[:written], out_candidates[:written], out_wheels[:written],
-                    nadal_limits, run)  # fmt: skip
+                    nadal_limits, run, track)  # fmt: skip
 
 
 def nadal_limit(flange_angle, friction):
@@ -271,8 +274,13 @@ def nadal_limit(flange_angle, friction):
     return (tangent - friction) / (1.0 + friction * tangent)
 
 
-def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run):
-    """The result Dataset of a run (``run``: its settings and events, see :func:`simulate`)."""
+def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track):
+    """The result Dataset of a run (``run``: its settings and events, see :func:`simulate`).
+
+    The articulated bogie's state holds its wheel pairs' lateral displacement and yaw
+    relative to the track at the articulation point; they are reported relative to the
+    track at each pair, like a bogie's wheelsets.
+    """
     speed, acceleration, event_time = run["speed"], run["acceleration"], run["event_time"]
     speeds = speed + acceleration * time
     distance = speed * time + 0.5 * acceleration * time**2
@@ -291,9 +299,15 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run):
     for n, name in enumerate(models.WHEELSET_STATE):
         columns = [names.index(c) for c in per_wheelset[n]]
         data[name] = (("time", "wheelset"), state[:, columns], {"units": state_units[name]})
+    if vehicle.model == "articulated":
+        a = vehicle.parameters.half_wheelbase
+        for w, x_w in enumerate((a, -a)):
+            curvature = track.design(distance + x_w)[0]
+            data["lateral_displacement"][1][:, w] -= 0.5 * curvature * x_w**2
+            data["yaw_angle"][1][:, w] -= curvature * x_w
     for name in names[vehicle.wheelsets * models.N_WHEELSET :]:
-        if vehicle.model == "bogie" and (vehicle.car_body or not name.startswith("body")):
-            unit = "rad" if "yaw_angle" in name else ("rad s-1" if "yaw_rate" in name else "m")
+        if vehicle.model != "wheelset" and (vehicle.car_body or not name.startswith("body")):
+            unit = "rad" if name.endswith("angle") else ("rad s-1" if name.endswith("rate") else "m")
             unit = "m s-1" if "velocity" in name else unit
             data[name] = ("time", state[:, names.index(name)], {"units": unit})
     for n, name in enumerate(CANDIDATE_FIELDS):

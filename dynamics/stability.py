@@ -18,7 +18,7 @@ from .simulate import kernel_inputs
 from .track import Straight, Track
 from .vehicle import Vehicle
 
-__all__ = ["jacobian", "linear_stability", "critical_speed", "limit_cycle_amplitudes"]
+__all__ = ["jacobian", "least_damping", "linear_stability", "critical_speed", "limit_cycle_amplitudes"]
 
 #: Central-difference steps: positions [m, rad] and rates [m s-1, rad s-1].
 _STEP = 1e-7
@@ -46,6 +46,11 @@ def jacobian(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction:
 def _least_damping(values: np.ndarray) -> float:
     """Largest real part of eigenvalues ``values``, leaving out zero modes (a constant state). [s-1]"""
     return float(values[np.abs(values) > 1e-6].real.max())
+
+
+def least_damping(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3) -> float:
+    """The largest real part of the eigenvalues linearised on straight track at ``speed`` (> 0 grows). [s-1]"""
+    return _least_damping(_eigenvalues(vehicle, speed, creep, friction))
 
 
 def _eigenvalues(vehicle, speed, creep, friction) -> np.ndarray:

@@ -66,22 +66,61 @@ class ContactTable:
 
     @classmethod
     def open(cls, path: str | Path) -> ContactTable:
-        """Open, validate and pack a NetCDF contact table."""
-        return cls._packed(contact_tables.open_table(path))  # open_table validates
+        """Open, validate and pack a NetCDF contact table (wheelset or single wheel)."""
+        return cls._of_kind(contact_tables.open_table(path))  # open_table validates
 
     @classmethod
     def from_dataset(cls, table: xr.Dataset) -> ContactTable:
-        """Validate and pack a contact table Dataset (schema version 1)."""
-        return cls._packed(validate(table))
+        """Validate and pack a contact table Dataset (schema version 1, wheelset or single wheel)."""
+        return cls._of_kind(validate(table))
+
+    @classmethod
+    def _of_kind(cls, table: xr.Dataset) -> ContactTable:
+        return cls._single_wheel(table) if table.attrs["table_kind"] == "single_wheel" else cls._packed(table)
+
+    @classmethod
+    def _single_wheel(cls, table: xr.Dataset) -> ContactTable:
+        """Pack a single-wheel table's ``phi = 0`` layer as a pair of wheels with no common roll.
+
+        Side 0 is the wheel as tabulated (left-canonical), side 1 the same wheel mirrored
+        (the right wheel at the same track pose: the table at ``(-y, -psi)``, lateral
+        positions negated, each jump's before and after exchanged), so one lookup at a
+        wheel's pose relative to the rails serves a left wheel (side 0) or a right one (side
+        1). Each side keeps its own height; the roll is 0. The articulated bogie uses it: it
+        has no wheel roll relative to the track, so only the ``phi = 0`` layer is needed,
+        and the mirror needs grids symmetric about 0.
+        """
+        y, psi, phi = (table[name].values for name in ("y", "psi", "phi"))
+        if not np.any(phi == 0.0):
+            raise TableMismatchError(
+                f"{table.attrs['title']}: no phi = 0 layer (phi = {phi.tolist()} rad); the independent-wheel models "
+                "take the wheel at zero roll relative to the track: rebuild with --phi covering 0"
+            )
+        if not (np.allclose(y, -y[::-1], rtol=0, atol=1e-12) and np.allclose(psi, -psi[::-1], rtol=0, atol=1e-12)):
+            raise TableMismatchError(
+                f"{table.attrs['title']}: the y and psi grids must be symmetric about 0 (the right wheels use the "
+                "mirrored table); rebuild with --y -A:A:STEP --psi -B:B:STEP"
+            )
+        layer = table.sel(phi=0.0, drop=True)
+        mirrored = layer.isel(y=slice(None, None, -1), psi=slice(None, None, -1)).assign_coords(y=y, psi=psi)
+        mirrored["contact_y"] = -mirrored["contact_y"]
+        mirrored["jump_y"] = -mirrored["jump_y"]
+        for name in [name for name in layer.data_vars if name.startswith("jump_") and name.endswith("_before")]:
+            after = name.removesuffix("_before") + "_after"
+            mirrored[name], mirrored[after] = mirrored[after].copy(), mirrored[name].copy()
+        ends = mirrored["jump_branch_ends"].values
+        swapped = np.where(ends >= 0, ((ends & 1) << 1) | ((ends & 2) >> 1), ends)
+        mirrored["jump_branch_ends"] = (mirrored["jump_branch_ends"].dims, swapped)
+        pair = xr.concat([layer, mirrored], dim=xr.DataArray(["left", "right"], dims="side", name="side"))
+        pair["roll_angle"] = (("y", "psi"), np.zeros((y.size, psi.size)))
+        at_jump = np.where(np.isfinite(pair["jump_y"]), 0.0, np.nan)
+        pair["jump_roll_angle_before"] = pair["jump_roll_angle_after"] = (pair["jump_y"].dims, at_jump)
+        pair.attrs = dict(table.attrs)
+        return cls._packed(pair)
 
     @classmethod
     def _packed(cls, table: xr.Dataset) -> ContactTable:
-        """Pack a validated contact table Dataset."""
-        if table.attrs["table_kind"] != "wheelset":
-            raise TableMismatchError(
-                f"{table.attrs.get('title', 'table')}: a {table.attrs['table_kind']} table; the wheelset, bogie and "
-                "axle-bridge models take a wheelset table (contact_tables.build_table)"
-            )
+        """Pack a validated contact table Dataset (a wheelset's layout)."""
         order = ("y", "psi", "side", "candidate")
         valid = np.ascontiguousarray(table["valid"].transpose(*order).values > 0, dtype=np.float64)
         fields = np.stack([table[name].transpose(*order).values for name in FIELDS], axis=-1)
@@ -132,6 +171,11 @@ class ContactTable:
             njumps=njumps,
             attrs=dict(table.attrs),
         )
+
+    @property
+    def single_wheel(self) -> bool:
+        """True for a packed single-wheel table (two wheels with no common axle)."""
+        return self.attrs.get("table_kind") == "single_wheel"
 
     @property
     def candidates(self) -> int:

@@ -5,7 +5,8 @@ geometry in SI (a frozen dataclass: ``dataclasses.replace`` makes variants). Pre
 TOML files in ``dynamics/presets/`` with their sources; :func:`load_preset` reads one.
 :class:`Vehicle` pairs parameters with a model (``"wheelset"``: one wheelset on its primary
 suspension to a frame that follows the track; ``"bogie"``: two wheelsets and a bogie frame,
-optionally with a half car body) and a contact table.
+optionally with a half car body; ``"articulated"``: the seed paper's articulated bogie BA, two
+half-frames with a yaw joint, each carrying a pair of independent wheels) and a contact table.
 """
 
 from __future__ import annotations
@@ -20,12 +21,13 @@ from importlib import resources
 import numpy as np
 
 from ._kernels import models
+from .errors import TableMismatchError
 from .table import ContactTable
 
-__all__ = ["VehicleParameters", "Vehicle", "load_preset", "list_presets", "wheelset", "bogie", "MODELS"]
+__all__ = ["VehicleParameters", "Vehicle", "load_preset", "list_presets", "wheelset", "bogie", "articulated", "MODELS"]
 
 #: Vehicle models by name.
-MODELS = {"wheelset": models.MODEL_WHEELSET, "bogie": models.MODEL_BOGIE}
+MODELS = {"wheelset": models.MODEL_WHEELSET, "bogie": models.MODEL_BOGIE, "articulated": models.MODEL_ARTICULATED}
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,6 +69,13 @@ class VehicleParameters:
         Free lateral travel of the frame relative to the body before the bump stop. [m]
     bump_travel, bump_force : tuple of float
         Bump-stop force [N] against travel beyond the clearance [m] (piecewise linear).
+    articulation_stiffness, articulation_damping : float
+        Articulated bogie: yaw spring [N m rad-1] and damper [N m s rad-1] between its two
+        half-frames.
+    steering_gain : float
+        Articulated bogie: the linkage turns each wheel pair relative to its half-frame by
+        this times the articulation angle (the front pair further into the turn, the rear
+        pair out of it). [1]
     car_body_mass : float
         Whole car body. [kg]
     half_bogie_distance : float
@@ -102,17 +111,22 @@ class VehicleParameters:
     bump_clearance: float = math.inf
     bump_travel: tuple[float, ...] = ()
     bump_force: tuple[float, ...] = ()
+    articulation_stiffness: float = 0.0
+    articulation_damping: float = 0.0
+    steering_gain: float = 0.0
 
     def __post_init__(self):
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, float | int) and not isinstance(value, bool):
+            if isinstance(value, float | int) and not isinstance(value, bool) and f.name != "steering_gain":
                 if not value >= 0.0:
                     raise ValueError(f"vehicle parameter {f.name} = {value!r} must be a number >= 0")
         for name in ("wheelset_mass", "wheelset_yaw_inertia", "wheelset_spin_inertia", "frame_mass",
                      "frame_yaw_inertia", "half_wheelbase", "primary_half_spacing"):  # fmt: skip
             if not getattr(self, name) > 0.0:
                 raise ValueError(f"vehicle parameter {name} must be > 0, got {getattr(self, name)!r}")
+        if not np.isfinite(self.steering_gain):
+            raise ValueError(f"vehicle parameter steering_gain = {self.steering_gain!r} must be finite")
         if len(self.bump_travel) != len(self.bump_force) or np.any(np.diff(self.bump_travel) <= 0):
             raise ValueError("bump_travel and bump_force must be equally long, bump_travel increasing")
 
@@ -143,11 +157,13 @@ class Vehicle:
     ----------
     parameters : VehicleParameters
     model : str
-        ``"wheelset"`` or ``"bogie"`` (see :data:`MODELS`).
+        ``"wheelset"``, ``"bogie"`` or ``"articulated"`` (see :data:`MODELS`).
     table : ContactTable
-        Contact table of every wheelset.
+        Contact table of every wheelset; for ``"articulated"`` a single-wheel table
+        (``ContactTable.open`` of ``contact_tables.build_single_wheel_table``'s output), whose
+        wheels share no axle.
     car_body : bool
-        Bogie model only: True adds a half car body moving laterally on the secondary
+        Bogie models: True adds a half car body moving laterally on the secondary
         suspension; False lets the body follow the track.
     independent_wheels : bool
         Each wheel spins freely on its own bearing: an independently rotating wheel pair on
@@ -180,6 +196,15 @@ class Vehicle:
     def __post_init__(self):
         if self.model not in MODELS:
             raise ValueError(f"unknown vehicle model {self.model!r}; choose one of {sorted(MODELS)}")
+        if (self.model == "articulated") != self.table.single_wheel:
+            needed = "a single-wheel" if self.model == "articulated" else "a wheelset"
+            raise TableMismatchError(
+                f"the {self.model} model takes {needed} table; {self.table.attrs.get('title', 'this table')} is "
+                f"a {self.table.attrs.get('table_kind')} table (contact_tables.build_table builds wheelset tables, "
+                "build_single_wheel_table single-wheel ones)"
+            )
+        if self.model == "articulated":
+            object.__setattr__(self, "independent_wheels", True)  # its wheels have no axle
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -198,7 +223,7 @@ class Vehicle:
         radius_l, radius_r = assembly["nominal_radius_left"], assembly["nominal_radius_right"]
         shear_modulus = assembly["youngs_modulus"] / (2.0 * (1.0 + assembly["poisson_ratio"]))
         centred = self.table.touching(0.0, 0.0)
-        has_body = self.model == "bogie" and self.car_body
+        has_body = self.model != "wheelset" and self.car_body
         return models.ModelParameters(
             model=MODELS[self.model],
             wheelset_mass=p.wheelset_mass,
@@ -236,6 +261,10 @@ class Vehicle:
             free_spin=self.free_spin,
             with_contact_angle=self.with_contact_angle,
             with_spin=self.with_spin,
+            wheel_centre_offset=float(assembly["flange_back"] / 2.0 + assembly["tape_offset"]),
+            articulation_stiffness=p.articulation_stiffness,
+            articulation_damping=p.articulation_damping,
+            steering_gain=p.steering_gain,
         )
 
 
@@ -254,7 +283,7 @@ def load_preset(name: str) -> VehicleParameters:
     data = tomllib.loads(text)
     values = {"name": name, "source": data.get("source", "").strip()}
     known = {f.name for f in dataclasses.fields(VehicleParameters)}
-    for section in ("wheelset", "primary", "frame", "secondary", "car_body", "bump_stop"):
+    for section in ("wheelset", "primary", "frame", "secondary", "car_body", "bump_stop", "articulation"):
         for key, value in data.get(section, {}).items():
             if key not in known:
                 raise KeyError(f"preset {name}: unknown key [{section}] {key}; known: {', '.join(sorted(known))}")
@@ -272,3 +301,9 @@ def bogie(preset: str | VehicleParameters, table: ContactTable, **options) -> Ve
     """The two-axle bogie of a preset (with a half car body unless ``car_body=False``)."""
     parameters = load_preset(preset) if isinstance(preset, str) else preset
     return Vehicle(parameters, "bogie", table, **options)
+
+
+def articulated(preset: str | VehicleParameters, table: ContactTable, **options) -> Vehicle:
+    """The articulated bogie (BA) of a preset on a single-wheel table (half car body unless ``car_body=False``)."""
+    parameters = load_preset(preset) if isinstance(preset, str) else preset
+    return Vehicle(parameters, "articulated", table, **options)

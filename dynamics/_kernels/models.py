@@ -28,7 +28,8 @@ import numpy as np
 
 from . import interp
 from ._jit import jit
-from .wheelset_forces import new_scratch, wheelset_forces
+from .contact import axle_direction
+from .wheelset_forces import new_scratch, wheel_forces, wheelset_forces
 
 GRAVITY = 9.80665  # [m s-2]
 
@@ -51,6 +52,16 @@ BODY = FRAME + len(FRAME_STATE)
 
 MODEL_WHEELSET = 0
 MODEL_BOGIE = 1
+MODEL_ARTICULATED = 2
+#: The articulated bogie's block where the bogie model has its frame: the articulation point's
+#: lateral displacement, the articulation angle (front half-frame's yaw less the rear's) and
+#: their rates, kept consistent with the half-frames' coordinates.
+ARTICULATION_STATE = (
+    "articulation_lateral_displacement",
+    "articulation_angle",
+    "articulation_lateral_velocity",
+    "articulation_rate",
+)
 
 #: Track columns: curvature [m-1], track roll angle [rad] (cant and cross level, Rx sense:
 #: positive lifts the left rail), lateral alignment [m].
@@ -103,6 +114,10 @@ class ModelParameters(NamedTuple):
     free_spin: bool  # False: Omega = V / r0 (no rotation perturbation)
     with_contact_angle: bool  # False: no gravitational stiffness (textbook model)
     with_spin: bool  # False: no spin creepage
+    wheel_centre_offset: float  # articulated: track y of a centred left wheel's centre [m]
+    articulation_stiffness: float  # articulated: yaw stiffness between the half-frames [N m rad-1]
+    articulation_damping: float  # [N m s rad-1]
+    steering_gain: float  # articulated: wheel yaw relative to its half-frame per articulation angle [1]
 
 
 @jit
@@ -211,6 +226,144 @@ def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, supp
 
 
 @jit
+def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
+    """Secondary lateral force on the bogie at lateral ``y``, velocity ``vy``; the body's yaw and state.
+
+    Returns ``(force [N], body_yaw [rad], body_y [m], body_vy [m s-1])``: at the bogie the body's
+    axis is the chord to the other bogie, turned by ``-kappa * half_bogie_distance``; without
+    a body (it follows the track) its displacement and velocity are 0.
+    """
+    if p.body_mass > 0.0:
+        y_c, vy_c = x[BODY], x[BODY + 1]
+    else:
+        y_c = vy_c = 0.0
+    relative = y - y_c
+    force = -2.0 * (p.secondary_lateral_stiffness * relative + p.secondary_lateral_damping * (vy - vy_c))
+    force += bump_stop_force(relative, p.bump_clearance, bump_x, bump_f)
+    return force, -kappa * p.half_bogie_distance, y_c, vy_c
+
+
+@jit
+def _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
+                 acceleration, out_candidates, out_wheels):  # fmt: skip
+    """The articulated bogie (the seed paper's BA, reduced): two half-frames with a yaw joint.
+
+    Each half-frame carries one pair of independent wheels rigidly (no primary suspension)
+    and turns about the articulation point P at the bogie centre; the front pair sits at
+    ``+a``, the rear at ``-a`` (``a`` the half wheelbase). A linkage steers each pair by
+    ``steering_gain`` times the articulation angle ``alpha = psi_F - psi_R`` relative to its
+    half-frame (the front pair further into the turn, the rear pair out of it), each wheel
+    about its own centre, and a spring and damper act on ``alpha``. Every wheel has its own
+    contact from a single-wheel table (``ContactTable.from_single_wheel``) at its own pose:
+    the left and right wheels of a pair share no axle. Coordinates ``q = (y_P, psi_F, psi_R)``
+    with the mass matrix of the two half-frames (mass and yaw inertia each: half the frame's
+    plus a wheelset's), generalized forces by virtual work; the secondary suspension acts at
+    P (lateral, bump stop) and on each half-frame's yaw (half the bogie's yaw stiffness and
+    damping each) towards the half car body.
+    """
+    a, e, gain = p.half_wheelbase, p.wheel_centre_offset, p.steering_gain
+    kappa = track_at(track, track_start, track_step, s, T_KAPPA)
+    theta = track_at(track, track_start, track_step, s, T_THETA)
+    lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
+    transfer = p.carried_mass * lateral_acceleration * p.load_transfer_height / (2.0 * p.contact_half_distance)
+    y_p, v_p = x[FRAME], x[FRAME + 2]
+    alpha = x[WS_PSI] - x[N_WHEELSET + WS_PSI]
+    alpha_rate = x[WS_VPSI] - x[N_WHEELSET + WS_VPSI]
+    q_y = q_front = q_rear = 0.0
+    rolling = speed / p.rolling_radius
+    for w in range(2):
+        offset = w * N_WHEELSET
+        x_w = a if w == 0 else -a
+        steer_sign = 1.0 if w == 0 else -1.0
+        psi_f, rate_f = x[offset + WS_PSI], x[offset + WS_VPSI]
+        s_w = s + x_w
+        kappa_w = track_at(track, track_start, track_step, s_w, T_KAPPA)
+        relative_yaw = psi_f - kappa_w * x_w  # the half-frame's yaw relative to the track at the pair
+        steer = steer_sign * gain * alpha
+        steer_rate = steer_sign * gain * alpha_rate
+        frame_moment = 0.0
+        for side in range(2):
+            e_w = e if side == 0 else -e
+            # the wheel centre relative to its nominal place (the half-frame turns it about P,
+            # and inwards by e (1 - cos) about the pair's centre), then relative to the rails
+            y_centre = y_p + x_w * psi_f - 0.5 * kappa_w * x_w * x_w + e_w * (math.cos(relative_yaw) - 1.0)
+            vy_centre = v_p + x_w * rate_f - e_w * math.sin(relative_yaw) * rate_f
+            y_w, psi_w, vy_w = wheelset_state_relative_to_rails(
+                track, track_start, track_step, s_w, speed, y_centre, relative_yaw + steer, vy_centre
+            )
+            work = scratch[w]
+            fields, valid, active, pose, lookup_work, per_candidate = work
+            status = contact(sources[w], y_w, psi_w, fields, valid, active, pose, lookup_work)
+            if status != interp.OK:
+                return EVENT_LEFT_TABLE
+            n_pose = interp.N_POSE
+            psi_rate = rate_f + steer_rate
+            rise_rate = (
+                (pose[n_pose + 1 + side] * vy_w + pose[2 * n_pose + 1 + side] * psi_rate) if p.with_contact_angle
+                else 0.0
+            )  # fmt: skip
+            ax, ay, az = axle_direction(psi_w, 0.0)
+            spin = rolling + (x[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] if p.free_spin else 0.0)
+            centre_speed = speed * (1.0 - kappa_w * (y_centre + e_w)) - e_w * rate_f
+            radius = p.radius_l if side == 0 else p.radius_r
+            force_x, force_y, _, moment_z, axle_moment = wheel_forces(
+                law, fields[side], valid[side], side, per_candidate, p.wheel_load + (transfer if side == 0 else
+                -transfer), e_w + y_w, psi_w, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, 0.0, spin,
+                centre_speed, radius + pose[1 + side], ax, ay, az, p.shear_modulus, p.friction, p.reference_load,
+                p.with_contact_angle, p.with_spin, out_candidates[w, side], out_wheels[w, side],
+            )  # fmt: skip
+            q_y += force_y
+            frame_moment += x_w * force_y - e_w * force_x + moment_z
+            # the steering turns the wheel by steer_sign * gain * (psi_F - psi_R)
+            q_front += steer_sign * gain * moment_z
+            q_rear -= steer_sign * gain * moment_z
+            spin_rate = axle_moment / p.wheel_spin_inertia - acceleration / p.rolling_radius
+            dx[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] = spin_rate if p.free_spin else 0.0
+        if w == 0:
+            q_front += frame_moment
+        else:
+            q_rear += frame_moment
+    # the articulation's spring and damper, the secondary suspension, the track frame's inertia
+    joint = -(p.articulation_stiffness * alpha + p.articulation_damping * alpha_rate)
+    q_front += joint
+    q_rear -= joint
+    secondary, body_yaw, _, _ = _secondary(p, bump_x, bump_f, kappa, y_p, v_p, x)
+    q_y += secondary
+    half_mass = 0.5 * p.frame_mass + p.wheelset_mass
+    half_inertia = 0.5 * p.frame_yaw_inertia + p.wheelset_yaw_inertia
+    yaw_stiffness = p.secondary_longitudinal_stiffness * p.secondary_half_spacing**2 + 0.5 * p.secondary_yaw_stiffness
+    yaw_damping = p.secondary_longitudinal_damping * p.secondary_half_spacing**2
+    q_front += -yaw_stiffness * (x[WS_PSI] - body_yaw) - yaw_damping * x[WS_VPSI]
+    q_rear += -yaw_stiffness * (x[N_WHEELSET + WS_PSI] - body_yaw) - yaw_damping * x[N_WHEELSET + WS_VPSI]
+    q_y += 2.0 * half_mass * lateral_acceleration
+    q_front += half_mass * a * lateral_acceleration
+    q_rear -= half_mass * a * lateral_acceleration
+    # M q'' = Q with M = [[2m, m a, -m a], [m a, J, 0], [-m a, 0, J]], J = m a^2 + I (solved in closed form)
+    m, j = half_mass, half_mass * a * a + half_inertia
+    determinant = j * (2.0 * m * j - 2.0 * m * m * a * a)
+    acc_y = (j * j * q_y - m * a * j * q_front + m * a * j * q_rear) / determinant
+    acc_front = (q_front - m * a * acc_y) / j
+    acc_rear = (q_rear + m * a * acc_y) / j
+    track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
+    acc_front -= track_yaw
+    acc_rear -= track_yaw
+    front, rear = 0, N_WHEELSET
+    dx[front + WS_Y], dx[rear + WS_Y] = x[front + WS_VY], x[rear + WS_VY]
+    dx[front + WS_PSI], dx[rear + WS_PSI] = x[front + WS_VPSI], x[rear + WS_VPSI]
+    dx[front + WS_VY] = acc_y + a * acc_front
+    dx[rear + WS_VY] = acc_y - a * acc_rear
+    dx[front + WS_VPSI], dx[rear + WS_VPSI] = acc_front, acc_rear
+    dx[FRAME], dx[FRAME + 1] = x[FRAME + 2], x[FRAME + 3]
+    dx[FRAME + 2], dx[FRAME + 3] = acc_y, acc_front - acc_rear
+    if p.body_mass > 0.0:
+        dx[BODY] = x[BODY + 1]
+        dx[BODY + 1] = -secondary / p.body_mass + lateral_acceleration
+    else:
+        dx[BODY] = dx[BODY + 1] = 0.0
+    return EVENT_NONE
+
+
+@jit
 def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 
@@ -222,6 +375,9 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).
     """
     p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
+    if p.model == MODEL_ARTICULATED:
+        return _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx,
+                            s, speed, acceleration, out_candidates, out_wheels)  # fmt: skip
     if p.model == MODEL_WHEELSET:
         status, lateral, yaw, axle_l, axle_r, lateral_acceleration = wheelset_contact(
             p, contact, sources[0], scratch[0], law, track, track_start, track_step, x, 0, s, speed, out_candidates[0],
@@ -262,14 +418,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
         frame_moment -= spring_yaw + x_w * spring_y
     # Secondary suspension to the car body (at the bogie, the body's axis is the chord to
     # the other bogie: turned by -kappa * half_bogie_distance relative to the track here).
-    if p.body_mass > 0.0:
-        y_c, vy_c = x[BODY], x[BODY + 1]
-    else:
-        y_c = vy_c = 0.0
-    relative = y_f - y_c
-    secondary = -2.0 * (p.secondary_lateral_stiffness * relative + p.secondary_lateral_damping * (vy_f - vy_c))
-    secondary += bump_stop_force(relative, p.bump_clearance, bump_x, bump_f)
-    body_yaw = -kappa * p.half_bogie_distance
+    secondary, body_yaw, _, vy_c = _secondary(p, bump_x, bump_f, kappa, y_f, vy_f, x)
     yaw_stiffness = 2.0 * p.secondary_longitudinal_stiffness * p.secondary_half_spacing**2 + p.secondary_yaw_stiffness
     yaw_damping = 2.0 * p.secondary_longitudinal_damping * p.secondary_half_spacing**2
     secondary_moment = -yaw_stiffness * (psi_f - body_yaw) - yaw_damping * vpsi_f
@@ -291,7 +440,27 @@ def state_names(model: int) -> tuple[str, ...]:
     if model == MODEL_WHEELSET:
         return WHEELSET_STATE
     wheelsets = tuple(f"{name}_{w}" for w in range(2) for name in WHEELSET_STATE)
-    return wheelsets + FRAME_STATE + BODY_STATE
+    return wheelsets + (ARTICULATION_STATE if model == MODEL_ARTICULATED else FRAME_STATE) + BODY_STATE
+
+
+def consistent_articulated_state(x: np.ndarray, half_wheelbase: float) -> np.ndarray:
+    """An articulated bogie's state with its dependent entries set from the independent ones.
+
+    Independent: the articulation point (``FRAME``, ``FRAME + 2``) and the half-frames'
+    yaws and rates; dependent: each wheel pair's lateral displacement and velocity (the
+    point at ``+-half_wheelbase``) and the articulation angle and rate. The integrator keeps
+    these linear relations exactly once they hold.
+    """
+    x = x.copy()
+    a = half_wheelbase
+    front, rear = 0, N_WHEELSET
+    x[front + WS_Y] = x[FRAME] + a * x[front + WS_PSI]
+    x[rear + WS_Y] = x[FRAME] - a * x[rear + WS_PSI]
+    x[front + WS_VY] = x[FRAME + 2] + a * x[front + WS_VPSI]
+    x[rear + WS_VY] = x[FRAME + 2] - a * x[rear + WS_VPSI]
+    x[FRAME + 1] = x[front + WS_PSI] - x[rear + WS_PSI]
+    x[FRAME + 3] = x[front + WS_VPSI] - x[rear + WS_VPSI]
+    return x
 
 
 @jit

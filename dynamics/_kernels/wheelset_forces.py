@@ -94,6 +94,106 @@ def _contact_creep(law, f, side, normal, y, psi, y_dot, z_dot, yaw_rate, roll_ra
 
 
 @jit
+def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_dot, z_dot, yaw_rate, roll, roll_rate,
+                 spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
+                 with_contact_angle, with_spin, out_candidates, out_wheel):  # fmt: skip
+    """Contact forces on one wheel from its interpolated candidates.
+
+    ``fields`` (K, NF) and ``valid`` (K,) are the wheel's side of a lookup; ``per_candidate``
+    the work rows of :func:`new_scratch`. The wheel's vertical ``load`` [N] is shared among
+    the candidates (twice, the creep forces' vertical parts in the second share); creepages
+    are taken at each contact point relative to the reference point: track lateral position
+    ``y_ref`` [m], axle height ``axle_height`` [m], moving at ``speed`` forward, ``y_dot``
+    and ``z_dot`` [m s-1] across, turning at ``yaw_rate`` and ``roll_rate`` about track z
+    and x, and the wheel at ``spin_rate`` about the axle (``ax, ay, az``) [rad s-1]. Fills
+    ``out_candidates`` (K, N_CANDIDATE_FIELDS) and ``out_wheel`` (N_WHEEL_FIELDS,) as
+    :func:`wheelset_forces` does.
+
+    Returns
+    -------
+    force_x, force_y, force_z : float
+        Resultant of the wheel's contact forces, track axes. [N]
+    moment_z : float
+        Their moment about track z through the reference point. [N m]
+    axle_moment : float
+        Their moment about the axle. [N m]
+    """
+    gaps, angles, stiffness = per_candidate[0], per_candidate[1], per_candidate[2]
+    vertical_per_normal, normal, first_normal = per_candidate[3], per_candidate[4], per_candidate[5]
+    k_max = valid.shape[0]
+    sign = _NORMAL_Y[side]
+    for k in range(k_max):
+        gaps[k] = fields[k, interp.F_GAP]
+        angles[k] = fields[k, _F_ANGLE]
+        # A branch valid at only some corners of the cell fades in with its weight share w
+        # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces).
+        share = valid[k]
+        stiffness[k] = fields[k, _F_K] * share * share * (3.0 - 2.0 * share)
+        vertical_per_normal[k] = math.cos(angles[k])
+    share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid, normal)
+    for k in range(k_max):
+        _contact_creep(law, fields[k], side, normal[k], y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate, spin_rate,
+                       speed, roll, axle_height, shear_modulus, friction, reference_load, with_contact_angle,
+                       with_spin, out_candidates[k])  # fmt: skip
+    if with_contact_angle:
+        # The creep forces' vertical parts carry load too: share it once more with them,
+        # keeping each creep force's ratio to its normal force (the balance uses that ratio).
+        for k in range(k_max):
+            if normal[k] > 0.0:
+                ratio = out_candidates[k, C_FY] / normal[k]
+                vertical_per_normal[k] = math.cos(angles[k]) - sign * math.sin(angles[k]) * ratio
+            first_normal[k] = normal[k]
+        share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid, normal)
+        for k in range(k_max):
+            out = out_candidates[k]
+            if first_normal[k] > 0.0 and normal[k] > 0.0:
+                scale = normal[k] / first_normal[k]
+                out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = (
+                    normal[k],
+                    out[C_FX] * scale,
+                    out[C_FY] * scale,
+                    out[C_MZ] * scale,
+                )
+            elif first_normal[k] > 0.0 or normal[k] > 0.0:  # out of, or into, contact in the second share
+                _contact_creep(law, fields[k], side, normal[k], y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate,
+                               spin_rate, speed, roll, axle_height, shear_modulus, friction, reference_load,
+                               with_contact_angle, with_spin, out)  # fmt: skip
+    wheel_x = wheel_y = wheel_z = moment_z = axle_moment = wear = power = 0.0
+    flange_angle = 0.0
+    for k in range(k_max):
+        if normal[k] <= 0.0:
+            continue
+        f = fields[k]
+        out = out_candidates[k]
+        delta = f[_F_ANGLE] if with_contact_angle else 0.0
+        sd, cd = math.sin(delta), math.cos(delta)
+        # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact
+        force_x = out[C_FX]
+        force_y = normal[k] * sign * sd + out[C_FY] * cd
+        force_z = normal[k] * cd - out[C_FY] * sign * sd
+        px, py, pz = f[_F_CONTACT[0]], f[_F_CONTACT[1]] - y_ref, f[_F_CONTACT[2]] - axle_height
+        # moment of the force about the reference point plus the spin moment about the normal
+        mx = py * force_z - pz * force_y
+        my = pz * force_x - px * force_z + out[C_MZ] * sign * sd
+        mz = px * force_y - py * force_x + out[C_MZ] * cd
+        wheel_x += force_x
+        wheel_y += force_y
+        wheel_z += force_z
+        moment_z += mz
+        axle_moment += mx * ax + my * ay + mz * az
+        wear += wear_number(out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN], False)
+        power += dissipated_power(speed, out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN])
+        if normal[k] * cd > LOADED_SHARE * load:
+            flange_angle = max(flange_angle, f[_F_ANGLE])
+    out_wheel[W_LATERAL] = sign * wheel_y  # on the rail, towards the field side
+    out_wheel[W_VERTICAL] = wheel_z
+    out_wheel[W_FLANGE_ANGLE] = flange_angle
+    out_wheel[W_WEAR] = wear
+    out_wheel[W_POWER] = power
+    return wheel_x, wheel_y, wheel_z, moment_z, axle_moment
+
+
+@jit
 def wheelset_forces(
     contact, source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
     with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate_l, spin_rate_r, speed, load_l, load_r, out_candidates,
@@ -163,87 +263,21 @@ def wheelset_forces(
     n_pose = interp.N_POSE
     roll_rate = (pose[n_pose] * y_dot + pose[2 * n_pose] * psi_dot) if with_contact_angle else 0.0
     ax, ay, az = axle_direction(psi, roll)
-    gaps, angles, stiffness = per_candidate[0], per_candidate[1], per_candidate[2]
-    vertical_per_normal, normal, first_normal = per_candidate[3], per_candidate[4], per_candidate[5]
-    k_max = valid.shape[1]
     lateral = yaw = axle_l = axle_r = 0.0
     for side in range(2):
-        load = load_l if side == 0 else load_r
-        spin_rate = spin_rate_l if side == 0 else spin_rate_r
-        axle_height = (radius_l if side == 0 else radius_r) + pose[1 + side]
         rise_rate = (
             (pose[n_pose + 1 + side] * y_dot + pose[2 * n_pose + 1 + side] * psi_dot) if with_contact_angle else 0.0
         )
-        sign = _NORMAL_Y[side]
-        for k in range(k_max):
-            gaps[k] = fields[side, k, interp.F_GAP]
-            angles[k] = fields[side, k, _F_ANGLE]
-            # A branch valid at only some corners of the cell fades in with its weight share w
-            # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces).
-            share = valid[side, k]
-            stiffness[k] = fields[side, k, _F_K] * share * share * (3.0 - 2.0 * share)
-            vertical_per_normal[k] = math.cos(angles[k])
-        share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid[side], normal)
-        for k in range(k_max):
-            _contact_creep(law, fields[side, k], side, normal[k], y, psi, y_dot, rise_rate, yaw_rate, roll_rate,
-                           spin_rate, speed, roll, axle_height, shear_modulus, friction, reference_load,
-                           with_contact_angle, with_spin, out_candidates[side, k])  # fmt: skip
-        if with_contact_angle:
-            # The creep forces' vertical parts carry load too: share it once more with them,
-            # keeping each creep force's ratio to its normal force (the balance uses that ratio).
-            for k in range(k_max):
-                if normal[k] > 0.0:
-                    ratio = out_candidates[side, k, C_FY] / normal[k]
-                    vertical_per_normal[k] = math.cos(angles[k]) - sign * math.sin(angles[k]) * ratio
-                first_normal[k] = normal[k]
-            share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid[side], normal)
-            for k in range(k_max):
-                out = out_candidates[side, k]
-                if first_normal[k] > 0.0 and normal[k] > 0.0:
-                    scale = normal[k] / first_normal[k]
-                    out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = (
-                        normal[k],
-                        out[C_FX] * scale,
-                        out[C_FY] * scale,
-                        out[C_MZ] * scale,
-                    )
-                elif first_normal[k] > 0.0 or normal[k] > 0.0:  # out of, or into, contact in the second share
-                    _contact_creep(law, fields[side, k], side, normal[k], y, psi, y_dot, rise_rate, yaw_rate,
-                                   roll_rate, spin_rate, speed, roll, axle_height, shear_modulus, friction,
-                                   reference_load, with_contact_angle, with_spin, out)  # fmt: skip
-        wheel_y = wheel_z = wear = power = 0.0
-        flange_angle = 0.0
-        for k in range(k_max):
-            if normal[k] <= 0.0:
-                continue
-            f = fields[side, k]
-            out = out_candidates[side, k]
-            delta = f[_F_ANGLE] if with_contact_angle else 0.0
-            sd, cd = math.sin(delta), math.cos(delta)
-            # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact
-            force_x = out[C_FX]
-            force_y = normal[k] * sign * sd + out[C_FY] * cd
-            force_z = normal[k] * cd - out[C_FY] * sign * sd
-            px, py, pz = f[_F_CONTACT[0]], f[_F_CONTACT[1]] - y, f[_F_CONTACT[2]] - axle_height
-            # moment of the force about the wheelset centre plus the spin moment about the normal
-            mx = py * force_z - pz * force_y
-            my = pz * force_x - px * force_z + out[C_MZ] * sign * sd
-            mz = px * force_y - py * force_x + out[C_MZ] * cd
-            lateral += force_y
-            yaw += mz
-            if side == 0:
-                axle_l += mx * ax + my * ay + mz * az
-            else:
-                axle_r += mx * ax + my * ay + mz * az
-            wheel_y += force_y
-            wheel_z += force_z
-            wear += wear_number(out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN], False)
-            power += dissipated_power(speed, out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN])
-            if normal[k] * cd > LOADED_SHARE * load:
-                flange_angle = max(flange_angle, f[_F_ANGLE])
-        out_wheels[side, W_LATERAL] = sign * wheel_y  # on the rail, towards the field side
-        out_wheels[side, W_VERTICAL] = wheel_z
-        out_wheels[side, W_FLANGE_ANGLE] = flange_angle
-        out_wheels[side, W_WEAR] = wear
-        out_wheels[side, W_POWER] = power
+        _, force_y, _, moment_z, axle_moment = wheel_forces(
+            law, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r, y, psi, y_dot,
+            rise_rate, yaw_rate, roll, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
+            (radius_l if side == 0 else radius_r) + pose[1 + side], ax, ay, az, shear_modulus, friction,
+            reference_load, with_contact_angle, with_spin, out_candidates[side], out_wheels[side],
+        )  # fmt: skip
+        lateral += force_y
+        yaw += moment_z
+        if side == 0:
+            axle_l = axle_moment
+        else:
+            axle_r = axle_moment
     return interp.OK, lateral, yaw, axle_l, axle_r

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import contact_tables as ct
+import dynamics
 from contact_tables.errors import TableSchemaError
 from dynamics import ContactTable
 from dynamics.cli import main
@@ -127,8 +128,10 @@ def test_single_wheel_table_round_trip_and_refusals(tmp_path):
     np.testing.assert_array_equal(again["s_wheel"].values, wheel["s_wheel"].values)
     with pytest.raises(TableSchemaError, match="missing variable 'contact_angle'"):
         ct.write_table(wheel.drop_vars("contact_angle"), tmp_path / "bad.nc")
-    with pytest.raises(TableMismatchError, match="single_wheel table; the wheelset, bogie"):
-        ContactTable.from_dataset(wheel)
+    packed = ContactTable.from_dataset(wheel)  # a pair of such wheels, for the articulated bogie
+    assert packed.single_wheel
+    with pytest.raises(TableMismatchError, match="the bogie model takes a wheelset table"):
+        dynamics.presets.bogie("manchester-1", packed)
     with pytest.raises(ct.AssemblyError, match="side='middle'"):
         ct.build_single_wheel_table(ASSEMBLY, [0.0], [0.0], [0.0], side="middle")
 

@@ -84,7 +84,7 @@ def test_critical_speed_command(config, tmp_path, capsys):
 @pytest.mark.parametrize(
     ("change", "message"),
     [
-        (('model = "bogie"', 'model = "tram"'), "[vehicle] model = 'tram'; accepted: bogie, wheelset"),
+        (('model = "bogie"', 'model = "tram"'), "[vehicle] model = 'tram'; accepted: articulated, bogie, wheelset"),
         (('creep = "polach"', 'creep = "coulomb"'), "[contact] creep = 'coulomb'; accepted: kalker_linear"),
         (("speed = 30.0", "sped = 30.0"), "[run]: unknown key(s) sped; accepted: duration"),
         (('type = "straight"', 'type = "spiral"'), "section 1: type = 'spiral'; accepted: straight, curve"),

@@ -3,12 +3,13 @@
 Fisette et al. (shared/reference, section 3 and figure 11) find that the bogie with rigid
 wheelsets runs centred on straight track but dissipates clearly more contact power in the
 curves, while the independent-wheel bogies rely on the flanges to be guided and dissipate
-less in curves. The paper gives no numbers for these, so the assertions are its qualitative
-findings on the numbers this case produces; the case (vehicle preset, trajectory, speed,
-irregularity, initial offset) was frozen in its files before they were written. Measured:
-BW 9.9 kW against BI 7.6 kW in either curve (31 % more), no BW flange contact on the
-straights, BI flanging 1.5-2.5 % of each straight after a curve, its lateral rms 1.6 times
-BW's there.
+less in curves; the articulated one deforms in curves (less angle of attack, less wear) but
+is unstable on straight track, where its flanges guide it. The paper gives no numbers for
+these, so the assertions are its qualitative findings on the numbers this case produces; the
+case (vehicle preset with its linkage, trajectory, speed, irregularity, initial offset) was
+frozen in its files before they were written. Measured: in either curve BW 9.9 kW, BI 7.6
+kW, BA 3.5 kW; on the straights no BW flange contact, BI flanging 1.5-2.5 % of each straight
+after a curve (its lateral rms 1.6 times BW's), BA flanging 82-85 % of every straight.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import xarray as xr
 
 import dynamics
 from dynamics.cli import main
@@ -49,7 +51,7 @@ def _straights_after_curves(summary, direction):
 
 def test_every_run_covers_the_trajectory(comparison):
     config, results, _ = comparison
-    assert set(results) == {("BW", "go"), ("BW", "back"), ("BI", "go"), ("BI", "back")}
+    assert set(results) == {(bogie, way) for bogie in ("BW", "BI", "BA") for way in ("go", "back")}
     for result in results.values():
         assert result.attrs["event"] == "none"
         assert float(result["distance"][-1]) > config.track.length - 10.0
@@ -74,15 +76,24 @@ def test_independent_wheel_bogie_is_guided_by_the_flanges_after_the_curves(compa
     assert float(rms.sel(bogie="BI")) > 1.2 * float(rms.sel(bogie="BW"))
 
 
+def test_articulated_bogie_is_guided_by_its_flanges_on_every_straight(comparison):
+    _, _, summary = comparison
+    straights = [label for label in summary["section"].values if label.startswith("ST")]
+    assert float(summary["flange_time_fraction"].sel(bogie="BA", section=straights).min()) > 0.5
+
+
 def test_wheelset_bogie_dissipates_clearly_more_in_the_curves(comparison):
     _, _, summary = comparison
     curves = [label for label in summary["section"].values if not label.startswith("ST")]
     power = summary["mean_dissipated_power"].sel(section=curves)
-    ratio = power.sel(bogie="BW") / power.sel(bogie="BI")
-    assert float(ratio.min()) > 1.2
-    # and on the straights both dissipate little: under 1 % of their curving power
+    assert float((power.sel(bogie="BW") / power.sel(bogie="BI")).min()) > 1.2
+    # the articulated bogie, deformed in the curves, least of all
+    assert float((power.sel(bogie="BI") / power.sel(bogie="BA")).min()) > 1.2
+    # and on the straights the wheelset and the independent-wheel bogie dissipate little:
+    # under 1 % of their curving power
     straights = [label for label in summary["section"].values if label.startswith("ST")]
-    assert float(summary["mean_dissipated_power"].sel(section=straights).max()) < 0.01 * float(power.min())
+    on_straights = summary["mean_dissipated_power"].sel(section=straights, bogie=["BW", "BI"])
+    assert float(on_straights.max()) < 0.01 * float(power.sel(bogie=["BW", "BI"]).min())
 
 
 def test_reverse_track_mirrors_the_curves_and_the_irregularities():
@@ -113,14 +124,21 @@ def test_compare_bogies_cli_writes_runs_summary_and_plots(tmp_path, monkeypatch,
     short = text.split("[[track]]")[0] + (
         "[[track]]\ntype = \"straight\"\nlength = 30.0\n\n[[track]]\ntype = \"curve\"\nradius = 50.0\nlength = 10.0\n"
         "cant = 0.05\ntransition = 10.0\n\n[run]\nspeed = 8.0\noutput_step = 0.01\n\n[comparison]\n"
-        "bogies = [\"BW\", \"BI\"]\ndirections = [\"go\"]\n"
+        "bogies = [\"BW\", \"BI\", \"BA\"]\ndirections = [\"go\"]\n"
     )  # fmt: skip
     config.write_text(short)
-    assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out"), "--no-progress"]) == 0
+    assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out"), "--no-progress", "--sweep",
+                 "steering_gain=0,-0.5"]) == 0  # fmt: skip
     out = capsys.readouterr().out
-    assert "wrote 2 runs and summary.nc" in out and "BI    go   LC1" in out
-    for name in ("BW_go.nc", "BI_go.nc", "summary.nc", "rolling_radius.png", "lateral.png", "power.png"):
+    assert "wrote 3 runs and summary.nc" in out and "BA    go   LC1" in out and "against steering_gain" in out
+    for name in ("BW_go.nc", "BI_go.nc", "BA_go.nc", "summary.nc", "rolling_radius.png", "lateral.png", "power.png",
+                 "sweep.nc", "sweep.png"):  # fmt: skip
         assert (tmp_path / "out" / name).is_file(), name
+    sweep = xr.open_dataset(tmp_path / "out" / "sweep.nc")
+    assert sweep["least_damping"].sel(value=0.0) > sweep["least_damping"].sel(value=-0.5)
+    sweep.close()
+    assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out"), "--sweep", "steering_gain=a"]) == 2
+    assert "expected PARAMETER=V1,V2" in capsys.readouterr().err
     config.write_text(short.replace('model = "bogie"', 'model = "wheelset"'))
     assert main(["compare-bogies", str(config), "-o", str(tmp_path / "out2"), "--no-progress"]) == 2
     assert "needs [vehicle] model = 'bogie'" in capsys.readouterr().err
