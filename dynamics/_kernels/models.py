@@ -227,11 +227,11 @@ def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, supp
 
 @jit
 def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
-    """Secondary lateral force on the bogie at lateral ``y``, velocity ``vy``; the body's yaw and state.
+    """Secondary lateral force on the bogie at lateral ``y``, velocity ``vy``, and the body's yaw there.
 
-    Returns ``(force [N], body_yaw [rad], body_y [m], body_vy [m s-1])``: at the bogie the body's
-    axis is the chord to the other bogie, turned by ``-kappa * half_bogie_distance``; without
-    a body (it follows the track) its displacement and velocity are 0.
+    Returns ``(force [N], body_yaw [rad])``: the half car body (state ``x[BODY:]``; without
+    one it follows the track) pulls through springs, dampers and the bump stop; at the bogie
+    its axis is the chord to the other bogie, turned by ``-kappa * half_bogie_distance``.
     """
     if p.body_mass > 0.0:
         y_c, vy_c = x[BODY], x[BODY + 1]
@@ -240,7 +240,7 @@ def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
     relative = y - y_c
     force = -2.0 * (p.secondary_lateral_stiffness * relative + p.secondary_lateral_damping * (vy - vy_c))
     force += bump_stop_force(relative, p.bump_clearance, bump_x, bump_f)
-    return force, -kappa * p.half_bogie_distance, y_c, vy_c
+    return force, -kappa * p.half_bogie_distance
 
 
 @jit
@@ -254,7 +254,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
     ``steering_gain`` times the articulation angle ``alpha = psi_F - psi_R`` relative to its
     half-frame (the front pair further into the turn, the rear pair out of it), each wheel
     about its own centre, and a spring and damper act on ``alpha``. Every wheel has its own
-    contact from a single-wheel table (``ContactTable.from_single_wheel``) at its own pose:
+    contact from a packed single-wheel table (``dynamics.ContactTable``) at its own pose:
     the left and right wheels of a pair share no axle. Coordinates ``q = (y_P, psi_F, psi_R)``
     with the mass matrix of the two half-frames (mass and yaw inertia each: half the frame's
     plus a wheelset's), generalized forces by virtual work; the secondary suspension acts at
@@ -327,7 +327,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
     joint = -(p.articulation_stiffness * alpha + p.articulation_damping * alpha_rate)
     q_front += joint
     q_rear -= joint
-    secondary, body_yaw, _, _ = _secondary(p, bump_x, bump_f, kappa, y_p, v_p, x)
+    secondary, body_yaw = _secondary(p, bump_x, bump_f, kappa, y_p, v_p, x)
     q_y += secondary
     half_mass = 0.5 * p.frame_mass + p.wheelset_mass
     half_inertia = 0.5 * p.frame_yaw_inertia + p.wheelset_yaw_inertia
@@ -418,7 +418,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
         frame_moment -= spring_yaw + x_w * spring_y
     # Secondary suspension to the car body (at the bogie, the body's axis is the chord to
     # the other bogie: turned by -kappa * half_bogie_distance relative to the track here).
-    secondary, body_yaw, _, vy_c = _secondary(p, bump_x, bump_f, kappa, y_f, vy_f, x)
+    secondary, body_yaw = _secondary(p, bump_x, bump_f, kappa, y_f, vy_f, x)
     yaw_stiffness = 2.0 * p.secondary_longitudinal_stiffness * p.secondary_half_spacing**2 + p.secondary_yaw_stiffness
     yaw_damping = 2.0 * p.secondary_longitudinal_damping * p.secondary_half_spacing**2
     secondary_moment = -yaw_stiffness * (psi_f - body_yaw) - yaw_damping * vpsi_f
@@ -428,7 +428,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     dx[FRAME + 2] = (frame_force + secondary) / p.frame_mass + frame_acceleration
     dx[FRAME + 3] = (frame_moment + secondary_moment) / p.frame_yaw_inertia - track_yaw
     if p.body_mass > 0.0:
-        dx[BODY] = vy_c
+        dx[BODY] = x[BODY + 1]
         dx[BODY + 1] = -secondary / p.body_mass + frame_acceleration
     else:
         dx[BODY] = dx[BODY + 1] = 0.0

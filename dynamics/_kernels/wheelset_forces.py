@@ -3,8 +3,9 @@
 One call interpolates the table (or searches the contact) at the wheelset's pose relative
 to the rails, shares each wheel's vertical load among its candidates
 (:func:`share_normal_load`), evaluates the creepages and the creep law at every loaded
-candidate and sums the forces into the lateral force, the yaw moment and the moment about
-the axle (track axes, wheelset centre).
+candidate and sums the forces into the lateral force, the yaw moment and each wheel's moment
+about the axle (track axes, wheelset centre). :func:`wheel_forces` does this for one wheel
+about a given reference point (the articulated bogie's wheels, which share no axle).
 Frames and signs: ``docs/conventions.md`` and :mod:`dynamics._kernels.contact`.
 
 The wheelset's roll and height follow the table (quasi-static vertical equilibrium); their
