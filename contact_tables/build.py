@@ -146,12 +146,12 @@ class _NoBar:
         pass
 
 
-def _progress(total: int, enabled: bool):
+def _progress(total: int, enabled: bool, unit: str = "psi column", desc: str = "contact table"):
     if not enabled:
         return _NoBar()
     from tqdm.auto import tqdm
 
-    return tqdm(total=total, unit="psi column", desc="contact table")
+    return tqdm(total=total, unit=unit, desc=desc)
 
 
 def build_table(

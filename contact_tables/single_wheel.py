@@ -116,7 +116,7 @@ def build_single_wheel_table(
     wheel[:, search.ETA, :] -= centre
     packed = packed._replace(wheel=wheel, wheel_offset=np.zeros(2))
     track_y = centre + y
-    bar = _progress(phi.size, progress)
+    bar = _progress(phi.size, progress, unit="roll angle", desc="single-wheel table")
     layers = []
     for roll in phi:
         raw = run_scan(packed, track_y, psi, wheel_assembly, spec, fixed_roll=float(roll), sides=1)
