@@ -1,4 +1,4 @@
-"""``wheelrail build | inspect | jumps | conicity``: contact tables from the command line.
+"""``wheelrail build | batch | inspect | jumps | conicity``: contact tables from the command line.
 
 Mounted by :mod:`dynamics.cli`. Grids on the command line are in mm and mrad (the flags say
 so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the grid and
@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import time
 import tomllib
 from fractions import Fraction
 from pathlib import Path
@@ -123,7 +124,7 @@ def _add_assembly_options(parser: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``build``, ``inspect``, ``jumps`` and ``conicity`` to a ``wheelrail`` parser."""
+    """Add ``build``, ``batch``, ``inspect``, ``jumps`` and ``conicity`` to a ``wheelrail`` parser."""
     build = subparsers.add_parser("build", help="build a contact table (NetCDF)")
     _add_assembly_options(build)
     build.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default -12:12:0.1)")
@@ -145,6 +146,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     build.add_argument("--no-progress", action="store_true", help="no progress bar")
     build.add_argument("-o", "--output", type=Path, required=True, help="NetCDF file to write (atomically)")
     build.set_defaults(handler=_build, runner=run)
+
+    batch = subparsers.add_parser("batch", help="build the tables of many wheel/rail pairs on dask (CSV of pairs)")
+    batch.add_argument("pairs", type=Path, help="CSV: id, wheel, rail (or per side), assembly overrides in SI")
+    batch.add_argument("-o", "--output", type=Path, required=True, help="folder for ROW.nc, summary.csv, summary.nc")
+    where = batch.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler (tcp://host:8786); default local")
+    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    batch.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default -12:12:0.1)")
+    batch.add_argument("--psi", help="yaw angles MIN:MAX:STEP in mrad (default -30:30:2.5)")
+    batch.add_argument("--smooth", type=float, metavar="MM", help="noise filter of the geometry (measured profiles)")
+    batch.add_argument("--no-progress", action="store_true", help="no progress bar")
+    batch.set_defaults(handler=_batch, runner=run)
 
     inspect = subparsers.add_parser("inspect", help="summarise a contact table")
     inspect.add_argument("table", type=Path)
@@ -180,6 +193,25 @@ def _build(args: argparse.Namespace) -> int:
     write_table(table, args.output)
     print(f"wrote {args.output}: {poses} poses in {table.attrs['build_seconds']:.2f} s")
     return 0
+
+
+def _batch(args: argparse.Namespace) -> int:
+    from .batch import build_many, read_pairs
+
+    rows = read_pairs(args.pairs)
+    spec = ScanSpec(geometry_wavelength=args.smooth * 1e-3) if args.smooth is not None else ScanSpec()
+    y = _range(args.y, 1e-3, "y") if args.y else DEFAULT_Y
+    psi = _range(args.psi, 1e-3, "psi") if args.psi else DEFAULT_PSI
+    started = time.perf_counter()
+    summary = build_many(rows, args.output, scheduler=args.scheduler, workers=args.workers, y=y, psi=psi, spec=spec,
+                         progress=not args.no_progress)  # fmt: skip
+    status = summary["status"].values
+    counts = {name: int(np.count_nonzero(status == name)) for name in ("built", "skipped", "failed")}
+    print(f"{len(rows)} rows in {time.perf_counter() - started:.1f} s: {counts['built']} built, {counts['skipped']} "
+          f"skipped, {counts['failed']} failed; summary in {args.output / 'summary.csv'}")  # fmt: skip
+    for n in np.flatnonzero(status == "failed"):
+        print(f"failed {summary['id'].values[n]}: {summary['message'].values[n]}", file=sys.stderr)
+    return 1 if counts["failed"] else 0
 
 
 def _format_jump(column, label: str, k: int) -> str:

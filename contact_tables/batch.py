@@ -1,0 +1,267 @@
+"""Many contact tables at once, on ``dask.distributed``: resumable, idempotent, fault-isolated.
+
+A batch is a list of rows, each a wheelset on a track: its wheel and rail profiles (registry
+names with options, or files) and assembly overrides (``flange_back``, ``nominal_radius``,
+per-side profiles and radii ...), read from a CSV by :func:`read_pairs`. :func:`build_many`
+builds every row's table on a ``dask.distributed`` client (a ``LocalCluster`` of one-thread
+worker processes, numba on one thread each, unless a client or a scheduler address is given)
+and writes ``ROW.nc`` per row, atomically. A row whose table already exists with the same
+input key (the sha256 of the assembly with its profiles' hashes, the grid and the scan
+settings) is skipped, so an interrupted batch continues where it stopped and a second run
+does nothing. A row that fails (a bad profile file, a failed search) fails alone, with its
+message; a worker that dies has its row run again by the scheduler. ``summary.csv`` and
+``summary.nc`` list every row: status, message (the error, or the build's warnings), output
+and the table's headline numbers.
+"""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import os
+import re
+import time
+import traceback
+import warnings
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from profiles_db.io import atomic_output
+
+from .assembly import Assembly
+from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
+from .errors import AssemblyError
+from .io import write_table
+
+__all__ = ["BatchRow", "read_pairs", "build_many", "SUMMARY_COLUMNS"]
+
+#: Columns of a pairs CSV that name profiles (registry NAME[:key=value] or a file path).
+PROFILE_COLUMNS = ("wheel", "rail", "wheel_left", "wheel_right", "rail_left", "rail_right")
+#: Numeric assembly overrides a pairs CSV may carry.
+NUMBER_COLUMNS = ("inclination", "gauge", "flange_back", "tape_offset", "nominal_radius", "nominal_radius_left",
+                  "nominal_radius_right", "reference_load")  # fmt: skip
+#: The summary's columns, in order.
+SUMMARY_COLUMNS = ("id", "status", "message", "output", "input_key", "equivalent_conicity_2mm",
+                   "equivalent_conicity_3mm", "equivalent_conicity_4mm", "jump_y_left", "jump_y_right",
+                   "max_contact_angle", "flangeway_clearance", "build_seconds")  # fmt: skip
+_HEADLINES = SUMMARY_COLUMNS[5:12]
+
+
+@dataclass(frozen=True)
+class BatchRow:
+    """One wheelset of a batch: an id, profile specs and assembly overrides (SI)."""
+
+    id: str
+    profiles: dict[str, str]
+    overrides: dict[str, float] = field(default_factory=dict)
+
+
+def read_pairs(path: str | Path) -> list[BatchRow]:
+    """Read a pairs CSV: a header line, then a row per wheelset.
+
+    Columns: ``id`` (optional; default the row number), ``wheel`` and ``rail`` (or the
+    per-side ``wheel_left`` ... ``rail_right``), and optional assembly overrides
+    (:data:`NUMBER_COLUMNS`, SI: metres, tangent for the inclination). A relative profile
+    path is taken from the CSV's folder. Raises ``AssemblyError`` naming the file, line and
+    column for an unknown column, a bad number or a duplicate id.
+    """
+    path = Path(path)
+    rows: list[BatchRow] = []
+    with path.open(newline="", encoding="utf-8") as stream:
+        reader = csv.DictReader(line for line in stream if line.strip() and not line.lstrip().startswith("#"))
+        unknown = set(reader.fieldnames or ()) - {"id", *PROFILE_COLUMNS, *NUMBER_COLUMNS}
+        if unknown:
+            raise AssemblyError(f"{path}: unknown column(s) {sorted(unknown)}; accepted: id, "
+                                f"{', '.join(PROFILE_COLUMNS)}, {', '.join(NUMBER_COLUMNS)}")  # fmt: skip
+        for number, record in enumerate(reader, start=2):
+            row_id = (record.get("id") or "").strip() or f"row{number - 1:05d}"
+            profiles = {}
+            for key in PROFILE_COLUMNS:
+                value = (record.get(key) or "").strip()
+                if value:
+                    candidate = path.parent / value
+                    profiles[key] = str(candidate) if candidate.exists() else value
+            overrides = {}
+            for key in NUMBER_COLUMNS:
+                value = (record.get(key) or "").strip()
+                if value:
+                    try:
+                        overrides[key] = float(value)
+                    except ValueError:
+                        raise AssemblyError(f"{path}:{number}: column {key} = {value!r} is not a number") from None
+            if any(row.id == row_id for row in rows):
+                raise AssemblyError(f"{path}:{number}: duplicate id {row_id!r}")
+            rows.append(BatchRow(row_id, profiles, overrides))
+    return rows
+
+
+def _file_name(row_id: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", row_id) + ".nc"
+
+
+def _input_key(assembly: Assembly, y: np.ndarray, psi: np.ndarray, spec: ScanSpec) -> str:
+    text = json.dumps([assembly.to_json(), y.tolist(), psi.tolist(), asdict(spec)], sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def _existing_key(path: Path) -> str | None:
+    if not path.is_file():
+        return None
+    try:
+        with xr.open_dataset(path, engine="netcdf4") as table:
+            return table.attrs.get("batch_input_key")
+    except (OSError, ValueError):
+        return None  # unreadable (an earlier crash cannot leave one: writes are atomic): rebuild
+
+
+def build_row(row: BatchRow, out_dir: str, y: np.ndarray, psi: np.ndarray, spec: ScanSpec) -> dict:
+    """Build (or skip) one row's table; never raises: the outcome is in the returned summary row."""
+    from profiles_db.cli import resolve_profile
+
+    started = time.perf_counter()
+    outcome: dict[str, object] = {"id": row.id, "output": "", "input_key": "", "message": ""}
+    try:
+        profiles = {key: resolve_profile(value) for key, value in row.profiles.items()}
+        assembly = Assembly(**profiles, **row.overrides)
+        key = _input_key(assembly, y, psi, spec)
+        path = Path(out_dir) / _file_name(row.id)
+        outcome.update(input_key=key, output=str(path))
+        if _existing_key(path) == key:
+            with xr.open_dataset(path, engine="netcdf4") as table:
+                outcome.update({name: table.attrs.get(name) for name in _HEADLINES}, status="skipped")
+            return outcome
+        with warnings.catch_warnings(record=True) as caught:  # a row's warnings go into its summary row
+            warnings.simplefilter("always")
+            table = build_table(assembly, y, psi, spec=spec, progress=False)
+        outcome["message"] = "; ".join(dict.fromkeys(str(warning.message) for warning in caught))
+        table.attrs["batch_input_key"] = key
+        table.attrs["batch_row"] = row.id
+        write_table(table, path)
+        outcome.update({name: table.attrs.get(name) for name in _HEADLINES}, status="built")
+    except Exception as error:  # noqa: BLE001 - a row's failure is its own (fault isolation)
+        where = traceback.extract_tb(error.__traceback__)[-1]
+        outcome.update(status="failed", message=f"{type(error).__name__}: {error} ({Path(where.filename).name}:"
+                                                f"{where.lineno})")  # fmt: skip
+    outcome["build_seconds"] = round(time.perf_counter() - started, 3)
+    return outcome
+
+
+def _client(client, scheduler: str | None, workers: int | None):
+    """The dask client to use and whether this call owns it (and must close it)."""
+    if client is not None:
+        return client, False
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler:
+        return Client(scheduler), True
+    cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                           env={"NUMBA_NUM_THREADS": "1"}, dashboard_address=None)  # fmt: skip
+    return Client(cluster), True
+
+
+def build_many(
+    rows: list[BatchRow],
+    out_dir: str | Path,
+    *,
+    client=None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    y=None,
+    psi=None,
+    spec: ScanSpec | None = None,
+    progress: bool = True,
+) -> xr.Dataset:
+    """Build every row's table on a dask cluster; write ``ROW.nc``, ``summary.csv`` and ``summary.nc``.
+
+    Parameters
+    ----------
+    rows : list of BatchRow
+        :func:`read_pairs`.
+    out_dir : path
+        Output folder (created).
+    client : dask.distributed.Client, optional
+        Use this client; else connect to ``scheduler`` (an address), else start a
+        ``LocalCluster`` of ``workers`` one-thread processes (default: one per core).
+    y, psi : array_like, optional
+        The grid of every table (defaults as :func:`contact_tables.build_table`). [m], [rad]
+    spec : ScanSpec, optional
+        Scan settings of every table.
+    progress : bool
+        A progress bar of rows done, with the built, skipped and failed counts.
+
+    Returns
+    -------
+    xarray.Dataset
+        The summary over ``row`` (:data:`SUMMARY_COLUMNS`).
+    """
+    from dask.distributed import as_completed
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    y = np.asarray(DEFAULT_Y if y is None else y, dtype=float)
+    psi = np.asarray(DEFAULT_PSI if psi is None else psi, dtype=float)
+    spec = spec or ScanSpec()
+    client, owned = _client(client, scheduler, workers)
+    outcomes: dict[str, dict] = {}
+    try:
+        futures = {client.submit(build_row, row, str(out_dir), y, psi, spec, pure=False, key=f"row-{n}-{row.id}"): row
+                   for n, row in enumerate(rows)}  # fmt: skip
+        bar = _bar(len(rows), progress)
+        for future in as_completed(futures):
+            row = futures[future]
+            try:
+                outcomes[row.id] = future.result()
+            except Exception as error:  # noqa: BLE001 - e.g. the task's workers kept dying
+                outcomes[row.id] = {"id": row.id, "status": "failed", "message": f"{type(error).__name__}: {error}"}
+            counts = {status: sum(o.get("status") == status for o in outcomes.values())
+                      for status in ("built", "skipped", "failed")}  # fmt: skip
+            bar.set_postfix(counts, refresh=False)
+            bar.update(1)
+        bar.close()
+    finally:
+        if owned:
+            cluster = getattr(client, "cluster", None)
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    summary = _summary([outcomes[row.id] for row in rows])
+    _write_summary(summary, out_dir)
+    return summary
+
+
+def _bar(total: int, enabled: bool):
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, unit="table", desc="batch", disable=not enabled)
+
+
+def _summary(outcomes: list[dict]) -> xr.Dataset:
+    columns = {}
+    for name in SUMMARY_COLUMNS:
+        values = [outcome.get(name) for outcome in outcomes]
+        if name in ("id", "status", "message", "output", "input_key", "jump_y_left", "jump_y_right"):
+            columns[name] = ("row", np.array(["" if v is None else str(v) for v in values], dtype=object))
+        else:
+            columns[name] = ("row", np.array([np.nan if v is None else float(v) for v in values]))
+    summary = xr.Dataset(columns, coords={"row": np.arange(len(outcomes))})
+    for name, units in (("equivalent_conicity_2mm", "1"), ("equivalent_conicity_3mm", "1"),
+                        ("equivalent_conicity_4mm", "1"), ("max_contact_angle", "rad"), ("flangeway_clearance", "m"),
+                        ("build_seconds", "s")):  # fmt: skip
+        summary[name].attrs["units"] = units
+    summary["jump_y_left"].attrs["long_name"] = "jump positions at psi = 0, JSON list [m]"
+    summary["jump_y_right"].attrs["long_name"] = "jump positions at psi = 0, JSON list [m]"
+    return summary
+
+
+def _write_summary(summary: xr.Dataset, out_dir: Path) -> None:
+    with atomic_output(out_dir / "summary.csv") as temporary, open(temporary, "w", newline="") as stream:
+        writer = csv.writer(stream)
+        writer.writerow(SUMMARY_COLUMNS)
+        for n in range(summary.sizes["row"]):
+            writer.writerow([summary[name].values[n] for name in SUMMARY_COLUMNS])
+    with atomic_output(out_dir / "summary.nc") as temporary:
+        summary.to_netcdf(temporary, engine="netcdf4")
