@@ -8,10 +8,13 @@
     wheel = contact_tables.build_single_wheel_table(asm, phi=[-0.01, 0.0, 0.01])  # one wheel
     contact_tables.write_table(table, "s1002_60e1.nc")  # atomic
     contact_tables.equivalent_conicity(table, 0.003)    # EN 15302 method A
+    contact_tables.batch.build_many(contact_tables.batch.read_pairs("pairs.csv"), "fleet/")  # dask
+    contact_tables.fleet.fleet_summary("fleet/")        # headline numbers of every table
 
 Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 """
 
+from . import batch, fleet
 from .assembly import Assembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
 from .conicity import DeltaR, delta_r_function, equivalent_conicity
@@ -22,6 +25,8 @@ from .search import search_pose
 from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 
 __all__ = [
+    "batch",
+    "fleet",
     "Assembly",
     "ScanSpec",
     "build_table",

@@ -158,8 +158,9 @@ def _client(client, scheduler: str | None, workers: int | None):
 
     if scheduler:
         return Client(scheduler), True
+    # a free port for the dashboard (client.dashboard_link), so that two batches can run side by side
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                           env={"NUMBA_NUM_THREADS": "1"}, dashboard_address=None)  # fmt: skip
+                           env={"NUMBA_NUM_THREADS": "1"}, dashboard_address=":0")  # fmt: skip
     return Client(cluster), True
 
 

@@ -1,4 +1,4 @@
-"""``wheelrail build | batch | inspect | jumps | conicity``: contact tables from the command line.
+"""``wheelrail build | batch | fleet-summary | inspect | jumps | conicity``: contact tables from the command line.
 
 Mounted by :mod:`dynamics.cli`. Grids on the command line are in mm and mrad (the flags say
 so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the grid and
@@ -124,7 +124,7 @@ def _add_assembly_options(parser: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add ``build``, ``batch``, ``inspect``, ``jumps`` and ``conicity`` to a ``wheelrail`` parser."""
+    """Add the contact-table commands (build, batch, fleet-summary, inspect, jumps, conicity) to a parser."""
     build = subparsers.add_parser("build", help="build a contact table (NetCDF)")
     _add_assembly_options(build)
     build.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default -12:12:0.1)")
@@ -158,6 +158,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     batch.add_argument("--smooth", type=float, metavar="MM", help="noise filter of the geometry (measured profiles)")
     batch.add_argument("--no-progress", action="store_true", help="no progress bar")
     batch.set_defaults(handler=_batch, runner=run)
+
+    fleet = subparsers.add_parser("fleet-summary", help="headline numbers of every table in a folder, and their spread")
+    fleet.add_argument("folder", type=Path, help="a folder of contact tables (e.g. a batch's output)")
+    fleet.add_argument("-o", "--output", type=Path, help="write the summary as NetCDF (atomically)")
+    fleet.add_argument("--plot", type=Path, metavar="PNG", help="histogram of the equivalent conicity")
+    fleet.add_argument("--limit", type=float, default=0.3, help="list the tables above this conicity at 3 mm")
+    fleet.set_defaults(handler=_fleet_summary, runner=run)
 
     inspect = subparsers.add_parser("inspect", help="summarise a contact table")
     inspect.add_argument("table", type=Path)
@@ -212,6 +219,43 @@ def _batch(args: argparse.Namespace) -> int:
     for n in np.flatnonzero(status == "failed"):
         print(f"failed {summary['id'].values[n]}: {summary['message'].values[n]}", file=sys.stderr)
     return 1 if counts["failed"] else 0
+
+
+def _fleet_summary(args: argparse.Namespace) -> int:
+    from profiles_db.io import atomic_output
+
+    from .fleet import fleet_summary
+
+    summary = fleet_summary(args.folder)
+    count = summary.sizes["table"]
+    if count == 0:
+        raise FileNotFoundError(f"{args.folder}: no wheelset contact tables (*.nc) here")
+    print(f"{count} tables in {args.folder}")
+    for name, unit, scale in (("equivalent_conicity_2mm", "", 1.0), ("equivalent_conicity_3mm", "", 1.0),
+                              ("equivalent_conicity_4mm", "", 1.0), ("max_contact_angle", " rad", 1.0),
+                              ("flangeway_clearance", " mm", 1e3)):  # fmt: skip
+        values = summary[name].values * scale
+        finite = values[np.isfinite(values)]
+        if finite.size:
+            low, median, p95, high = np.percentile(finite, [0, 50, 95, 100])
+            print(f"{name:<24} min {low:.4f}  median {median:.4f}  95 % {p95:.4f}  max {high:.4f}{unit}"
+                  f"  ({values.size - finite.size} without a value)")  # fmt: skip
+    above = np.flatnonzero(summary["equivalent_conicity_3mm"].values > args.limit)
+    print(f"{above.size} tables above a conicity of {args.limit:g} at 3 mm" + (":" if above.size else ""))
+    for n in above[:20]:
+        print(f"  {summary['equivalent_conicity_3mm'].values[n]:.4f}  {summary['path'].values[n]}")
+    if above.size > 20:
+        print(f"  ... and {above.size - 20} more")
+    if args.output:
+        with atomic_output(args.output) as temporary:
+            summary.to_netcdf(temporary, engine="netcdf4")
+        print(f"wrote {args.output}")
+    if args.plot:
+        from .plots import conicity_histogram
+
+        conicity_histogram(summary, args.plot, args.limit)
+        print(f"wrote {args.plot}")
+    return 0
 
 
 def _format_jump(column, label: str, k: int) -> str:

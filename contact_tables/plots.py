@@ -11,7 +11,15 @@ import xarray as xr
 
 from .assembly import SIDES
 
-__all__ = ["jump_list", "touching", "plot_contact_points", "plot_delta_r", "plot_contact_angle", "plot_semi_axes"]
+__all__ = [
+    "jump_list",
+    "touching",
+    "plot_contact_points",
+    "plot_delta_r",
+    "plot_contact_angle",
+    "plot_semi_axes",
+    "conicity_histogram",
+]
 
 
 def touching(table: xr.Dataset, name: str) -> xr.DataArray:
@@ -107,3 +115,26 @@ def plot_semi_axes(ax, table: xr.Dataset, side: str = "left", psi: float = 0.0) 
     ax.set_ylabel(f"semi-axis [mm], {side} wheel")
     ax.legend()
     ax.grid(True, alpha=0.4)
+
+
+def conicity_histogram(summary: xr.Dataset, path, limit: float | None = None) -> None:
+    """Histogram of a fleet's equivalent conicity at 2, 3 and 4 mm (``contact_tables.fleet``), saved to ``path``."""
+    import matplotlib.pyplot as plt
+
+    from profiles_db.io import atomic_output
+
+    figure, ax = plt.subplots(figsize=(8, 4))
+    for millimetres in (2, 3, 4):
+        values = summary[f"equivalent_conicity_{millimetres}mm"].values
+        ax.hist(values[np.isfinite(values)], bins=40, histtype="step", linewidth=1.2, label=f"{millimetres} mm")
+    if limit is not None:
+        ax.axvline(limit, color="k", linestyle="--", label=f"limit {limit:g}")
+    ax.set_xlabel("equivalent conicity (EN 15302) [1]")
+    ax.set_ylabel("tables")
+    ax.set_title(f"{summary.sizes['table']} tables")
+    ax.legend()
+    ax.grid(alpha=0.3)
+    figure.tight_layout()
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=120, format="png")
+    plt.close(figure)

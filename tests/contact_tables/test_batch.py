@@ -32,7 +32,7 @@ def client():
     from dask.distributed import Client, LocalCluster
 
     cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, env={"NUMBA_NUM_THREADS": "1"},
-                           dashboard_address=None)  # fmt: skip
+                           dashboard_address=":0")  # fmt: skip
     with Client(cluster) as client:
         yield client
     cluster.close()
@@ -146,3 +146,30 @@ def test_batch_command_line(tmp_path, capsys):
     assert "2 rows in" in captured.out and "1 built, 0 skipped, 1 failed" in captured.out
     assert "failed missing:" in captured.err and "no_such_wheel" in captured.err
     assert (tmp_path / "out" / "new.nc").is_file()
+
+
+def test_fleet_summary_reads_the_headlines_without_the_tables(client, tmp_path, capsys):
+    rows = [ct.batch.BatchRow(f"en13715_h{h}", {"wheel": f"EN13715:h={h},e=32.5", "rail": "60E1"}) for h in
+            (28, 30, 32)]  # fmt: skip
+    build_many(rows, tmp_path, client=client, progress=False, **GRID)
+    (tmp_path / "not_a_table.nc").write_text("not NetCDF")
+    summary = ct.fleet.fleet_summary(tmp_path)
+    assert summary.sizes["table"] == 3  # summary.nc and the broken file are not tables
+    assert "not_a_table.nc" in summary.attrs["skipped"]
+    for n, path in enumerate(summary["path"].values):
+        table = ct.open_table(path)
+        assert float(summary["equivalent_conicity_3mm"].values[n]) == table.attrs["equivalent_conicity_3mm"]
+        jumps = table["jump_y"].sel(psi=0.0, side="left").values
+        assert summary["jumps_left"].values[n] == np.isfinite(jumps).sum()
+        ahead = jumps[jumps > 0]  # towards the left flange
+        expected = ahead.min() if ahead.size else np.nan
+        np.testing.assert_allclose(summary["first_jump_left"].values[n], expected, atol=1e-9)
+    lazy = ct.fleet.open_fleet_table(summary, 0)
+    assert lazy["gap"].chunks is not None  # dask-backed: read when computed
+    lazy.close()
+    plot = tmp_path / "hist.png"
+    assert main(["fleet-summary", str(tmp_path), "--plot", str(plot), "--limit", "0.1", "-o",
+                 str(tmp_path / "fleet.nc")]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "3 tables in" in out and "equivalent_conicity_3mm" in out and plot.is_file()
+    assert main(["fleet-summary", str(tmp_path / "nothing_here")]) == 2
