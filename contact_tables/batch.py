@@ -37,7 +37,7 @@ from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
 from .errors import AssemblyError
 from .io import write_table
 
-__all__ = ["BatchRow", "read_pairs", "build_many", "SUMMARY_COLUMNS"]
+__all__ = ["BatchRow", "read_pairs", "build_many", "dask_client", "close_owned", "SUMMARY_COLUMNS"]
 
 #: Columns of a pairs CSV that name profiles (registry NAME[:key=value] or a file path).
 PROFILE_COLUMNS = ("wheel", "rail", "wheel_left", "wheel_right", "rail_left", "rail_right")
@@ -150,8 +150,13 @@ def build_row(row: BatchRow, out_dir: str, y: np.ndarray, psi: np.ndarray, spec:
     return outcome
 
 
-def _client(client, scheduler: str | None, workers: int | None):
-    """The dask client to use and whether this call owns it (and must close it)."""
+def dask_client(client=None, scheduler: str | None = None, workers: int | None = None):
+    """The dask client to use and whether the caller owns it (and must close it and its cluster).
+
+    ``client`` as given; else a client of the scheduler at ``scheduler``; else a new
+    ``LocalCluster`` of ``workers`` one-thread worker processes (default one per core), numba
+    on one thread in each.
+    """
     if client is not None:
         return client, False
     from dask.distributed import Client, LocalCluster
@@ -162,6 +167,14 @@ def _client(client, scheduler: str | None, workers: int | None):
     cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                            env={"NUMBA_NUM_THREADS": "1"}, dashboard_address=":0")  # fmt: skip
     return Client(cluster), True
+
+
+def close_owned(client) -> None:
+    """Close a client from :func:`dask_client` that the caller owns, and its local cluster."""
+    cluster = getattr(client, "cluster", None)
+    client.close()
+    if cluster is not None:
+        cluster.close()
 
 
 def build_many(
@@ -206,7 +219,7 @@ def build_many(
     y = np.asarray(DEFAULT_Y if y is None else y, dtype=float)
     psi = np.asarray(DEFAULT_PSI if psi is None else psi, dtype=float)
     spec = spec or ScanSpec()
-    client, owned = _client(client, scheduler, workers)
+    client, owned = dask_client(client, scheduler, workers)
     outcomes: dict[str, dict] = {}
     try:
         futures = {client.submit(build_row, row, str(out_dir), y, psi, spec, pure=False, key=f"row-{n}-{row.id}"): row
@@ -225,10 +238,7 @@ def build_many(
         bar.close()
     finally:
         if owned:
-            cluster = getattr(client, "cluster", None)
-            client.close()
-            if cluster is not None:
-                cluster.close()
+            close_owned(client)
     summary = _summary([outcomes[row.id] for row in rows])
     _write_summary(summary, out_dir)
     return summary

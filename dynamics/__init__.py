@@ -3,13 +3,15 @@
 ``dynamics.ContactTable`` packs a contact table for the numba kernels and interpolates it
 without ever crossing a contact jump; :func:`simulate` runs a wheelset or bogie model
 (:mod:`dynamics.vehicle`) on a :class:`Track`; :func:`linear_stability` gives eigenvalues
-against speed. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
+against speed; :func:`sweep` runs an analysis over a grid of speeds, tables and parameters
+on dask. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
 """
 
 from . import vehicle as presets
 from .errors import OutOfTableRangeError, TableMismatchError
 from .simulate import simulate, write_result
-from .stability import critical_speed, jacobian, limit_cycle_amplitudes, linear_stability
+from .stability import critical_speed, jacobian, least_damping, limit_cycle_amplitudes, linear_stability
+from .sweep import sweep
 from .table import FIELDS, ContactTable
 from .track import Curve, Irregularities, Straight, Track, rational_psd
 from .vehicle import Vehicle, VehicleParameters
@@ -22,6 +24,8 @@ __all__ = [
     "simulate",
     "write_result",
     "jacobian",
+    "least_damping",
+    "sweep",
     "linear_stability",
     "critical_speed",
     "limit_cycle_amplitudes",

@@ -2,8 +2,8 @@
 
 Run ``wheelrail --help`` for the list. ``profiles_db`` and ``contact_tables`` add their own
 command groups; this module assembles them (the top layer of the one-way import order) and
-adds the simulation commands ``simulate``, ``critical-speed`` and ``compare-bogies`` (config
-schema: :mod:`dynamics.config`).
+adds the simulation commands ``simulate``, ``critical-speed``, ``compare-bogies`` and ``sweep``
+(config schema: :mod:`dynamics.config`).
 """
 
 from __future__ import annotations
@@ -56,6 +56,15 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     critical.add_argument("--plot", type=Path, metavar="PNG", help="also plot the bifurcation diagram")
     critical.add_argument("--no-progress", action="store_true", help="no progress bars")
     critical.set_defaults(handler=_critical_speed, runner=_run_simulation)
+
+    sweep = subparsers.add_parser("sweep", help="an analysis over speeds x tables x parameters on dask (config: TOML)")
+    sweep.add_argument("config", type=Path, help="a run configuration with a [sweep] section")
+    sweep.add_argument("-o", "--output", type=Path, required=True, help="NetCDF of the results (atomically)")
+    where = sweep.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler (tcp://host:8786); default local")
+    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    sweep.add_argument("--no-progress", action="store_true", help="no progress bars")
+    sweep.set_defaults(handler=_sweep, runner=_run_simulation)
 
     compare = subparsers.add_parser(
         "compare-bogies", help="the seed paper's comparison: wheelset and independent-wheel bogies (config: TOML)"
@@ -187,6 +196,26 @@ def _compare_bogies(args: argparse.Namespace) -> int:
         _save_figure(figure, args.output / f"{name}.png")
     if args.sweep:
         _linkage_sweep(args, config)
+    return 0
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from .config import load_config, sweep_options
+    from .simulate import write_result
+    from .sweep import sweep
+
+    config = load_config(args.config, progress=not args.no_progress)
+    options = sweep_options(config)
+    result = sweep(config.vehicle, config.track, scheduler=args.scheduler, workers=args.workers,
+                   progress=not args.no_progress, **options)  # fmt: skip
+    result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail sweep')} ({args.config})"
+    write_result(result, args.output)
+    print(f"wrote {args.output}: {options['analysis']} over {dict(result.sizes)}")
+    for name in result.data_vars:
+        values = result[name].values
+        if values.dtype.kind == "f":
+            units = result[name].attrs.get("units", "")
+            print(f"{name:<26} min {float(values.min()):.4g}  max {float(values.max()):.4g} {units}")
     return 0
 
 

@@ -50,6 +50,13 @@ The schema (every value in SI units; paths relative to the config file)::
     bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
     directions = ["go", "back"]
 
+    [sweep]                      # wheelrail sweep (dynamics.sweep, on dask)
+    analysis = "least_damping"   # or "simulate" (over the track, [run] initial offset)
+    speeds = {min = 40.0, max = 100.0, step = 10.0}
+    parameters = {primary_longitudinal_stiffness = [15e6, 31.391e6]}
+    tables = {new = "s1002_60e1.nc", worn = "worn.nc"}   # optional
+    duration = 10.0              # simulate: seconds per run
+
     [critical_speed]             # wheelrail critical-speed
     start_speed = 80.0
     end_speed = 30.0
@@ -82,7 +89,7 @@ from .table import ContactTable
 from .track import Curve, Irregularities, Straight, Track, rational_psd
 from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_preset
 
-__all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "critical_speed_options"]
+__all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "critical_speed_options", "sweep_options"]
 
 _SECTIONS = {
     "vehicle": {"model", "preset", "car_body", "independent_wheels", "parameters"},
@@ -99,6 +106,7 @@ _SECTIONS = {
         "time_step",
     },  # fmt: skip
     "comparison": {"bogies", "directions"},
+    "sweep": {"speeds", "analysis", "parameters", "tables", "duration"},
     "critical_speed": {
         "start_speed",
         "end_speed",
@@ -126,6 +134,7 @@ class RunConfig:
     critical_speed: dict = field(default_factory=dict)
     comparison: dict = field(default_factory=dict)
     tables: dict = field(default_factory=dict)  # kind -> ContactTable: those the runs need
+    sweep: dict = field(default_factory=dict)
 
 
 def table_cache_dir() -> Path:
@@ -306,7 +315,38 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     _check_keys("run", run, _SECTIONS["run"])
     critical = data.get("critical_speed", {})
     _check_keys("critical_speed", critical, _SECTIONS["critical_speed"])
-    return RunConfig(path, vehicle, track, creep, friction, run, critical, comparison, tables)
+    sweep = data.get("sweep", {})
+    _check_keys("sweep", sweep, _SECTIONS["sweep"])
+    return RunConfig(path, vehicle, track, creep, friction, run, critical, comparison, tables, sweep)
+
+
+def sweep_options(config: RunConfig) -> dict:
+    """Keyword arguments of :func:`dynamics.sweep` from ``[sweep]`` (and ``[run]``'s initial state)."""
+    section = config.sweep
+    if "speeds" not in section:
+        raise ConfigError("[sweep] speeds is required: a list or {min, max, step} in m/s")
+    speeds = _grid(section["speeds"], "[sweep] speeds")
+    parameters = {}
+    for name, values in section.get("parameters", {}).items():
+        parameters[name] = _grid(values, f"[sweep.parameters] {name}")
+    tables = None
+    if "tables" in section:
+        tables = {}
+        for label, file in section["tables"].items():
+            path = (config.path.parent / file).expanduser()
+            if not path.exists():
+                raise ConfigError(f"[sweep.tables] {label} = {file!r}: no such file ({path})")
+            tables[label] = ContactTable.open(path)
+    return {
+        "speeds": speeds,
+        "parameters": parameters,
+        "tables": tables,
+        "analysis": section.get("analysis", "least_damping"),
+        "duration": _number("sweep", section, "duration", 10.0, positive=True),
+        "initial": {"lateral_displacement": _number("run", config.run, "initial_lateral_displacement", 0.0)},
+        "creep": config.creep,
+        "friction": config.friction,
+    }
 
 
 def simulate_options(config: RunConfig) -> dict:

@@ -1,0 +1,149 @@
+"""Parameter sweeps of vehicle analyses on ``dask.distributed``: one labelled Dataset.
+
+:func:`sweep` runs an analysis at every point of a grid of speeds, contact tables and vehicle
+parameters, each point a task on a dask client (the same one a table batch uses:
+:func:`contact_tables.batch.dask_client`), and gathers the scalar results over the grid's
+dimensions. Analyses: ``"least_damping"`` (the linearised model's largest eigenvalue real
+part on straight track, > 0 grows) and ``"simulate"`` (a run over the given track: the
+leading wheelset's largest lateral displacement, the largest Y/Q, the mean dissipated power,
+the time share flanging and the event that ended it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+
+import numpy as np
+import xarray as xr
+
+from contact_tables.batch import close_owned, dask_client
+
+from .simulate import simulate
+from .stability import least_damping
+from .track import Track
+from .vehicle import Vehicle
+
+__all__ = ["sweep", "ANALYSES"]
+
+#: Analyses and the results each gives per grid point, with units.
+ANALYSES = {
+    "least_damping": {"least_damping": "s-1"},
+    "simulate": {
+        "max_lateral_displacement": "m",
+        "max_y_over_q": "1",
+        "mean_dissipated_power": "W",
+        "flange_time_fraction": "1",
+        "event": "",
+    },  # fmt: skip
+}
+
+
+def _point(vehicle: Vehicle, track: Track | None, speed: float, analysis: str, options: dict) -> dict:
+    """One grid point's results (run on a worker)."""
+    creep, friction = options["creep"], options["friction"]
+    if analysis == "least_damping":
+        return {"least_damping": least_damping(vehicle, speed, creep=creep, friction=friction)}
+    result = simulate(vehicle, track, speed=speed, duration=options["duration"], initial=options["initial"],
+                      creep=creep, friction=friction, progress=False)  # fmt: skip
+    return {
+        "max_lateral_displacement": float(np.abs(result["lateral_displacement"].isel(wheelset=0)).max()),
+        "max_y_over_q": float(result["y_over_q"].max()),
+        "mean_dissipated_power": float(result["dissipated_power"].sum(("wheelset", "side")).mean()),
+        "flange_time_fraction": float(result["flange_contact"].any(("wheelset", "side")).mean()),
+        "event": str(result.attrs["event"]),
+    }
+
+
+def sweep(
+    vehicle: Vehicle,
+    track: Track | None = None,
+    *,
+    speeds,
+    parameters: dict | None = None,
+    tables: dict | None = None,
+    analysis: str = "least_damping",
+    creep: str = "polach",
+    friction: float = 0.3,
+    duration: float = 10.0,
+    initial: dict | None = None,
+    client=None,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress: bool = True,
+) -> xr.Dataset:
+    """Run ``analysis`` over speeds x tables x vehicle parameters, one dask task per point.
+
+    Parameters
+    ----------
+    vehicle : Vehicle
+        The base vehicle.
+    track : Track, optional
+        For ``"simulate"`` (default straight).
+    speeds : array_like
+        [m s-1]
+    parameters : dict, optional
+        ``{VehicleParameters field: values}``; each adds a dimension.
+    tables : dict, optional
+        ``{label: ContactTable}`` to run on instead of the vehicle's own (a ``table``
+        dimension); default the vehicle's table, labelled ``"table"``.
+    analysis : str
+        A key of :data:`ANALYSES`.
+    creep, friction, duration, initial
+        The analysis' settings (``duration`` [s] and ``initial`` state for ``"simulate"``).
+    client, scheduler, workers
+        As :func:`contact_tables.batch.dask_client` (default a local cluster).
+    progress : bool
+        A progress bar of the points done.
+
+    Returns
+    -------
+    xarray.Dataset
+        The results of :data:`ANALYSES` ``[analysis]`` over ``(speed, table, *parameters)``.
+    """
+    if analysis not in ANALYSES:
+        raise ValueError(f"unknown analysis {analysis!r}; accepted: {', '.join(ANALYSES)}")
+    speeds = np.asarray(speeds, dtype=float).reshape(-1)
+    if speeds.size == 0 or not np.all(speeds > 0):
+        raise ValueError("speeds must be positive [m/s]")
+    parameters = {name: np.asarray(values, dtype=float).reshape(-1) for name, values in (parameters or {}).items()}
+    known = {f.name for f in dataclasses.fields(vehicle.parameters)}
+    unknown = sorted(set(parameters) - known)
+    if unknown:
+        raise ValueError(f"unknown vehicle parameter(s) {unknown} to sweep; known: {', '.join(sorted(known))}")
+    tables = tables or {"table": vehicle.table}
+    options = {"creep": creep, "friction": friction, "duration": duration, "initial": initial}
+    names = list(parameters)
+    shape = (speeds.size, len(tables), *(parameters[name].size for name in names))
+    client, owned = dask_client(client, scheduler, workers)
+    try:
+        from dask.distributed import as_completed
+        from tqdm.auto import tqdm
+
+        futures = {}
+        for index in itertools.product(*(range(n) for n in shape)):
+            values = {name: float(parameters[name][index[2 + k]]) for k, name in enumerate(names)}
+            table = list(tables.values())[index[1]]
+            variant = dataclasses.replace(vehicle, table=table,
+                                          parameters=dataclasses.replace(vehicle.parameters, **values))  # fmt: skip
+            future = client.submit(_point, variant, track, float(speeds[index[0]]), analysis, options, pure=False)
+            futures[future] = index
+        results = {}
+        with tqdm(total=len(futures), unit="point", desc="sweep", disable=not progress) as bar:
+            for future in as_completed(futures):
+                results[futures[future]] = future.result()
+                bar.update(1)
+    finally:
+        if owned:
+            close_owned(client)
+    data = {}
+    for name, units in ANALYSES[analysis].items():
+        values = np.empty(shape, dtype=object if name == "event" else float)
+        for index, result in results.items():
+            values[index] = result[name]
+        data[name] = (("speed", "table", *names), values, {"units": units} if units else {})
+    coords = {"speed": ("speed", speeds, {"units": "m s-1"}), "table": list(tables)}
+    coords |= {name: (name, parameters[name]) for name in names}
+    attrs = {"analysis": analysis, "creep_law": creep, "friction": friction, "vehicle": vehicle.parameters.name,
+             "model": vehicle.model}  # fmt: skip
+    return xr.Dataset(data, coords=coords, attrs=attrs)
