@@ -29,6 +29,8 @@ demo: $(STAMP)
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail critical-speed examples/critical_speed.toml -o demo/critical_speed.nc --plot demo/critical_speed.png
 	$(BIN)/wheelrail build --wheel S1002 --rail 60E1 --inclination 1/40 --single-wheel --psi -80:80:10 --phi -20:20:5 -o demo/s1002_60e1_single_wheel.nc
 	$(BIN)/wheelrail inspect demo/s1002_60e1_single_wheel.nc
+	$(BIN)/wheelrail batch examples/fleet_pairs.csv -o demo/fleet --workers 2 --psi 0:0:1 --smooth 2 --no-progress
+	$(BIN)/wheelrail fleet-summary demo/fleet --plot demo/fleet_conicity.png --limit 0.3
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail compare-bogies examples/tram_comparison.toml -o demo/tram_comparison --sweep steering_gain=-0.5,0
 
 lint: $(STAMP)
