@@ -6,8 +6,8 @@ Generates synthetic wear variants of S1002 (tread hollowing 0-3 mm x flange thin
 thread each), on a small grid (y -8..8 mm in 0.5 mm, psi 0). Reports tables per minute
 (cluster start-up included, and without it: the batch's own wall time), then reads the
 headline numbers of ``--fleet`` tables (the 2-worker output, copied up to that count) with
-``contact_tables.fleet.fleet_summary`` and reports its peak Python allocation (tracemalloc)
-and its time.
+``contact_tables.fleet.fleet_summary`` and reports its time, its peak Python allocation
+(tracemalloc) and the process's resident memory before and after (Linux).
 
 Usage: ``python tools/bench_fleet.py [--tables 200] [--fleet 1000] [--json FILE]``
 """
@@ -65,6 +65,16 @@ def _tables_per_minute(rows, out: Path, workers: int) -> tuple[float, float]:
     return 60.0 * built / (done - started), 60.0 * built / (done - ready)
 
 
+def _memory() -> dict[str, float]:
+    """This process's resident and peak resident memory (Linux /proc), MiB."""
+    values = {}
+    for line in Path("/proc/self/status").read_text().splitlines():
+        key, _, rest = line.partition(":")
+        if key in ("VmRSS", "VmHWM"):
+            values[key] = float(rest.split()[0]) / 1024
+    return values
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--tables", type=int, default=200, help="tables per scaling run")
@@ -89,12 +99,16 @@ def main() -> int:
         tables = sorted((scratch / "out2").glob("worn_*.nc"))
         for n in range(args.fleet):
             shutil.copy(tables[n % len(tables)], fleet / f"table_{n:05d}.nc")
+        before = _memory()
         tracemalloc.start()
         started = time.perf_counter()
         summary = fleet_summary(fleet)
         seconds = time.perf_counter() - started
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
+        after = _memory()
+        figures["process_rss_MiB_before_after"] = f"{before['VmRSS']:.1f} -> {after['VmRSS']:.1f}"
+        figures["process_peak_rss_MiB_before_after"] = f"{before['VmHWM']:.1f} -> {after['VmHWM']:.1f}"
         figures["fleet_tables"] = int(summary.sizes["table"])
         figures["fleet_summary_s"] = seconds
         figures["fleet_summary_peak_MiB"] = peak / 2**20
