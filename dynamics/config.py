@@ -51,11 +51,12 @@ The schema (every value in SI units; paths relative to the config file)::
     directions = ["go", "back"]
 
     [sweep]                      # wheelrail sweep (dynamics.sweep, on dask)
-    analysis = "least_damping"   # or "simulate" (over the track, [run] initial offset)
+    analysis = "least_damping"   # "critical_speed" (ramp over the speeds' range) or "simulate"
     speeds = {min = 40.0, max = 100.0, step = 10.0}
     parameters = {primary_longitudinal_stiffness = [15e6, 31.391e6]}
     tables = {new = "s1002_60e1.nc", worn = "worn.nc"}   # optional
     duration = 10.0              # simulate: seconds per run
+    ramp = {deceleration = 0.5}  # critical_speed: options of dynamics.critical_speed
 
     [critical_speed]             # wheelrail critical-speed
     start_speed = 80.0
@@ -106,7 +107,7 @@ _SECTIONS = {
         "time_step",
     },  # fmt: skip
     "comparison": {"bogies", "directions"},
-    "sweep": {"speeds", "analysis", "parameters", "tables", "duration"},
+    "sweep": {"speeds", "analysis", "parameters", "tables", "duration", "ramp"},
     "critical_speed": {
         "start_speed",
         "end_speed",
@@ -343,6 +344,7 @@ def sweep_options(config: RunConfig) -> dict:
         "tables": tables,
         "analysis": section.get("analysis", "least_damping"),
         "duration": _number("sweep", section, "duration", 10.0, positive=True),
+        "ramp": dict(section.get("ramp", {})),
         "initial": {"lateral_displacement": _number("run", config.run, "initial_lateral_displacement", 0.0)},
         "creep": config.creep,
         "friction": config.friction,

@@ -4,7 +4,9 @@
 parameters, each point a task on a dask client (the same one a table batch uses:
 :func:`contact_tables.batch.dask_client`), and gathers the scalar results over the grid's
 dimensions. Analyses: ``"least_damping"`` (the linearised model's largest eigenvalue real
-part on straight track, > 0 grows) and ``"simulate"`` (a run over the given track: the
+part on straight track, > 0 grows), ``"critical_speed"`` (the nonlinear critical speed of a
+speed ramp over the speeds' range and the linear one, per table and parameters) and
+``"simulate"`` (a run over the given track: the
 leading wheelset's largest lateral displacement, the largest Y/Q, the mean dissipated power,
 the time share flanging and the event that ended it).
 """
@@ -20,7 +22,7 @@ import xarray as xr
 from contact_tables.batch import close_owned, dask_client
 
 from .simulate import simulate
-from .stability import least_damping
+from .stability import critical_speed, least_damping, linear_stability
 from .track import Track
 from .vehicle import Vehicle
 
@@ -29,6 +31,7 @@ __all__ = ["sweep", "ANALYSES"]
 #: Analyses and the results each gives per grid point, with units.
 ANALYSES = {
     "least_damping": {"least_damping": "s-1"},
+    "critical_speed": {"nonlinear_critical_speed": "m s-1", "linear_critical_speed": "m s-1"},
     "simulate": {
         "max_lateral_displacement": "m",
         "max_y_over_q": "1",
@@ -40,8 +43,17 @@ ANALYSES = {
 
 
 def _point(vehicle: Vehicle, track: Track | None, speed: float, analysis: str, options: dict) -> dict:
-    """One grid point's results (run on a worker)."""
+    """One grid point's results (run on a worker); ``speed`` is unused by ``"critical_speed"``."""
     creep, friction = options["creep"], options["friction"]
+    if analysis == "critical_speed":
+        speeds = options["speeds"]
+        ramp = critical_speed(vehicle, start_speed=float(speeds.max()), end_speed=float(speeds.min()), creep=creep,
+                              friction=friction, progress=False, **options["ramp"])  # fmt: skip
+        linear = linear_stability(vehicle, speeds, creep=creep, friction=friction)
+        return {
+            "nonlinear_critical_speed": float(ramp.attrs["nonlinear_critical_speed"]),
+            "linear_critical_speed": float(linear.attrs["linear_critical_speed"]),
+        }
     if analysis == "least_damping":
         return {"least_damping": least_damping(vehicle, speed, creep=creep, friction=friction)}
     result = simulate(vehicle, track, speed=speed, duration=options["duration"], initial=options["initial"],
@@ -67,6 +79,7 @@ def sweep(
     friction: float = 0.3,
     duration: float = 10.0,
     initial: dict | None = None,
+    ramp: dict | None = None,
     client=None,
     scheduler: str | None = None,
     workers: int | None = None,
@@ -91,6 +104,10 @@ def sweep(
         A key of :data:`ANALYSES`.
     creep, friction, duration, initial
         The analysis' settings (``duration`` [s] and ``initial`` state for ``"simulate"``).
+    ramp : dict, optional
+        ``"critical_speed"``: options of :func:`dynamics.critical_speed` (``deceleration``,
+        ``threshold``, ``check_ramp`` ...); its ramp runs from the largest to the smallest of
+        ``speeds``, which also give the linear critical speed's range.
     client, scheduler, workers
         As :func:`contact_tables.batch.dask_client` (default a local cluster).
     progress : bool
@@ -99,7 +116,8 @@ def sweep(
     Returns
     -------
     xarray.Dataset
-        The results of :data:`ANALYSES` ``[analysis]`` over ``(speed, table, *parameters)``.
+        The results of :data:`ANALYSES` ``[analysis]`` over ``(speed, table, *parameters)``
+        (``(table, *parameters)`` for ``"critical_speed"``).
     """
     if analysis not in ANALYSES:
         raise ValueError(f"unknown analysis {analysis!r}; accepted: {', '.join(ANALYSES)}")
@@ -112,9 +130,11 @@ def sweep(
     if unknown:
         raise ValueError(f"unknown vehicle parameter(s) {unknown} to sweep; known: {', '.join(sorted(known))}")
     tables = tables or {"table": vehicle.table}
-    options = {"creep": creep, "friction": friction, "duration": duration, "initial": initial}
+    options = {"creep": creep, "friction": friction, "duration": duration, "initial": initial, "speeds": speeds,
+               "ramp": ramp or {}}  # fmt: skip
     names = list(parameters)
-    shape = (speeds.size, len(tables), *(parameters[name].size for name in names))
+    per_speed = analysis != "critical_speed"  # a critical speed is one number over the speed range
+    shape = (speeds.size if per_speed else 1, len(tables), *(parameters[name].size for name in names))
     client, owned = dask_client(client, scheduler, workers)
     try:
         from dask.distributed import as_completed
@@ -137,11 +157,12 @@ def sweep(
         if owned:
             close_owned(client)
     data = {}
+    dims = ("speed", "table", *names) if per_speed else ("table", *names)
     for name, units in ANALYSES[analysis].items():
         values = np.empty(shape, dtype=object if name == "event" else float)
         for index, result in results.items():
             values[index] = result[name]
-        data[name] = (("speed", "table", *names), values, {"units": units} if units else {})
+        data[name] = (dims, values if per_speed else values[0], {"units": units} if units else {})
     coords = {"speed": ("speed", speeds, {"units": "m s-1"}), "table": list(tables)}
     coords |= {name: (name, parameters[name]) for name in names}
     attrs = {"analysis": analysis, "creep_law": creep, "friction": friction, "vehicle": vehicle.parameters.name,

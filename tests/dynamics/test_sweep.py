@@ -90,3 +90,15 @@ def test_sweep_command_line(tmp_path, monkeypatch, capsys):
     config.write_text(config.read_text().replace("speeds = [20.0, 40.0]\n", ""))
     assert main(["sweep", str(config), "-o", str(out), "--workers", "1"]) == 2
     assert "[sweep] speeds is required" in capsys.readouterr().err
+
+
+def test_critical_speed_sweep_equals_the_serial_analysis(client, bogie):
+    # a short ramp (60 to 45 m/s at 1.5 m/s2, one ramp rate) to keep the test quick
+    ramp = {"deceleration": 1.5, "check_ramp": False}
+    result = dynamics.sweep(bogie, speeds=[45.0, 60.0], analysis="critical_speed", ramp=ramp, client=client,
+                            progress=False)  # fmt: skip
+    assert result["nonlinear_critical_speed"].dims == ("table",)
+    serial = dynamics.critical_speed(bogie, start_speed=60.0, end_speed=45.0, progress=False, **ramp)
+    assert float(result["nonlinear_critical_speed"][0]) == serial.attrs["nonlinear_critical_speed"]
+    linear = dynamics.linear_stability(bogie, [45.0, 60.0])
+    np.testing.assert_equal(float(result["linear_critical_speed"][0]), linear.attrs["linear_critical_speed"])
