@@ -222,8 +222,8 @@ def build_many(
     client, owned = dask_client(client, scheduler, workers)
     outcomes: dict[str, dict] = {}
     try:
-        futures = {client.submit(build_row, row, str(out_dir), y, psi, spec, pure=False, key=f"row-{n}-{row.id}"): row
-                   for n, row in enumerate(rows)}  # fmt: skip
+        # a fresh task key per call (pure=False): a second batch must look at the files again
+        futures = {client.submit(build_row, row, str(out_dir), y, psi, spec, pure=False): row for row in rows}
         bar = _bar(len(rows), progress)
         for future in as_completed(futures):
             row = futures[future]

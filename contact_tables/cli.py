@@ -43,7 +43,7 @@ from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaErr
 from .io import open_table, write_table
 from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 
-__all__ = ["register", "run"]
+__all__ = ["register", "run", "add_cluster_options"]
 
 _PROFILE_KEYS = ("wheel", "rail", "wheel_left", "wheel_right", "rail_left", "rail_right")
 
@@ -123,6 +123,13 @@ def _add_assembly_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--spec", type=Path, help="TOML spec: [assembly], [grid], [scan] in SI units")
 
 
+def add_cluster_options(parser: argparse.ArgumentParser) -> None:
+    """``--scheduler ADDRESS | --workers N``: where a command's dask tasks run."""
+    where = parser.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler (tcp://host:8786); default local")
+    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+
+
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the contact-table commands (build, batch, fleet-summary, inspect, jumps, conicity) to a parser."""
     build = subparsers.add_parser("build", help="build a contact table (NetCDF)")
@@ -150,9 +157,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     batch = subparsers.add_parser("batch", help="build the tables of many wheel/rail pairs on dask (CSV of pairs)")
     batch.add_argument("pairs", type=Path, help="CSV: id, wheel, rail (or per side), assembly overrides in SI")
     batch.add_argument("-o", "--output", type=Path, required=True, help="folder for ROW.nc, summary.csv, summary.nc")
-    where = batch.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler (tcp://host:8786); default local")
-    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    add_cluster_options(batch)
     batch.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default -12:12:0.1)")
     batch.add_argument("--psi", help="yaw angles MIN:MAX:STEP in mrad (default -30:30:2.5)")
     batch.add_argument("--smooth", type=float, metavar="MM", help="noise filter of the geometry (measured profiles)")

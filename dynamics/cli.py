@@ -60,9 +60,7 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     sweep = subparsers.add_parser("sweep", help="an analysis over speeds x tables x parameters on dask (config: TOML)")
     sweep.add_argument("config", type=Path, help="a run configuration with a [sweep] section")
     sweep.add_argument("-o", "--output", type=Path, required=True, help="NetCDF of the results (atomically)")
-    where = sweep.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS", help="a dask scheduler (tcp://host:8786); default local")
-    where.add_argument("--workers", type=int, help="local worker processes (default: one per core)")
+    tables_cli.add_cluster_options(sweep)
     sweep.add_argument("--no-progress", action="store_true", help="no progress bars")
     sweep.set_defaults(handler=_sweep, runner=_run_simulation)
 

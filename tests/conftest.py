@@ -16,3 +16,15 @@ BUNDLED_PROFILES = Path(__file__).resolve().parents[1] / "profiles_db" / "data" 
 def profile_dir() -> Path:
     """Folder holding the real profile files: ../shared/profiles, or the bundled copies."""
     return SHARED_PROFILES if SHARED_PROFILES.is_dir() else BUNDLED_PROFILES
+
+
+@pytest.fixture(scope="session")
+def dask_client():
+    """A LocalCluster of two one-thread worker processes (numba on one thread each), for the session."""
+    from dask.distributed import Client, LocalCluster
+
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, env={"NUMBA_NUM_THREADS": "1"},
+                           dashboard_address=":0")  # fmt: skip
+    with Client(cluster) as client:
+        yield client
+    cluster.close()

@@ -27,17 +27,6 @@ MEASURED_WHEELS = ("Car7216_0001r.whl", "Car7358_0001r.whl", "avg_wheel.whl", "w
 RAILS = ("60E1", "54E1", "60E2")
 
 
-@pytest.fixture(scope="module")
-def client():
-    from dask.distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, env={"NUMBA_NUM_THREADS": "1"},
-                           dashboard_address=":0")  # fmt: skip
-    with Client(cluster) as client:
-        yield client
-    cluster.close()
-
-
 @pytest.fixture()
 def fleet_csv(tmp_path, profile_dir):
     (tmp_path / "corrupt.whl").write_text("#MINIWHEELPROF\nthis is not a profile\n1.0;2.0\n")
@@ -57,10 +46,10 @@ def _tables_equal(a: xr.Dataset, b: xr.Dataset) -> None:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
 
 
-def test_a_fleet_batch_builds_every_good_row_reports_the_bad_one_and_resumes(client, fleet_csv, tmp_path):
+def test_a_fleet_batch_builds_every_good_row_reports_the_bad_one_and_resumes(dask_client, fleet_csv, tmp_path):
     rows = read_pairs(fleet_csv)
     out = tmp_path / "out"
-    summary = build_many(rows, out, client=client, spec=SPEC, progress=False, **GRID)
+    summary = build_many(rows, out, client=dask_client, spec=SPEC, progress=False, **GRID)
     status = dict(zip(summary["id"].values, summary["status"].values, strict=True))
     assert sum(value == "built" for value in status.values()) == len(MEASURED_WHEELS) * len(RAILS)
     assert status["corrupt"] == "failed"
@@ -76,19 +65,19 @@ def test_a_fleet_batch_builds_every_good_row_reports_the_bad_one_and_resumes(cli
                 assert headline["jump_y_left"].values[n] == table.attrs["jump_y_left"]
     assert (out / "summary.csv").read_text().splitlines()[0].startswith("id,status,message,output")
     # a second run skips every finished row and leaves its file alone
-    again = build_many(rows, out, client=client, spec=SPEC, progress=False, **GRID)
+    again = build_many(rows, out, client=dask_client, spec=SPEC, progress=False, **GRID)
     status = dict(zip(again["id"].values, again["status"].values, strict=True))
     assert [value for key, value in status.items() if key != "corrupt"] == ["skipped"] * len(built)
     assert {name: (out / name).stat().st_mtime_ns for name in built} == built
     # another grid is another input: the rows are built again
-    other = build_many(rows[:1], out, client=client, spec=SPEC, progress=False, y=GRID["y"][::2], psi=GRID["psi"])
+    other = build_many(rows[:1], out, client=dask_client, spec=SPEC, progress=False, y=GRID["y"][::2], psi=GRID["psi"])
     assert other["status"].values[0] == "built"
 
 
-def test_a_batch_table_is_the_serial_table(client, tmp_path, profile_dir):
+def test_a_batch_table_is_the_serial_table(dask_client, tmp_path, profile_dir):
     rows = [ct.batch.BatchRow("car7216", {"wheel": str(profile_dir / "Car7216_0001r.whl"), "rail": "60E1"},
                               {"flange_back": 1.358})]  # fmt: skip
-    build_many(rows, tmp_path, client=client, spec=SPEC, progress=False, **GRID)
+    build_many(rows, tmp_path, client=dask_client, spec=SPEC, progress=False, **GRID)
     from profiles_db.cli import resolve_profile
 
     assembly = ct.Assembly(wheel=resolve_profile(str(profile_dir / "Car7216_0001r.whl")), rail="60E1",
@@ -97,22 +86,22 @@ def test_a_batch_table_is_the_serial_table(client, tmp_path, profile_dir):
     _tables_equal(ct.open_table(tmp_path / "car7216.nc"), serial)
 
 
-def test_a_killed_worker_loses_no_finished_table(client, tmp_path):
+def test_a_killed_worker_loses_no_finished_table(dask_client, tmp_path):
     rows = [ct.batch.BatchRow(f"en13715_h{h}_e{e}", {"wheel": f"EN13715:h={h},e={e}", "rail": "60E1"})
             for h in (28, 29.5, 31, 32) for e in (32.5, 30.5)]  # fmt: skip
     grid = {"y": np.round(np.arange(-60, 61) * 1e-4, 12), "psi": np.array([-0.005, 0.0, 0.005])}
     outcome = {}
     worker = threading.Thread(target=lambda: outcome.update(
-        summary=build_many(rows, tmp_path, client=client, progress=False, **grid)))  # fmt: skip
+        summary=build_many(rows, tmp_path, client=dask_client, progress=False, **grid)))  # fmt: skip
     worker.start()
     deadline = time.monotonic() + 120
     while not list(tmp_path.glob("en13715_*.nc")) and time.monotonic() < deadline:
         time.sleep(0.05)
     first = {path.name: path.stat().st_mtime_ns for path in tmp_path.glob("en13715_*.nc")}
     assert first, "no table finished in time"
-    victim = sorted(client.scheduler_info()["workers"])[0]
+    victim = sorted(dask_client.scheduler_info()["workers"])[0]
     # the worker process dies mid-batch (it cannot answer: errors ignored); its nanny starts another
-    client.run(os._exit, 1, workers=[victim], on_error="ignore")
+    dask_client.run(os._exit, 1, workers=[victim], on_error="ignore")
     worker.join(timeout=300)
     assert not worker.is_alive()
     # rows whose results died with the worker are run again: they find their finished table and skip it
@@ -148,10 +137,10 @@ def test_batch_command_line(tmp_path, capsys):
     assert (tmp_path / "out" / "new.nc").is_file()
 
 
-def test_fleet_summary_reads_the_headlines_without_the_tables(client, tmp_path, capsys):
+def test_fleet_summary_reads_the_headlines_without_the_tables(dask_client, tmp_path, capsys):
     rows = [ct.batch.BatchRow(f"en13715_h{h}", {"wheel": f"EN13715:h={h},e=32.5", "rail": "60E1"}) for h in
             (28, 30, 32)]  # fmt: skip
-    build_many(rows, tmp_path, client=client, progress=False, **GRID)
+    build_many(rows, tmp_path, client=dask_client, progress=False, **GRID)
     (tmp_path / "not_a_table.nc").write_text("not NetCDF")
     summary = ct.fleet.fleet_summary(tmp_path)
     assert summary.sizes["table"] == 3  # summary.nc and the broken file are not tables

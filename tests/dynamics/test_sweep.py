@@ -17,17 +17,6 @@ from dynamics.cli import main
 
 
 @pytest.fixture(scope="module")
-def client():
-    from dask.distributed import Client, LocalCluster
-
-    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, env={"NUMBA_NUM_THREADS": "1"},
-                           dashboard_address=":0")  # fmt: skip
-    with Client(cluster) as client:
-        yield client
-    cluster.close()
-
-
-@pytest.fixture(scope="module")
 def bogie():
     assembly = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
     table = dynamics.ContactTable.from_dataset(
@@ -36,10 +25,10 @@ def bogie():
     return dynamics.presets.bogie("manchester-1", table)
 
 
-def test_least_damping_sweep_equals_the_serial_analysis(client, bogie):
+def test_least_damping_sweep_equals_the_serial_analysis(dask_client, bogie):
     stiffness = [15.0e6, 31.391e6]
     result = dynamics.sweep(bogie, speeds=[60.0, 90.0], parameters={"primary_longitudinal_stiffness": stiffness},
-                            client=client, progress=False)  # fmt: skip
+                            client=dask_client, progress=False)  # fmt: skip
     assert result["least_damping"].dims == ("speed", "table", "primary_longitudinal_stiffness")
     for i, speed in enumerate((60.0, 90.0)):
         for k, value in enumerate(stiffness):
@@ -51,9 +40,9 @@ def test_least_damping_sweep_equals_the_serial_analysis(client, bogie):
     assert result["least_damping"].sel(primary_longitudinal_stiffness=31.391e6, table="table").values[0] < 0
 
 
-def test_simulation_sweep_gives_the_run_figures(client, bogie):
+def test_simulation_sweep_gives_the_run_figures(dask_client, bogie):
     result = dynamics.sweep(bogie, speeds=[30.0], tables={"new": bogie.table}, analysis="simulate", duration=1.0,
-                            initial={"lateral_displacement": 2e-3}, client=client, progress=False)  # fmt: skip
+                            initial={"lateral_displacement": 2e-3}, client=dask_client, progress=False)  # fmt: skip
     run = dynamics.simulate(bogie, speed=30.0, duration=1.0, initial={"lateral_displacement": 2e-3}, progress=False)
     point = result.sel(speed=30.0, table="new")
     assert float(point["max_lateral_displacement"]) == float(np.abs(run["lateral_displacement"].isel(wheelset=0)).max())
@@ -92,10 +81,10 @@ def test_sweep_command_line(tmp_path, monkeypatch, capsys):
     assert "[sweep] speeds is required" in capsys.readouterr().err
 
 
-def test_critical_speed_sweep_equals_the_serial_analysis(client, bogie):
+def test_critical_speed_sweep_equals_the_serial_analysis(dask_client, bogie):
     # a short ramp (60 to 45 m/s at 1.5 m/s2, one ramp rate) to keep the test quick
     ramp = {"deceleration": 1.5, "check_ramp": False}
-    result = dynamics.sweep(bogie, speeds=[45.0, 60.0], analysis="critical_speed", ramp=ramp, client=client,
+    result = dynamics.sweep(bogie, speeds=[45.0, 60.0], analysis="critical_speed", ramp=ramp, client=dask_client,
                             progress=False)  # fmt: skip
     assert result["nonlinear_critical_speed"].dims == ("table",)
     serial = dynamics.critical_speed(bogie, start_speed=60.0, end_speed=45.0, progress=False, **ramp)
