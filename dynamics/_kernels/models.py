@@ -244,6 +244,16 @@ def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
 
 
 @jit
+def _body_motion(p, x, dx, secondary, lateral_acceleration):
+    """The half car body's derivatives under the secondary force ``secondary`` on the bogie (none: at rest)."""
+    if p.body_mass > 0.0:
+        dx[BODY] = x[BODY + 1]
+        dx[BODY + 1] = -secondary / p.body_mass + lateral_acceleration
+    else:
+        dx[BODY] = dx[BODY + 1] = 0.0
+
+
+@jit
 def _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
                  acceleration, out_candidates, out_wheels):  # fmt: skip
     """The articulated bogie (the seed paper's BA, reduced): two half-frames with a yaw joint.
@@ -355,11 +365,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
     dx[front + WS_VPSI], dx[rear + WS_VPSI] = acc_front, acc_rear
     dx[FRAME], dx[FRAME + 1] = x[FRAME + 2], x[FRAME + 3]
     dx[FRAME + 2], dx[FRAME + 3] = acc_y, acc_front - acc_rear
-    if p.body_mass > 0.0:
-        dx[BODY] = x[BODY + 1]
-        dx[BODY + 1] = -secondary / p.body_mass + lateral_acceleration
-    else:
-        dx[BODY] = dx[BODY + 1] = 0.0
+    _body_motion(p, x, dx, secondary, lateral_acceleration)
     return EVENT_NONE
 
 
@@ -427,11 +433,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     dx[FRAME + 1] = vpsi_f
     dx[FRAME + 2] = (frame_force + secondary) / p.frame_mass + frame_acceleration
     dx[FRAME + 3] = (frame_moment + secondary_moment) / p.frame_yaw_inertia - track_yaw
-    if p.body_mass > 0.0:
-        dx[BODY] = x[BODY + 1]
-        dx[BODY + 1] = -secondary / p.body_mass + frame_acceleration
-    else:
-        dx[BODY] = dx[BODY + 1] = 0.0
+    _body_motion(p, x, dx, secondary, frame_acceleration)
     return EVENT_NONE
 
 
