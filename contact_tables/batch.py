@@ -108,12 +108,13 @@ def _input_key(assembly: Assembly, y: np.ndarray, psi: np.ndarray, spec: ScanSpe
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def _existing_key(path: Path) -> str | None:
+def _existing_attrs(path: Path) -> dict | None:
+    """The global attributes of the table at ``path``, or None if there is none (or it is unreadable)."""
     if not path.is_file():
         return None
     try:
         with xr.open_dataset(path, engine="netcdf4") as table:
-            return table.attrs.get("batch_input_key")
+            return dict(table.attrs)
     except (OSError, ValueError):
         return None  # unreadable (an earlier crash cannot leave one: writes are atomic): rebuild
 
@@ -130,9 +131,9 @@ def build_row(row: BatchRow, out_dir: str, y: np.ndarray, psi: np.ndarray, spec:
         key = _input_key(assembly, y, psi, spec)
         path = Path(out_dir) / _file_name(row.id)
         outcome.update(input_key=key, output=str(path))
-        if _existing_key(path) == key:
-            with xr.open_dataset(path, engine="netcdf4") as table:
-                outcome.update({name: table.attrs.get(name) for name in _HEADLINES}, status="skipped")
+        existing = _existing_attrs(path)
+        if existing is not None and existing.get("batch_input_key") == key:
+            outcome.update({name: existing.get(name) for name in _HEADLINES}, status="skipped")
             return outcome
         with warnings.catch_warnings(record=True) as caught:  # a row's warnings go into its summary row
             warnings.simplefilter("always")

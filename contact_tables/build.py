@@ -154,6 +154,17 @@ def _progress(total: int, enabled: bool, unit: str = "psi column", desc: str = "
     return tqdm(total=total, unit=unit, desc=desc)
 
 
+def scan_spec(spec: ScanSpec | None, candidates: int | None) -> ScanSpec:
+    """``spec`` (default ``ScanSpec()``) with ``candidates`` slots when given."""
+    spec = spec or ScanSpec()
+    return spec if candidates is None else ScanSpec(**{**asdict(spec), "candidates": candidates})
+
+
+def pack_for_scan(assembly: Assembly, spec: ScanSpec) -> PackedAssembly:
+    """The assembly packed with the sampling of ``spec``."""
+    return pack(assembly, spec.station_spacing, spec.rail_step, spec.curvature_wavelength, spec.geometry_wavelength)
+
+
 def build_table(
     assembly: Assembly,
     y=None,
@@ -192,11 +203,9 @@ def build_table(
     """
     y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
     psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
-    spec = spec or ScanSpec()
-    if candidates is not None:
-        spec = ScanSpec(**{**asdict(spec), "candidates": candidates})
+    spec = scan_spec(spec, candidates)
     started = time.perf_counter()
-    packed = pack(assembly, spec.station_spacing, spec.rail_step, spec.curvature_wavelength, spec.geometry_wavelength)
+    packed = pack_for_scan(assembly, spec)
     raw = run_scan(packed, y, psi, assembly, spec, progress)
     table = _dataset(assembly, spec, y, psi, raw)
     table.attrs["build_seconds"] = round(time.perf_counter() - started, 3)

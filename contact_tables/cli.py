@@ -212,8 +212,7 @@ def _batch(args: argparse.Namespace) -> int:
 
     rows = read_pairs(args.pairs)
     spec = ScanSpec(geometry_wavelength=args.smooth * 1e-3) if args.smooth is not None else ScanSpec()
-    y = _range(args.y, 1e-3, "y") if args.y else DEFAULT_Y
-    psi = _range(args.psi, 1e-3, "psi") if args.psi else DEFAULT_PSI
+    y, psi = _axis(args.y, {}, "y", DEFAULT_Y), _axis(args.psi, {}, "psi", DEFAULT_PSI)
     started = time.perf_counter()
     summary = build_many(rows, args.output, scheduler=args.scheduler, workers=args.workers, y=y, psi=psi, spec=spec,
                          progress=not args.no_progress)  # fmt: skip

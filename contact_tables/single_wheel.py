@@ -29,9 +29,19 @@ import xarray as xr
 
 from ._kernels import search
 from .assembly import SIDES, Assembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, _check_grid, _dataset, _progress, _software_version, run_scan
+from .build import (
+    DEFAULT_PSI,
+    DEFAULT_Y,
+    ScanSpec,
+    _check_grid,
+    _dataset,
+    _progress,
+    _software_version,
+    pack_for_scan,
+    run_scan,
+    scan_spec,
+)
 from .errors import AssemblyError
-from .packing import pack
 from .schema import SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
 
 __all__ = ["build_single_wheel_table", "DEFAULT_PHI"]
@@ -103,13 +113,10 @@ def build_single_wheel_table(
     y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
     psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     phi = _check_grid(DEFAULT_PHI if phi is None else phi, "phi", "rad")
-    spec = spec or ScanSpec()
-    if candidates is not None:
-        spec = ScanSpec(**{**asdict(spec), "candidates": candidates})
+    spec = scan_spec(spec, candidates)
     started = time.perf_counter()
     wheel_assembly = _one_wheel_assembly(assembly, side)
-    packed = pack(wheel_assembly, spec.station_spacing, spec.rail_step, spec.curvature_wavelength,
-                  spec.geometry_wavelength)  # fmt: skip
+    packed = pack_for_scan(wheel_assembly, spec)
     # The kernel turns the wheel about its axle origin: put that origin at the wheel centre.
     centre = wheel_assembly.wheel_offset
     wheel = packed.wheel.copy()

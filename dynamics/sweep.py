@@ -141,10 +141,10 @@ def sweep(
         from tqdm.auto import tqdm
 
         futures = {}
+        table_list = list(tables.values())
         for index in itertools.product(*(range(n) for n in shape)):
             values = {name: float(parameters[name][index[2 + k]]) for k, name in enumerate(names)}
-            table = list(tables.values())[index[1]]
-            variant = dataclasses.replace(vehicle, table=table,
+            variant = dataclasses.replace(vehicle, table=table_list[index[1]],
                                           parameters=dataclasses.replace(vehicle.parameters, **values))  # fmt: skip
             future = client.submit(_point, variant, track, float(speeds[index[0]]), analysis, options, pure=False)
             futures[future] = index
