@@ -9,9 +9,14 @@ from __future__ import annotations
 
 import numba
 
-__all__ = ["jit"]
+__all__ = ["jit", "jit_inline"]
 
 
 def jit(function):
     """Compile a kernel: cached, GIL released, no fastmath (it would drop the NaN checks)."""
     return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+
+
+def jit_inline(function):
+    """:func:`jit`, inlined into every caller (numba IR): for a hot body shared by two entry points."""
+    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)

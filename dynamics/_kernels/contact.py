@@ -67,20 +67,31 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
     Creepages are relative to ``speed``, which must be positive (at 0 they are inf or NaN).
     """
     ax, ay, az = axle_direction(psi, phi)
-    wx = phi_dot * math.cos(psi) + spin * ax
-    wy = phi_dot * math.sin(psi) + spin * ay
+    return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, speed, y_dot, z_dot, math.cos(psi),
+                        math.sin(psi), psi_dot, phi_dot, spin, ax, ay, az)  # fmt: skip
+
+
+@jit
+def creepages_of(side, sin_delta, cos_delta, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, psi_dot, phi_dot, spin,
+                 ax, ay, az):  # fmt: skip
+    """:func:`creepages` from the sines and cosines it needs, computed once per wheel.
+
+    ``sin_delta, cos_delta`` of the contact angle, ``cos_psi, sin_psi`` of the yaw, and the
+    axle direction ``(ax, ay, az)`` (:func:`axle_direction`).
+    """
+    wx = phi_dot * cos_psi + spin * ax
+    wy = phi_dot * sin_psi + spin * ay
     wz = psi_dot + spin * az
     vx = speed + wy * pz - wz * py
     vy = y_dot + wz * px - wx * pz
     vz = z_dot + wx * py - wy * px
-    sd, cd = math.sin(delta), math.cos(delta)
-    ny, nz = _NORMAL_Y[side] * sd, cd
-    ty, tz = cd, -_NORMAL_Y[side] * sd
+    ny, nz = _NORMAL_Y[side] * sin_delta, cos_delta
+    ty, tz = cos_delta, -_NORMAL_Y[side] * sin_delta
     return vx / speed, (vy * ty + vz * tz) / speed, (wy * ny + wz * nz) / speed
 
 
 @jit
-def share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, active, normal):
+def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, active, normal):
     """Normal forces of a wheel's candidates carrying the vertical load ``load`` together.
 
     All candidates share one vertical approach ``Delta`` of the wheel; candidate ``k``
@@ -95,9 +106,9 @@ def share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, active
     ----------
     load : float
         Vertical load the rail carries on this wheel (> 0). [N]
-    gaps, angles, stiffness, vertical_per_normal : float64 (K,)
-        Per candidate: vertical gap [m], contact angle [rad], Hertz constant [N m-1.5], and
-        vertical force per normal force [1].
+    gaps, cosines, stiffness, vertical_per_normal : float64 (K,)
+        Per candidate: vertical gap [m], cosine of the contact angle [1], Hertz constant
+        [N m-1.5], and vertical force per normal force [1].
     active : float64 (K,)
         1.0 for candidates that exist.
     normal : float64 (K,)
@@ -120,18 +131,18 @@ def share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, active
     for k in range(k_max):
         if _carries(active, vertical_per_normal, k) and gaps[k] == lowest and stiffness[k] > 0.0:
             alone = k
-    if alone < 0 or not math.cos(angles[alone]) > 0.0:
+    if alone < 0 or not cosines[alone] > 0.0:
         return math.nan
     # The lowest candidate alone needs the largest approach; the others only help. The
     # carried load is convex and increasing in Delta, so Newton steps from there approach
     # the root from above, without overshoot.
     alone_penetration = np.cbrt(load / vertical_per_normal[alone] / stiffness[alone]) ** 2
-    approach = gaps[alone] + alone_penetration / math.cos(angles[alone])
+    approach = gaps[alone] + alone_penetration / cosines[alone]
     for _ in range(60):
         carried, slope = 0.0, 0.0
         for k in range(k_max):
             if _carries(active, vertical_per_normal, k):
-                c = math.cos(angles[k])
+                c = cosines[k]
                 penetration = (approach - gaps[k]) * c
                 if penetration > 0.0:
                     root = math.sqrt(penetration)
@@ -146,7 +157,7 @@ def share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, active
             break
     for k in range(k_max):
         if _carries(active, vertical_per_normal, k):
-            normal[k] = _hertz_force(approach, gaps[k], angles[k], stiffness[k])
+            normal[k] = _hertz_force(approach, gaps[k], cosines[k], stiffness[k])
     return approach
 
 
@@ -157,8 +168,8 @@ def _carries(active, vertical_per_normal, k):
 
 
 @jit
-def _hertz_force(approach, gap, angle, stiffness):
-    penetration = (approach - gap) * math.cos(angle)
+def _hertz_force(approach, gap, cosine, stiffness):
+    penetration = (approach - gap) * cosine
     return stiffness * penetration * math.sqrt(penetration) if penetration > 0.0 else 0.0
 
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 
 #: Per-candidate fields, in the order of the last axis of ``fields``.
 FIELDS = (
@@ -161,6 +161,9 @@ def _cell_jump(y_grid, jumps, njumps, i, j, v, side, ncolumns, at_jump):
     other column is looked for within two y-cells; if there is none, this column's jump is
     used as it is.
     """
+    here = _column_jump(jumps, njumps, j, side, y_grid[i], y_grid[i + 1])[0]
+    if here < 0 and (j + 1 >= ncolumns or _column_jump(jumps, njumps, j + 1, side, y_grid[i], y_grid[i + 1])[0] < 0):
+        return np.nan, -1, -1, 0.0, 0.0  # the common case, quickly
     reach = 2.0 * (y_grid[i + 1] - y_grid[i])
     for column, other, weight in ((j, j + 1, v), (j + 1, j, 1.0 - v)):
         if column >= ncolumns:
@@ -278,9 +281,42 @@ def lookup(
     continuous where a non-touching branch appears (its start within the cell is not
     tabulated).
     """
-    i, i1, j, j1, v, w00, w10, w01, w11, status = _cell_weights(y_grid, psi_grid, y, psi)
+    i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
     if status != OK:
         return status
+    return _lookup_in_cell(
+        y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, i, i1, u, j, j1, v, out_fields, out_valid, out_active,
+        out_pose, work,
+    )  # fmt: skip
+
+
+@jit
+def lookup_with_slopes(
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, psi, out_fields, out_valid, out_active, out_pose, work
+):  # fmt: skip
+    """:func:`lookup`, and the pose values' slopes by y and psi (:func:`_slopes_in_cell`).
+
+    ``out_pose`` (3 N_POSE,): the pose values, then their slopes by y, then by psi.
+    """
+    i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
+    if status != OK:
+        return status
+    status = _lookup_in_cell(
+        y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, i, i1, u, j, j1, v, out_fields, out_valid, out_active,
+        out_pose[:N_POSE], work,
+    )  # fmt: skip
+    if status == OK:
+        _slopes_in_cell(y_grid, psi_grid, valid, pose, i, i1, u, j, j1, v, out_pose[N_POSE:].reshape(2, N_POSE))
+    return status
+
+
+@jit_inline
+def _lookup_in_cell(
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, i, i1, u, j, j1, v, out_fields, out_valid, out_active,
+    out_pose, work,
+):  # fmt: skip
+    """:func:`lookup` in the cell ``(i, i1, u, j, j1, v)`` of :func:`_cell`."""
+    w00, w10, w01, w11 = (1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v
     npsi, k_max = psi_grid.size, valid.shape[3]
     at_jump = work[:2]
     scratch = work[2]
@@ -366,17 +402,14 @@ def lookup(
 
 
 @jit
-def pose_slopes(y_grid, psi_grid, valid, pose, y, psi, out):
-    """Derivatives of the pose values by y and psi at ``(y, psi)``: ``out`` (2, N_POSE).
+def _slopes_in_cell(y_grid, psi_grid, valid, pose, i, i1, u, j, j1, v, out):
+    """Derivatives of the pose values by y and psi in the cell ``(i, i1, u, j, j1, v)``: ``out`` (2, N_POSE).
 
     Row 0: d/dy [rad m-1, 1], row 1: d/dpsi [1, m rad-1]; from the bilinear corners of the
     cell over the nodes that have a contact (0 if a pair of them lacks one). In a cell
     holding a jump the pose itself is interpolated towards the jump (:func:`lookup`); these
-    slopes stay the cell's bilinear ones there. Returns a status like :func:`lookup`.
+    slopes stay the cell's bilinear ones there.
     """
-    i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
-    if status != OK:
-        return status
     for n in range(N_POSE):
         out[0, n] = out[1, n] = 0.0
     if i1 > i:
@@ -389,7 +422,6 @@ def pose_slopes(y_grid, psi_grid, valid, pose, y, psi, out):
             if _has_contact(valid, a, j) and _has_contact(valid, a, j1):
                 for n in range(N_POSE):
                     out[1, n] += w * (pose[a, j1, n] - pose[a, j, n]) / (psi_grid[j1] - psi_grid[j])
-    return OK
 
 
 @jit

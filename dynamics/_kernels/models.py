@@ -318,7 +318,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
             radius = p.radius_l if side == 0 else p.radius_r
             force_x, force_y, _, moment_z, axle_moment = wheel_forces(
                 law, fields[side], valid[side], side, per_candidate, p.wheel_load + (transfer if side == 0 else
-                -transfer), e_w + y_w, psi_w, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, 0.0, spin,
+                -transfer), e_w + y_w, psi_w, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, spin,
                 centre_speed, radius + pose[1 + side], ax, ay, az, p.shear_modulus, p.friction, p.reference_load,
                 p.with_contact_angle, p.with_spin, out_candidates[w, side], out_wheels[w, side],
             )  # fmt: skip

@@ -41,13 +41,9 @@ def table_contact(source, y, psi, fields, valid, active, pose, work):
     """``interp.lookup`` of a packed table ``source`` (``ContactTable.kernel_args()``).
 
     ``pose`` (3 N_POSE,): the pose values, then their slopes by y and by psi
-    (:func:`interp.pose_slopes`).
+    (:func:`interp.lookup_with_slopes`).
     """
-    status = interp.lookup(*source, y, psi, fields, valid, active, pose, work)
-    if status == interp.OK:
-        y_grid, psi_grid, _, table_valid, table_pose, _, _ = source
-        interp.pose_slopes(y_grid, psi_grid, table_valid, table_pose, y, psi, pose[interp.N_POSE :].reshape(2, -1))
-    return status
+    return interp.lookup_with_slopes(*source, y, psi, fields, valid, active, pose, work)
 
 
 @jit

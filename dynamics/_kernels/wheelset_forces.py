@@ -22,7 +22,7 @@ import numpy as np
 
 from . import interp
 from ._jit import jit
-from .contact import _NORMAL_Y, axle_direction, creepages, dissipated_power, share_normal_load, wear_number
+from .contact import _NORMAL_Y, axle_direction, creepages_of, dissipated_power, share_normal_load, wear_number
 
 #: Per-candidate results, last axis of the candidate record.
 CANDIDATE_FIELDS = (
@@ -67,22 +67,26 @@ def new_scratch(candidates):
         np.zeros(2, dtype=np.int64),  # active
         np.zeros(3 * interp.N_POSE),  # pose values, their slopes by y and by psi
         np.zeros((3, interp.N_FIELDS)),  # lookup work
-        np.zeros((6, candidates)),  # gap, angle, stiffness, vertical per normal, N, N of the first share
+        np.zeros((7, candidates)),  # gap, cos and sin of the contact angle, stiffness, vertical per normal, N,
+        # and N of the first share
     )
 
 
 @jit
-def _contact_creep(law, f, side, normal, y, psi, y_dot, z_dot, yaw_rate, roll_rate, spin_rate, speed, roll, axle_height,
-                   shear_modulus, friction, reference_load, with_contact_angle, with_spin, out):  # fmt: skip
-    """Creepages and creep forces of one candidate (fields ``f``) carrying ``normal`` into ``out``."""
+def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll_rate, spin_rate, speed, cos_psi,
+                   sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load, with_spin,
+                   out):  # fmt: skip
+    """Creepages and creep forces of one candidate carrying ``normal`` into ``out``.
+
+    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle.
+    """
     if normal <= 0.0:
         for n in range(N_CANDIDATE_FIELDS):
             out[n] = 0.0
         return
-    delta = f[_F_ANGLE] if with_contact_angle else 0.0
     px, py, pz = f[_F_CONTACT[0]], f[_F_CONTACT[1]] - y, f[_F_CONTACT[2]] - axle_height
-    xi_x, xi_y, spin = creepages(
-        side, delta, px, py, pz, speed, y_dot, z_dot, psi, yaw_rate, roll, roll_rate, spin_rate
+    xi_x, xi_y, spin = creepages_of(
+        side, sd, cd, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, yaw_rate, roll_rate, spin_rate, ax, ay, az
     )
     if not with_spin:
         spin = 0.0
@@ -95,7 +99,7 @@ def _contact_creep(law, f, side, normal, y, psi, y_dot, z_dot, yaw_rate, roll_ra
 
 
 @jit
-def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_dot, z_dot, yaw_rate, roll, roll_rate,
+def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate,
                  spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
                  with_contact_angle, with_spin, out_candidates, out_wheel):  # fmt: skip
     """Contact forces on one wheel from its interpolated candidates.
@@ -119,22 +123,25 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
     axle_moment : float
         Their moment about the axle. [N m]
     """
-    gaps, angles, stiffness = per_candidate[0], per_candidate[1], per_candidate[2]
-    vertical_per_normal, normal, first_normal = per_candidate[3], per_candidate[4], per_candidate[5]
+    gaps, cosines, sines, stiffness = per_candidate[0], per_candidate[1], per_candidate[2], per_candidate[3]
+    vertical_per_normal, normal, first_normal = per_candidate[4], per_candidate[5], per_candidate[6]
     k_max = valid.shape[0]
     sign = _NORMAL_Y[side]
+    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     for k in range(k_max):
         gaps[k] = fields[k, interp.F_GAP]
-        angles[k] = fields[k, _F_ANGLE]
+        cosines[k], sines[k] = math.cos(fields[k, _F_ANGLE]), math.sin(fields[k, _F_ANGLE])
         # A branch valid at only some corners of the cell fades in with its weight share w
         # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces).
         share = valid[k]
         stiffness[k] = fields[k, _F_K] * share * share * (3.0 - 2.0 * share)
-        vertical_per_normal[k] = math.cos(angles[k])
-    share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid, normal)
+        vertical_per_normal[k] = cosines[k]
+    share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, valid, normal)
     for k in range(k_max):
-        _contact_creep(law, fields[k], side, normal[k], y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate, spin_rate,
-                       speed, roll, axle_height, shear_modulus, friction, reference_load, with_contact_angle,
+        # without the contact angle (the textbook model) the forces and creepages take delta = 0
+        sd, cd = (sines[k], cosines[k]) if with_contact_angle else (0.0, 1.0)
+        _contact_creep(law, fields[k], side, normal[k], sd, cd, y_ref, y_dot, z_dot, yaw_rate, roll_rate, spin_rate,
+                       speed, cos_psi, sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load,
                        with_spin, out_candidates[k])  # fmt: skip
     if with_contact_angle:
         # The creep forces' vertical parts carry load too: share it once more with them,
@@ -142,9 +149,9 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
         for k in range(k_max):
             if normal[k] > 0.0:
                 ratio = out_candidates[k, C_FY] / normal[k]
-                vertical_per_normal[k] = math.cos(angles[k]) - sign * math.sin(angles[k]) * ratio
+                vertical_per_normal[k] = cosines[k] - sign * sines[k] * ratio
             first_normal[k] = normal[k]
-        share_normal_load(load, gaps, angles, stiffness, vertical_per_normal, valid, normal)
+        share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, valid, normal)
         for k in range(k_max):
             out = out_candidates[k]
             if first_normal[k] > 0.0 and normal[k] > 0.0:
@@ -156,9 +163,9 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
                     out[C_MZ] * scale,
                 )
             elif first_normal[k] > 0.0 or normal[k] > 0.0:  # out of, or into, contact in the second share
-                _contact_creep(law, fields[k], side, normal[k], y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate,
-                               spin_rate, speed, roll, axle_height, shear_modulus, friction, reference_load,
-                               with_contact_angle, with_spin, out)  # fmt: skip
+                _contact_creep(law, fields[k], side, normal[k], sines[k], cosines[k], y_ref, y_dot, z_dot, yaw_rate,
+                               roll_rate, spin_rate, speed, cos_psi, sin_psi, ax, ay, az, axle_height, shear_modulus,
+                               friction, reference_load, with_spin, out)  # fmt: skip
     wheel_x = wheel_y = wheel_z = moment_z = axle_moment = wear = power = 0.0
     flange_angle = 0.0
     for k in range(k_max):
@@ -166,8 +173,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
             continue
         f = fields[k]
         out = out_candidates[k]
-        delta = f[_F_ANGLE] if with_contact_angle else 0.0
-        sd, cd = math.sin(delta), math.cos(delta)
+        sd, cd = (sines[k], cosines[k]) if with_contact_angle else (0.0, 1.0)
         # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact
         force_x = out[C_FX]
         force_y = normal[k] * sign * sd + out[C_FY] * cd
@@ -271,7 +277,7 @@ def wheelset_forces(
         )
         _, force_y, _, moment_z, axle_moment = wheel_forces(
             law, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r, y, psi, y_dot,
-            rise_rate, yaw_rate, roll, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
+            rise_rate, yaw_rate, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
             (radius_l if side == 0 else radius_r) + pose[1 + side], ax, ay, az, shear_modulus, friction,
             reference_load, with_contact_angle, with_spin, out_candidates[side], out_wheels[side],
         )  # fmt: skip

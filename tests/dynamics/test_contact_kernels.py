@@ -70,8 +70,8 @@ def test_rolling_wheelset_creepages_match_the_textbook_forms():
 def test_single_contact_carries_the_load_through_its_normal():
     # One candidate at contact angle delta: N cos(delta) = Q, and N = K (approach cos delta)^1.5.
     normal = np.zeros(1)
-    approach = share_normal_load(60e3, np.array([0.0]), np.array([0.4]), np.array([9e10]), np.array([np.cos(0.4)]),
-                                 np.array([1.0]), normal)  # fmt: skip
+    cosine = np.array([np.cos(0.4)])
+    approach = share_normal_load(60e3, np.array([0.0]), cosine, np.array([9e10]), cosine, np.array([1.0]), normal)
     assert normal[0] * np.cos(0.4) == pytest.approx(60e3, rel=1e-12)
     assert 9e10 * (approach * np.cos(0.4)) ** 1.5 == pytest.approx(normal[0], rel=1e-12)
 
@@ -99,8 +99,8 @@ def test_load_split_goes_continuously_through_the_flange_root_jump():
             result = table.lookup(y, 0.0)
             fields, valid = result["fields"][0], result["valid"][0].astype(float)
             normal = np.zeros(fields.shape[0])
-            share_normal_load(load, fields[:, gap], fields[:, angle], fields[:, stiffness], np.cos(fields[:, angle]),
-                              valid, normal)  # fmt: skip
+            cosines = np.cos(fields[:, angle])
+            share_normal_load(load, fields[:, gap], cosines, fields[:, stiffness], cosines, valid, normal)
             assert normal @ np.cos(fields[:, angle]) == pytest.approx(load, rel=1e-9)
             values.append(normal[after] * np.cos(fields[after, angle]) / load)
         return np.array(values)

@@ -56,7 +56,7 @@ def _flange_forces(table, assembly, y, friction):
         )  # fmt: skip
         vertical_per_normal = math.cos(delta) + fy / normal * math.sin(delta)
         share_normal_load(
-            WHEEL_LOAD, np.zeros(1), np.array([delta]), np.array([f["hertz_stiffness"]]),
+            WHEEL_LOAD, np.zeros(1), np.array([math.cos(delta)]), np.array([f["hertz_stiffness"]]),
             np.array([vertical_per_normal]), np.ones(1), normals,
         )  # fmt: skip
         if abs(normals[0] - normal) < 1e-9 * normal:
