@@ -3,20 +3,40 @@
 Cached, GIL released, no fastmath (it would drop the NaN checks), and NumPy's error model:
 a division by zero gives inf or NaN, which the kernels report through their status, instead
 of raising inside a kernel.
+
+The kernels a simulation calls at every evaluation (the table lookup, the contact forces, the
+models' right-hand sides, the RK4 step) are compiled with :func:`jit_borrowing`: without
+numba's reference counting of arrays. Counting costs an atomic increment and decrement per
+array each time a kernel with branches takes, unpacks or slices one, and those kernels pass
+dozens of arrays per evaluation: measured on this project's wheelset right-hand side, most
+of its time (``tools/bench_dynamics.py``). Such a kernel only borrows the arrays its caller
+owns: it must not allocate or return an array (numba refuses to compile one that does).
 """
 
 from __future__ import annotations
 
 import numba
 
-__all__ = ["jit", "jit_inline"]
+__all__ = ["jit", "jit_borrowing", "jit_borrowing_inline"]
+
+_OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 
 
 def jit(function):
-    """Compile a kernel: cached, GIL released, no fastmath (it would drop the NaN checks)."""
-    return numba.njit(cache=True, nogil=True, error_model="numpy")(function)
+    """Compile a kernel: cached, GIL released, no fastmath (it would drop the NaN checks).
+
+    Reference counting is asked for explicitly: numba would otherwise compile a kernel
+    called from a :func:`jit_borrowing` one without it, and one that allocates (FASTSIM's
+    grid, the online contact search) would not compile.
+    """
+    return numba.njit(**_OPTIONS, _nrt=True)(function)
 
 
-def jit_inline(function):
-    """:func:`jit`, inlined into every caller (numba IR): for a hot body shared by two entry points."""
-    return numba.njit(cache=True, nogil=True, error_model="numpy", inline="always")(function)
+def jit_borrowing(function):
+    """:func:`jit` without reference counting: for kernels that neither allocate nor return arrays."""
+    return numba.njit(**_OPTIONS, _nrt=False)(function)
+
+
+def jit_borrowing_inline(function):
+    """:func:`jit_borrowing`, inlined into every caller (numba IR): a hot body shared by two entry points."""
+    return numba.njit(**_OPTIONS, _nrt=False, inline="always")(function)

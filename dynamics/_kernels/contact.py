@@ -22,19 +22,19 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit_borrowing
 
 #: Sign of the lateral normal component by side (0 left, 1 right).
 _NORMAL_Y = (-1.0, 1.0)
 
 
-@jit
+@jit_borrowing
 def axle_direction(psi, phi):
     """Unit vector along the axle (towards the left wheel), track axes."""
     return -math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi)
 
 
-@jit
+@jit_borrowing
 def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, phi_dot, spin):
     """Longitudinal, lateral and spin creepage at a contact point.
 
@@ -71,7 +71,7 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
                         math.sin(psi), psi_dot, phi_dot, spin, ax, ay, az)  # fmt: skip
 
 
-@jit
+@jit_borrowing
 def creepages_of(side, sin_delta, cos_delta, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, psi_dot, phi_dot, spin,
                  ax, ay, az):  # fmt: skip
     """:func:`creepages` from the sines and cosines it needs, computed once per wheel.
@@ -90,7 +90,7 @@ def creepages_of(side, sin_delta, cos_delta, px, py, pz, speed, y_dot, z_dot, co
     return vx / speed, (vy * ty + vz * tz) / speed, (wy * ny + wz * nz) / speed
 
 
-@jit
+@jit_borrowing
 def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, active, normal):
     """Normal forces of a wheel's candidates carrying the vertical load ``load`` together.
 
@@ -161,19 +161,19 @@ def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, activ
     return approach
 
 
-@jit
+@jit_borrowing
 def _carries(active, vertical_per_normal, k):
     """Candidate k exists and its normal force has an upward component (it can carry load)."""
     return active[k] > 0.0 and vertical_per_normal[k] > 0.0
 
 
-@jit
+@jit_borrowing
 def _hertz_force(approach, gap, cosine, stiffness):
     penetration = (approach - gap) * cosine
     return stiffness * penetration * math.sqrt(penetration) if penetration > 0.0 else 0.0
 
 
-@jit
+@jit_borrowing
 def wear_number(fx, fy, mz, xi_x, xi_y, spin, with_spin):
     """Wear number ``T gamma = |fx xi_x + fy xi_y| (+ |mz spin|)``. [N]
 
@@ -186,7 +186,7 @@ def wear_number(fx, fy, mz, xi_x, xi_y, spin, with_spin):
     return value
 
 
-@jit
+@jit_borrowing
 def dissipated_power(speed, fx, fy, mz, xi_x, xi_y, spin):
     """Power dissipated in the contact, ``-V (fx xi_x + fy xi_y + mz spin)``. [W]
 

@@ -16,12 +16,12 @@ import math
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_borrowing
 from .models import EVENT_DIVERGED, EVENT_NADAL, EVENT_NONE, N_WHEELSET, right_hand_side
 from .wheelset_forces import W_FLANGE_ANGLE, W_LATERAL, W_VERTICAL
 
 
-@jit
+@jit_borrowing
 def _stage(model, t, x, dx, s0, v0, t0, acceleration, out_candidates, out_wheels):
     tau = t - t0
     speed = v0 + acceleration * tau
@@ -29,7 +29,7 @@ def _stage(model, t, x, dx, s0, v0, t0, acceleration, out_candidates, out_wheels
     return right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels)
 
 
-@jit
+@jit_borrowing
 def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, candidates, wheels):
     """One classical RK4 step of ``h`` from ``(t, x)``, ``x`` updated in place; returns an ``EVENT_*`` code."""
     n = x.size
@@ -47,7 +47,7 @@ def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, c
     return EVENT_NONE if finite else EVENT_DIVERGED
 
 
-@jit
+@jit_borrowing
 def _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width):
     """Sub-steps a step needs at state ``x``, the largest over the wheelsets.
 

@@ -31,7 +31,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit, jit_inline
+from ._jit import jit, jit_borrowing, jit_borrowing_inline
 
 #: Per-candidate fields, in the order of the last axis of ``fields``.
 FIELDS = (
@@ -82,7 +82,7 @@ NOT_FINITE = 5
 NO_BRANCH = 6
 
 
-@jit
+@jit_borrowing
 def locate(grid, value):
     """Cell index ``i`` and fraction ``f`` with ``grid[i] <= value <= grid[i + 1]``; status."""
     n = grid.size
@@ -104,7 +104,7 @@ def locate(grid, value):
     return lo, (value - grid[lo]) / (grid[lo + 1] - grid[lo]), OK
 
 
-@jit
+@jit_borrowing
 def _cell(y_grid, psi_grid, y, psi):
     """The (y, psi) cell of a query: ``(i, i1, u, j, j1, v, status)``, corners and fractions.
 
@@ -120,14 +120,14 @@ def _cell(y_grid, psi_grid, y, psi):
     return i, min(i + 1, y_grid.size - 1), u, j, min(j + 1, psi_grid.size - 1), v, OK
 
 
-@jit
+@jit_borrowing
 def _cell_weights(y_grid, psi_grid, y, psi):
     """The cell of ``(y, psi)`` (:func:`_cell`) with its four bilinear corner weights."""
     i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
     return i, i1, j, j1, v, (1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v, status
 
 
-@jit
+@jit_borrowing
 def _column_jump(jumps, njumps, column, side, y_lo, y_hi):
     """The first jump of ``side`` in ``column`` with ``y_lo < y < y_hi``: (record, before, after)."""
     for k in range(njumps[column, side]):
@@ -137,7 +137,7 @@ def _column_jump(jumps, njumps, column, side, y_lo, y_hi):
     return -1, -1, -1
 
 
-@jit
+@jit_borrowing
 def _matching_jump(jumps, njumps, column, side, before, after, y_near, reach):
     """The record of ``column``'s jump between the same branches within ``reach`` of ``y_near`` (-1: none)."""
     best, best_k = reach, -1
@@ -149,7 +149,7 @@ def _matching_jump(jumps, njumps, column, side, before, after, y_near, reach):
     return best_k
 
 
-@jit
+@jit_borrowing
 def _cell_jump(y_grid, jumps, njumps, i, j, v, side, ncolumns, at_jump):
     """The jump of ``side`` inside y-cell ``i`` (either psi column), interpolated in psi.
 
@@ -191,14 +191,14 @@ def _cell_jump(y_grid, jumps, njumps, i, j, v, side, ncolumns, at_jump):
     return np.nan, -1, -1, 0.0, 0.0
 
 
-@jit
+@jit_borrowing
 def _end_shares(ends, weight):
     """``weight`` given to (the branch before ends, the branch after ends) by a record's end bits."""
     bits = int(ends)
     return (weight if bits & BEFORE_ENDS else 0.0), (weight if bits & AFTER_ENDS else 0.0)
 
 
-@jit
+@jit_borrowing
 def _toward_jump(fields, valid, side, label, row, j, j1, v, y_row, y, y_jump, at_jump, half, fold_share, out):
     """A branch in a jump cell: from its node row ``row`` towards its recorded values at the jump.
 
@@ -236,7 +236,14 @@ def _toward_jump(fields, valid, side, label, row, j, j1, v, y_row, y, y_jump, at
     return True
 
 
-@jit
+@jit_borrowing
+def _copy(source, target):
+    """``target[:] = source`` (1-D, same size) without reference counting."""
+    for n in range(source.size):
+        target[n] = source[n]
+
+
+@jit_borrowing
 def _has_contact(valid, i, j):
     """1.0 if the pose at node (i, j) has a candidate on either side (it was solved), else 0.0."""
     for side in range(2):
@@ -246,7 +253,7 @@ def _has_contact(valid, i, j):
     return 0.0
 
 
-@jit
+@jit_borrowing
 def _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11):
     """Bilinear weights of branch ``k`` over its own valid corners, and their sum."""
     a = w00 * valid[i, j, side, k]
@@ -256,7 +263,7 @@ def _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11):
     return a, b, c, d, a + b + c + d
 
 
-@jit
+@jit_borrowing
 def _blend(fields, i, i1, j, j1, side, k, n, a, b, c, d, total):
     """Field ``n`` of branch ``k`` from the weighted corners."""
     value = a * fields[i, j, side, k, n] + b * fields[i1, j, side, k, n]
@@ -264,7 +271,7 @@ def _blend(fields, i, i1, j, j1, side, k, n, a, b, c, d, total):
     return value / total
 
 
-@jit
+@jit_borrowing
 def lookup(
     y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, psi, out_fields, out_valid, out_active, out_pose, work
 ):  # fmt: skip
@@ -290,7 +297,7 @@ def lookup(
     )  # fmt: skip
 
 
-@jit
+@jit_borrowing
 def lookup_with_slopes(
     y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, psi, out_fields, out_valid, out_active, out_pose, work
 ):  # fmt: skip
@@ -310,7 +317,7 @@ def lookup_with_slopes(
     return status
 
 
-@jit_inline
+@jit_borrowing_inline
 def _lookup_in_cell(
     y_grid, psi_grid, fields, valid, pose, jumps, njumps, y, i, i1, u, j, j1, v, out_fields, out_valid, out_active,
     out_pose, work,
@@ -347,9 +354,9 @@ def _lookup_in_cell(
             chosen = before if below else after
             fold = fold_before if below else fold_after
             row, y_row = (i, y_grid[i]) if below else (i1, y_grid[i1])
-            scratch[:] = out_fields[side, chosen]
+            _copy(out_fields[side, chosen], scratch)
             if _toward_jump(fields, valid, side, chosen, row, j, j1, v, y_row, y, y_jump, at_jump, half, fold, scratch):
-                out_fields[side, chosen, :] = scratch
+                _copy(scratch, out_fields[side, chosen])
                 out_valid[side, chosen] = 1.0
             if out_valid[side, chosen] > 0.0:
                 best = chosen
@@ -359,11 +366,11 @@ def _lookup_in_cell(
             # it keeps its values at the jump and fades out towards the node: its weight share
             # (out_valid) goes from 1 at the jump to 0 at the node.
             other = after if below else before
-            scratch[:] = out_fields[side, other]
+            _copy(out_fields[side, other], scratch)
             if _toward_jump(
                 fields, valid, side, other, row, j, j1, v, y_row, y, y_jump, at_jump, 1 - half, 0.0, scratch
             ):
-                out_fields[side, other, :] = scratch
+                _copy(scratch, out_fields[side, other])
                 out_valid[side, other] = 1.0
             elif out_valid[side, other] > 0.0:
                 for n in range(len(JUMP_FIELDS)):
@@ -401,7 +408,7 @@ def _lookup_in_cell(
     return result
 
 
-@jit
+@jit_borrowing
 def _slopes_in_cell(y_grid, psi_grid, valid, pose, i, i1, u, j, j1, v, out):
     """Derivatives of the pose values by y and psi in the cell ``(i, i1, u, j, j1, v)``: ``out`` (2, N_POSE).
 
@@ -424,7 +431,7 @@ def _slopes_in_cell(y_grid, psi_grid, valid, pose, i, i1, u, j, j1, v, out):
                     out[1, n] += w * (pose[a, j1, n] - pose[a, j, n]) / (psi_grid[j1] - psi_grid[j])
 
 
-@jit
+@jit_borrowing
 def lookup_active(y_grid, psi_grid, fields, valid, jumps, njumps, y, psi, out_fields, out_active, work):
     """Interpolate only the touching candidate's fields of both sides (``out_fields`` (2, NF)).
 

@@ -27,7 +27,7 @@ from typing import NamedTuple
 import numpy as np
 
 from . import interp
-from ._jit import jit
+from ._jit import jit, jit_borrowing
 from .contact import axle_direction
 from .wheelset_forces import new_scratch, wheel_forces, wheelset_forces
 
@@ -120,7 +120,7 @@ class ModelParameters(NamedTuple):
     steering_gain: float  # articulated: wheel yaw relative to its half-frame per articulation angle [1]
 
 
-@jit
+@jit_borrowing
 def track_at(track, track_start, track_step, s, column):
     """A track column linearly interpolated at distance ``s`` [m] (held at the ends)."""
     x = (s - track_start) / track_step
@@ -134,14 +134,14 @@ def track_at(track, track_start, track_step, s, column):
     return (1.0 - f) * track[i, column] + f * track[i + 1, column]
 
 
-@jit
+@jit_borrowing
 def track_slope(track, track_start, track_step, s, column):
     """d/ds of a track column at ``s`` (central difference over one sample). [unit m-1]"""
     h = track_step
     return (track_at(track, track_start, h, s + h, column) - track_at(track, track_start, h, s - h, column)) / (2 * h)
 
 
-@jit
+@jit_borrowing
 def bump_stop_force(displacement, clearance, bump_x, bump_f):
     """Lateral bump-stop force opposing ``displacement``. [N]
 
@@ -155,12 +155,17 @@ def bump_stop_force(displacement, clearance, bump_x, bump_f):
     if travel >= bump_x[n - 1]:
         slope = (bump_f[n - 1] - bump_f[n - 2]) / (bump_x[n - 1] - bump_x[n - 2])
         force = bump_f[n - 1] + slope * (travel - bump_x[n - 1])
-    else:
-        force = np.interp(travel, bump_x, bump_f)
+    elif travel <= bump_x[0]:
+        force = bump_f[0]
+    else:  # np.interp, which needs numba's reference counting
+        i = 0
+        while bump_x[i + 1] < travel:
+            i += 1
+        force = bump_f[i] + (bump_f[i + 1] - bump_f[i]) * (travel - bump_x[i]) / (bump_x[i + 1] - bump_x[i])
     return -force if displacement > 0.0 else force
 
 
-@jit
+@jit_borrowing
 def wheelset_state_relative_to_rails(track, track_start, track_step, s, speed, y, psi, vy):
     """Lateral displacement, yaw and lateral velocity relative to the rails (alignment removed)."""
     alignment = track_at(track, track_start, track_step, s, T_ALIGN)
@@ -168,7 +173,7 @@ def wheelset_state_relative_to_rails(track, track_start, track_step, s, speed, y
     return y - alignment, psi - slope, vy - speed * slope
 
 
-@jit
+@jit_borrowing
 def wheelset_contact(
     p, contact, source, scratch, law, track, track_start, track_step, x, offset, s, speed, out_candidates, out_wheels
 ):  # fmt: skip
@@ -196,7 +201,7 @@ def wheelset_contact(
     return status, lateral, yaw, axle_l, axle_r, lateral_acceleration
 
 
-@jit
+@jit_borrowing
 def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, support_y, support_vy, support_yaw,
                             support_vyaw, lateral_acceleration, track_yaw_acceleration, acceleration):  # fmt: skip
     """Fill ``dx`` for one wheelset on primary springs to a support moving as given.
@@ -225,7 +230,7 @@ def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, supp
     return spring_y, spring_yaw
 
 
-@jit
+@jit_borrowing
 def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
     """Secondary lateral force on the bogie at lateral ``y``, velocity ``vy``, and the body's yaw there.
 
@@ -243,7 +248,7 @@ def _secondary(p, bump_x, bump_f, kappa, y, vy, x):
     return force, -kappa * p.half_bogie_distance
 
 
-@jit
+@jit_borrowing
 def _body_motion(p, x, dx, secondary, lateral_acceleration):
     """The half car body's derivatives under the secondary force ``secondary`` on the bogie (none: at rest)."""
     if p.body_mass > 0.0:
@@ -253,7 +258,7 @@ def _body_motion(p, x, dx, secondary, lateral_acceleration):
         dx[BODY] = dx[BODY + 1] = 0.0
 
 
-@jit
+@jit_borrowing
 def _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
                  acceleration, out_candidates, out_wheels):  # fmt: skip
     """The articulated bogie (the seed paper's BA, reduced): two half-frames with a yaw joint.
@@ -369,7 +374,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
     return EVENT_NONE
 
 
-@jit
+@jit_borrowing
 def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 

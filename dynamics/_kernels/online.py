@@ -15,7 +15,7 @@ import math
 from contact_tables._kernels import search
 
 from . import interp
-from ._jit import jit
+from ._jit import jit, jit_borrowing
 
 _GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A, _B, _K, _C11 = (
     interp.FIELDS.index(name)
@@ -27,7 +27,7 @@ _GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A,
 N_HERTZ = 7
 
 
-@jit
+@jit_borrowing
 def _hertz_row(hertz, ratio, column):
     """Column of the Hertz table linearly interpolated at ``ratio`` = A / (A + B) in [0, 1]."""
     x = min(max(ratio, 0.0), 1.0) * (hertz.shape[0] - 1)
@@ -36,7 +36,7 @@ def _hertz_row(hertz, ratio, column):
     return (1.0 - f) * hertz[i, column] + f * hertz[i + 1, column]
 
 
-@jit
+@jit_borrowing
 def table_contact(source, y, psi, fields, valid, active, pose, work):
     """``interp.lookup`` of a packed table ``source`` (``ContactTable.kernel_args()``).
 

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from . import interp
-from ._jit import jit
+from ._jit import jit, jit_borrowing
 from .contact import _NORMAL_Y, axle_direction, creepages_of, dissipated_power, share_normal_load, wear_number
 
 #: Per-candidate results, last axis of the candidate record.
@@ -72,7 +72,7 @@ def new_scratch(candidates):
     )
 
 
-@jit
+@jit_borrowing
 def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll_rate, spin_rate, speed, cos_psi,
                    sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load, with_spin,
                    out):  # fmt: skip
@@ -98,7 +98,7 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
     out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
 
 
-@jit
+@jit_borrowing
 def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate,
                  spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
                  with_contact_angle, with_spin, out_candidates, out_wheel):  # fmt: skip
@@ -200,7 +200,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
     return wheel_x, wheel_y, wheel_z, moment_z, axle_moment
 
 
-@jit
+@jit_borrowing
 def wheelset_forces(
     contact, source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
     with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate_l, spin_rate_r, speed, load_l, load_r, out_candidates,
