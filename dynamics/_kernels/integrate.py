@@ -30,11 +30,16 @@ def _stage(model, t, x, dx, s0, v0, t0, acceleration, out_candidates, out_wheels
 
 
 @jit_borrowing
-def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, candidates, wheels):
-    """One classical RK4 step of ``h`` from ``(t, x)``, ``x`` updated in place; returns an ``EVENT_*`` code."""
+def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, candidates, wheels, k1_known):
+    """One classical RK4 step of ``h`` from ``(t, x)``, ``x`` updated in place; returns an ``EVENT_*`` code.
+
+    ``k1_known``: ``k1`` already holds the derivative at ``(t, x)`` (a recorded row's).
+    """
     n = x.size
     # k_j = f(t + c_j h, x + a_j h k_(j-1)) with c = a = (0, 1/2, 1/2, 1)
     for stage, (fraction, previous, slope) in enumerate(((0.0, k1, k1), (0.5, k1, k2), (0.5, k2, k3), (1.0, k3, k4))):
+        if stage == 0 and k1_known:
+            continue
         for i in range(n):
             trial[i] = x[i] + fraction * h * previous[i] if stage > 0 else x[i]
         code = _stage(model, t + fraction * h, trial, slope, s0, v0, t0, acceleration, candidates, wheels)
@@ -120,11 +125,12 @@ def run(
             break
         start[:] = x
         parts = _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width)
-        for _ in range(2):  # a second time with more sub-steps if the step ended where they are needed
+        recorded = step % record_every == 0  # the record's evaluation left the derivative at (t, x) in k1
+        for attempt in range(2):  # a second time with more sub-steps if the step ended where they are needed
             h = dt / parts
             for part in range(parts):
                 code = _rk4_step(model, t + part * h, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial,
-                                 candidates, wheels)  # fmt: skip
+                                 candidates, wheels, recorded and attempt == 0 and part == 0)  # fmt: skip
                 if code != EVENT_NONE:
                     return rows, code, t + (part + 1) * h
             needed = _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width)
