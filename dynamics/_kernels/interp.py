@@ -121,10 +121,17 @@ def _cell(y_grid, psi_grid, y, psi):
 
 
 @jit_borrowing
+def _bilinear_weights(u, v):
+    """Weights of the corners (i, j), (i1, j), (i, j1), (i1, j1) at fractions ``u, v`` of a cell."""
+    return (1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v
+
+
+@jit_borrowing
 def _cell_weights(y_grid, psi_grid, y, psi):
     """The cell of ``(y, psi)`` (:func:`_cell`) with its four bilinear corner weights."""
     i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
-    return i, i1, j, j1, v, (1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v, status
+    w00, w10, w01, w11 = _bilinear_weights(u, v)
+    return i, i1, j, j1, v, w00, w10, w01, w11, status
 
 
 @jit_borrowing
@@ -323,7 +330,7 @@ def _lookup_in_cell(
     out_pose, work,
 ):  # fmt: skip
     """:func:`lookup` in the cell ``(i, i1, u, j, j1, v)`` of :func:`_cell`."""
-    w00, w10, w01, w11 = (1.0 - u) * (1.0 - v), u * (1.0 - v), (1.0 - u) * v, u * v
+    w00, w10, w01, w11 = _bilinear_weights(u, v)
     npsi, k_max = psi_grid.size, valid.shape[3]
     at_jump = work[:2]
     scratch = work[2]
