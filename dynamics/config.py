@@ -45,6 +45,7 @@ The schema (every value in SI units; paths relative to the config file)::
     initial_lateral_displacement = 0.003
     output_step = 0.01
     stop_at_nadal = false
+    integrator = "auto"          # or "rk4" (time_step = ... [s] fixes its step), "rk23" (tolerance = 3e-7)
 
     [comparison]                 # wheelrail compare-bogies (dynamics.compare)
     bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
@@ -86,6 +87,7 @@ from profiles_db.cli import resolve_profile
 
 from .creep import CREEP_MODELS
 from .errors import ConfigError
+from .simulate import INTEGRATORS
 from .table import ContactTable
 from .track import Curve, Irregularities, Straight, Track, rational_psd
 from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_preset
@@ -104,7 +106,9 @@ _SECTIONS = {
         "initial_yaw_angle",
         "output_step",
         "stop_at_nadal",
+        "integrator",
         "time_step",
+        "tolerance",
     },  # fmt: skip
     "comparison": {"bogies", "directions"},
     "sweep": {"speeds", "analysis", "parameters", "tables", "duration", "ramp"},
@@ -367,8 +371,16 @@ def simulate_options(config: RunConfig) -> dict:
         "output_step": _number("run", run, "output_step", 0.01, positive=True),
         "stop_at_nadal": bool(run.get("stop_at_nadal", False)),
     }
+    if "integrator" in run:
+        if run["integrator"] not in INTEGRATORS:
+            raise ConfigError(f"[run] integrator = {run['integrator']!r}; accepted: {', '.join(INTEGRATORS)}")
+        options["integrator"] = run["integrator"]
     if "time_step" in run:
         options["dt"] = _number("run", run, "time_step", positive=True)
+    if "tolerance" in run:
+        options["tolerance"] = _number("run", run, "tolerance", positive=True)
+    if options.get("integrator") == "rk23" and "dt" in options:
+        raise ConfigError("[run]: time_step is the rk4 step; integrator = 'rk23' sizes its steps from tolerance")
     return options
 
 

@@ -25,7 +25,17 @@ from .creep import CREEP_MODELS
 from .track import Track
 from .vehicle import Vehicle
 
-__all__ = ["simulate", "EVENTS", "stable_step", "substep_map", "kernel_inputs", "write_result", "nadal_limit"]
+__all__ = [
+    "simulate",
+    "EVENTS",
+    "INTEGRATORS",
+    "error_scales",
+    "stable_step",
+    "substep_map",
+    "kernel_inputs",
+    "write_result",
+    "nadal_limit",
+]
 
 #: Event codes of a run, by name.
 EVENTS = {
@@ -41,6 +51,18 @@ _STABLE_FRACTION = 2.0
 #: at 60 m/s is within 0.005 mm at 1 ms (0.14 mm at 2 ms) and its lateral positions through
 #: a 300 m curve's entry onto the flange within 0.24 um (220 um at 2 ms). [s]
 MAX_STEP = 1e-3
+
+#: The integrators of :func:`simulate`.
+INTEGRATORS = ("auto", "rk4", "rk23")
+#: ``"rk23"``: default tolerance, first and smallest step, and the largest (it also ends on
+#: every output row). [1], [s]
+ADAPTIVE_TOLERANCE = 3e-7
+ADAPTIVE_FIRST_STEP = 1e-4
+ADAPTIVE_MIN_STEP = 1e-7
+ADAPTIVE_MAX_STEP = 1e-2
+#: ``"rk23"``: a rate's error counts against this many times its state's unit (a displacement's
+#: error in m against a velocity's in m s-1). [s-1]
+_RATE_SCALE = 30.0
 
 _UNITS = {
     "normal_force": ("N", "normal force"),
@@ -100,6 +122,15 @@ def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
     if vehicle.model == "articulated":  # the pairs follow the articulation point and the half-frames
         x = models.consistent_articulated_state(x, vehicle.parameters.half_wheelbase)
     return x
+
+
+def error_scales(vehicle: Vehicle) -> np.ndarray:
+    """Per state, what a local error of ``tolerance`` is a fraction of (``"rk23"``).
+
+    1 m or 1 rad for displacements and angles, :data:`_RATE_SCALE` times that for their rates
+    and for the wheels' spin perturbations.
+    """
+    return np.array([1.0 if name.endswith(("displacement", "angle")) else _RATE_SCALE for name in vehicle.state_names])
 
 
 def stable_step(vehicle: Vehicle, speed: float, creep: str = "polach", friction: float = 0.3) -> float:
@@ -168,7 +199,9 @@ def simulate(
     creep: str = "polach",
     friction: float = 0.3,
     acceleration: float = 0.0,
+    integrator: str = "auto",
     dt: float | None = None,
+    tolerance: float = ADAPTIVE_TOLERANCE,
     output_step: float = 0.01,
     stop_at_nadal: bool = False,
     progress: bool | None = None,
@@ -193,13 +226,21 @@ def simulate(
         Wheel/rail friction coefficient.
     acceleration : float
         Constant change of speed (a ramp; < 0 slows down). [m s-2]
+    integrator : {"auto", "rk4", "rk23"}
+        ``"rk4"``: the classical Runge-Kutta method at a fixed step (``dt``); ``"rk23"``:
+        the Bogacki-Shampine 3(2) pair with error control (``tolerance``); ``"auto"``:
+        ``"rk23"`` for a lone wheelset without ``dt``, else ``"rk4"``, the faster of the
+        two at the same accuracy (measured: :mod:`dynamics._kernels.integrate`).
     dt : float, optional
         RK4 step [s]: the classical RK4 at this step, no sub-steps; default
         :func:`stable_step` at the lowest speed of the run (shortened so that
         ``output_step`` is a whole number of steps), with sub-steps where the contact is
         stiff (:func:`substep_map`).
+    tolerance : float
+        ``"rk23"``: the largest local error per step, as a fraction of each state's
+        :func:`error_scales` (1 m, 1 rad, ...). [1]
     output_step : float
-        Time between output rows [s] (rounded to whole steps).
+        Time between output rows [s] (``"rk4"``: rounded to whole steps).
     stop_at_nadal : bool
         Stop when a flanging wheel's Y/Q exceeds Nadal's limit (else flag it).
     progress : bool, optional
@@ -211,7 +252,10 @@ def simulate(
         Over ``time``: see the variables' ``long_name`` and ``units``; attrs ``event`` (what
         ended the run: ``"none"``, ``"left_table"``, ``"diverged"`` or ``"nadal_exceeded"``
         with ``stop_at_nadal``), ``event_time``, ``event_distance`` and
-        ``nadal_exceeded_time`` (first output row with a Y/Q above Nadal's limit, NaN if none).
+        ``nadal_exceeded_time`` (first output row with a Y/Q above Nadal's limit, NaN if none);
+        and the integration's ``integrator``, ``time_step`` (``"rk23"``: the mean step),
+        ``max_substeps``, ``evaluations`` of the right-hand side, ``steps`` and
+        ``rejected_steps``.
     """
     track = Track() if track is None else track
     if not speed > 0.0 or not duration > 0.0:
@@ -221,51 +265,126 @@ def simulate(
         raise ValueError(f"the speed ramp reaches {final_speed:.3g} m/s before the end: shorten the duration")
     end = speed * duration + 0.5 * acceleration * duration**2
     inputs = kernel_inputs(vehicle, track, creep, friction, end + 10.0)
-    if dt is None:  # the stable step, shortened to divide the output step, sub-steps where the contact is stiff
-        step = stable_step(vehicle, min(speed, final_speed), creep, friction)
-        record_every = math.ceil(output_step / step)
-        dt = output_step / record_every
-        substeps, substeps_start, substeps_width = substep_map(vehicle, min(speed, final_speed), dt, creep, friction)
-    else:  # the classical RK4 at the given step
-        record_every = max(1, round(output_step / float(dt)))
-        dt, substeps, substeps_start, substeps_width = float(dt), np.ones(1, dtype=np.int64), 0.0, 1.0
-    n_steps = math.ceil(duration / dt - 1e-9)
-    rows = n_steps // record_every + 1
+    if integrator not in INTEGRATORS:
+        raise ValueError(f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
+    if integrator == "auto":
+        integrator = "rk23" if vehicle.model == "wheelset" and dt is None else "rk4"
+    if integrator == "rk23" and dt is not None:
+        raise ValueError("dt is the rk4 step; the rk23 integrator sizes its steps from tolerance: give one of the two")
     x = _initial_state(vehicle, initial)
-    k = vehicle.table.candidates
-    w = vehicle.wheelsets
-    out_time = np.full(rows, np.nan)
-    out_state = np.full((rows, x.size), np.nan)
-    out_candidates = np.zeros((rows, w, 2, k, len(CANDIDATE_FIELDS)))
-    out_wheels = np.zeros((rows, w, 2, len(WHEEL_FIELDS)))
-    nadal_limits = nadal_limit(vehicle.table.flange_angles(), friction)
-    show = duration > 20.0 if progress is None else progress
-    # About 1/20 of the run (at least 1 s simulated) per kernel call: progress updates, few calls.
-    chunk_steps = record_every * max(1, round(max(1.0, duration / 20.0) / (record_every * dt)))
-    done, written, event, event_time = 0, 0, models.EVENT_NONE, math.nan
-    nadal_time = np.full(1, np.nan)
-    bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
-    with tqdm(total=duration, disable=not show, desc="simulate", bar_format=bar_format) as bar:
-        while done < n_steps and event == models.EVENT_NONE:
-            steps = min(chunk_steps, n_steps - done)
-            t0 = done * dt
-            v0 = speed + acceleration * t0
-            s0 = speed * t0 + 0.5 * acceleration * t0**2
-            first = written if written == 0 else written - 1  # a chunk starts on the last row
-            n, event, event_time = integrate.run(
-                inputs, x, t0, s0, v0, acceleration, dt, steps, substeps, substeps_start, substeps_width,
-                record_every,
-                vehicle.flange_angle, nadal_limits, stop_at_nadal, out_time[first:], out_state[first:],
-                out_candidates[first:], out_wheels[first:], nadal_time,
+    run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal, progress)
+    if integrator == "rk23":
+        settings = run.adaptive(tolerance)
+    else:
+        settings = run.rk4(dt, creep)
+    settings.update(creep_law=creep, friction=friction)
+    return _dataset(vehicle, *run.recorded(), run.nadal_limits, settings, track)
+
+
+class _Run:
+    """A run's output arrays and the two integrators that fill them.
+
+    They integrate in chunks of about 1/20 of the run (at least 1 s simulated) per kernel
+    call: progress updates, few calls.
+    """
+
+    def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal,
+                 progress):  # fmt: skip
+        self.vehicle, self.inputs, self.x = vehicle, inputs, x
+        self.speed, self.acceleration, self.duration, self.output_step = speed, acceleration, duration, output_step
+        self.friction, self.stop_at_nadal = friction, stop_at_nadal
+        self.nadal_limits = nadal_limit(vehicle.table.flange_angles(), friction)
+        self.nadal_time = np.full(1, np.nan)
+        self.show = duration > 20.0 if progress is None else progress
+        self.counts = np.zeros(3, dtype=np.int64)  # evaluations of the right-hand side, steps, rejected steps
+        self.written = 0
+
+    def _allocate(self, rows: int) -> None:
+        k, w = self.vehicle.table.candidates, self.vehicle.wheelsets
+        self.out_time = np.full(rows, np.nan)
+        self.out_state = np.full((rows, self.x.size), np.nan)
+        self.out_candidates = np.zeros((rows, w, 2, k, len(CANDIDATE_FIELDS)))
+        self.out_wheels = np.zeros((rows, w, 2, len(WHEEL_FIELDS)))
+
+    def _chunks(self, total: int, per_chunk: int, step: float):
+        """``(done, count, t0, v0, s0, outputs)`` per kernel call over ``total`` steps of ``step`` [s].
+
+        ``outputs``: the output arrays from the row the call starts on (the last one written).
+        The caller sets ``self.written`` and ``self.event`` after each call.
+        """
+        bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
+        done, self.event, self.event_time = 0, models.EVENT_NONE, math.nan
+        with tqdm(total=self.duration, disable=not self.show, desc="simulate", bar_format=bar_format) as bar:
+            while done < total and self.event == models.EVENT_NONE:
+                count = min(per_chunk, total - done)
+                t0 = done * step
+                v0 = self.speed + self.acceleration * t0
+                s0 = self.speed * t0 + 0.5 * self.acceleration * t0**2
+                self.first = self.written if self.written == 0 else self.written - 1  # a chunk starts on the last row
+                outputs = tuple(a[self.first :] for a in (self.out_time, self.out_state, self.out_candidates,
+                                                          self.out_wheels))  # fmt: skip
+                yield done, count, t0, v0, s0, outputs
+                done += count
+                bar.update(min(count * step, self.duration - bar.n))
+
+    def _per_chunk(self, step: float) -> int:
+        return max(1, round(max(1.0, self.duration / 20.0) / step))
+
+    def rk4(self, dt: float | None, creep: str) -> dict:
+        """Fixed-step RK4 (:func:`dynamics._kernels.integrate.run`); returns the run's settings."""
+        vehicle, speed, friction = self.vehicle, self.speed, self.friction
+        final_speed = speed + self.acceleration * self.duration
+        if dt is None:  # the stable step, shortened to divide the output step, sub-steps where the contact is stiff
+            step = stable_step(vehicle, min(speed, final_speed), creep, friction)
+            record_every = math.ceil(self.output_step / step)
+            dt = self.output_step / record_every
+            substeps, substeps_start, substeps_width = substep_map(vehicle, min(speed, final_speed), dt, creep,
+                                                                   friction)  # fmt: skip
+        else:  # the classical RK4 at the given step
+            record_every = max(1, round(self.output_step / float(dt)))
+            dt, substeps, substeps_start, substeps_width = float(dt), np.ones(1, dtype=np.int64), 0.0, 1.0
+        n_steps = math.ceil(self.duration / dt - 1e-9)
+        self._allocate(n_steps // record_every + 1)
+        per_chunk = record_every * self._per_chunk(record_every * dt)
+        for _, steps, t0, v0, s0, outputs in self._chunks(n_steps, per_chunk, dt):
+            n, self.event, self.event_time = integrate.run(
+                self.inputs, self.x, t0, s0, v0, self.acceleration, dt, steps, substeps, substeps_start,
+                substeps_width, record_every, vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal, *outputs,
+                self.nadal_time, self.counts,
             )  # fmt: skip
-            written = first + n
-            done += steps
-            bar.update(min(steps * dt, duration - bar.n))
-    run = {"speed": speed, "acceleration": acceleration, "time_step": dt, "max_substeps": int(substeps.max()),
-           "creep_law": creep, "friction": friction,
-           "event": event, "event_time": event_time, "nadal_exceeded_time": nadal_time[0]}  # fmt: skip
-    return _dataset(vehicle, out_time[:written], out_state[:written], out_candidates[:written], out_wheels[:written],
-                    nadal_limits, run, track)  # fmt: skip
+            self.written = self.first + n
+        return self._settings("rk4", dt, int(substeps.max()))
+
+    def adaptive(self, tolerance: float) -> dict:
+        """Adaptive Bogacki-Shampine 3(2) (:func:`dynamics._kernels.integrate.run_adaptive`); returns the settings."""
+        if not tolerance > 0.0:
+            raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+        n_records = math.ceil(self.duration / self.output_step - 1e-9)
+        self._allocate(n_records + 1)
+        scale = tolerance * error_scales(self.vehicle)
+        h = ADAPTIVE_FIRST_STEP
+        for _, records, t0, v0, s0, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
+                                                            self.output_step):  # fmt: skip
+            n, self.event, self.event_time, h = integrate.run_adaptive(
+                self.inputs, self.x, t0, s0, v0, self.acceleration, h, scale, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP,
+                self.output_step, records, self.vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal,
+                *outputs, self.nadal_time, self.counts,
+            )  # fmt: skip
+            self.written = self.first + n
+        return self._settings("rk23", self.duration / max(1, self.counts[1]), 1)
+
+    def _settings(self, integrator: str, time_step: float, max_substeps: int) -> dict:
+        return {
+            "speed": self.speed, "acceleration": self.acceleration, "integrator": integrator, "time_step": time_step,
+            "max_substeps": max_substeps, "evaluations": int(self.counts[0]), "steps": int(self.counts[1]),
+            "rejected_steps": int(self.counts[2]), "event": self.event, "event_time": self.event_time,
+            "nadal_exceeded_time": self.nadal_time[0],
+        }  # fmt: skip
+
+    def recorded(self):
+        """The rows written: time, state, candidates, wheels."""
+        n = self.written
+        return self.out_time[:n], self.out_state[:n], self.out_candidates[:n], self.out_wheels[:n]
 
 
 def nadal_limit(flange_angle, friction):
@@ -343,8 +462,12 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track)
         vehicle=vehicle.parameters.name,
         creep_law=run["creep_law"],
         friction=run["friction"],
+        integrator=run["integrator"],
         time_step=run["time_step"],
         max_substeps=run["max_substeps"],
+        evaluations=run["evaluations"],
+        steps=run["steps"],
+        rejected_steps=run["rejected_steps"],
         event=EVENTS[run["event"]],
         event_time=event_time,
         event_distance=speed * event_time + 0.5 * acceleration * event_time**2,

@@ -2,11 +2,13 @@
 
 Builds the default S1002 / 60E1 1:40 table and runs, on one thread after a warm-up, the
 Manchester suspended wheelset and bogie (with half car body) on straight track at 50 m/s
-from a 3 mm lateral offset, Polach creep, the automatic RK4 step; median of repeats of the
-whole ``dynamics.simulate`` call (Dataset included). In the same run, the same bogie with
-the contact searched online at every evaluation instead of the table (shorter runs: it is
-slow), and the ratio; both models again at a fixed 2 ms step, and the hunting amplitude at
-2 ms against 1 ms steps (the step cap's accuracy).
+from a 3 mm lateral offset, Polach creep, the default integrator (the adaptive RK23 pair for
+the wheelset, RK4 at its automatic step for the bogie); median of repeats of the whole
+``dynamics.simulate`` call (Dataset included), and the right-hand side's evaluations per
+simulated second. In the same run: the wheelset with RK4 (the ratio is the adaptive step's
+gain), the same bogie with the contact searched online at every evaluation instead of the
+table (shorter runs: it is slow), and that ratio; both models again at a fixed 2 ms step, and
+the hunting amplitude at 2 ms against 1 ms steps (the step cap's accuracy).
 
 Usage: ``python tools/bench_dynamics.py [--duration 20] [--repeats 5] [--json FILE]``
 """
@@ -31,14 +33,19 @@ import dynamics  # noqa: E402
 
 def _rtf(vehicle, duration: float, repeats: int, **options) -> float:
     """Median simulated seconds per wall second of ``simulate`` (after one warm-up run)."""
+    return _timed(vehicle, duration, repeats, **options)[0]
+
+
+def _timed(vehicle, duration: float, repeats: int, **options) -> tuple[float, float]:
+    """Median real-time factor of ``simulate`` (after one warm-up run) and its evaluations per simulated second."""
     run = dict(speed=50.0, initial={"lateral_displacement": 3e-3}, progress=False, **options)
     dynamics.simulate(vehicle, duration=min(duration, 0.5), **run)
     times = []
     for _ in range(repeats):
         started = time.perf_counter()
-        dynamics.simulate(vehicle, duration=duration, **run)
+        result = dynamics.simulate(vehicle, duration=duration, **run)
         times.append(time.perf_counter() - started)
-    return duration / statistics.median(times)
+    return duration / statistics.median(times), result.attrs["evaluations"] / duration
 
 
 def main() -> int:
@@ -54,12 +61,15 @@ def main() -> int:
     wheelset = dynamics.presets.wheelset("manchester-1", table)
     bogie = dynamics.presets.bogie("manchester-1", table)
     online = dataclasses.replace(bogie, online=assembly)
-    figures = {
-        "wheelset_rtf": _rtf(wheelset, args.duration, args.repeats),
-        "bogie_rtf": _rtf(bogie, args.duration, args.repeats),
-        "bogie_online_rtf": _rtf(online, args.online_duration, max(1, args.repeats // 2)),
-    }
+    figures = {}
+    figures["wheelset_rtf"], figures["wheelset_evaluations_per_s"] = _timed(wheelset, args.duration, args.repeats)
+    figures["bogie_rtf"], figures["bogie_evaluations_per_s"] = _timed(bogie, args.duration, args.repeats)
+    figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
+    figures["wheelset_rk4_rtf"], figures["wheelset_rk4_evaluations_per_s"] = _timed(
+        wheelset, args.duration, args.repeats, integrator="rk4"
+    )
+    figures["wheelset_rk23_vs_rk4"] = figures["wheelset_rtf"] / figures["wheelset_rk4_rtf"]
     # The same at a fixed 2 ms step (no sub-steps): what accuracy costs (see dynamics.simulate.MAX_STEP).
     figures["wheelset_rtf_2ms"] = _rtf(wheelset, args.duration, args.repeats, dt=2e-3)
     figures["bogie_rtf_2ms"] = _rtf(bogie, args.duration, args.repeats, dt=2e-3)
@@ -72,7 +82,7 @@ def main() -> int:
     figures["max_substeps"] = int(auto.attrs["max_substeps"])
     figures["amplitude_2ms_vs_1ms"] = float(amplitude[0] / amplitude[1] - 1.0)
     figures["threads"] = 1
-    report(figures, args.json, width=24)
+    report(figures, args.json, width=32)
     return 0
 
 

@@ -9,7 +9,7 @@ import pytest
 import xarray as xr
 
 from dynamics.cli import main
-from dynamics.config import load_config
+from dynamics.config import load_config, simulate_options
 from dynamics.errors import ConfigError
 
 CONFIG = """
@@ -128,3 +128,23 @@ alignment_psd = {amplitude = 2e-7, omega_c = 0.82, omega_r = 0.02}
     assert not first.irregularities.cross_level.any()
     np.testing.assert_array_equal(load_config(config, progress=False).track.irregularities.alignment,
                                   first.irregularities.alignment)  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("lines", "message"),
+    [
+        ('integrator = "euler"', "[run] integrator = 'euler'; accepted: auto, rk4, rk23"),
+        ('integrator = "rk23"\ntime_step = 0.001', "[run]: time_step is the rk4 step; integrator = 'rk23'"),
+    ],
+)
+def test_the_integrator_is_checked(config, tmp_path, capsys, lines, message):
+    config.write_text(CONFIG.replace("[run]\n", f"[run]\n{lines}\n"))
+    assert main(["simulate", str(config), "-o", str(tmp_path / "x.nc"), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_the_integrator_and_tolerance_reach_the_run(config):
+    config.write_text(CONFIG.replace("[run]\n", '[run]\nintegrator = "rk23"\ntolerance = 1e-6\n'))
+    options = simulate_options(load_config(config, progress=False))
+    assert options["integrator"] == "rk23" and options["tolerance"] == 1e-6
