@@ -29,9 +29,9 @@ def test_linear_critical_speed_is_where_the_least_damped_mode_crosses_zero(bogie
     stability = dynamics.linear_stability(bogie, np.arange(40.0, 121.0, 20.0))
     critical = stability.attrs["linear_critical_speed"]
     assert 40.0 < critical < 120.0
-    below = dynamics.jacobian(bogie, critical - 2.0)
-    above = dynamics.jacobian(bogie, critical + 2.0)
-    assert np.linalg.eigvals(below).real.max() < 0.0 < np.linalg.eigvals(above).real.max()
+    # least_damping leaves out the zero modes (the two spins' difference on a rigid axle:
+    # its eigenvalue is 0 up to rounding, of either sign)
+    assert dynamics.least_damping(bogie, critical - 2.0) < 0.0 < dynamics.least_damping(bogie, critical + 2.0)
 
 
 def test_nonlinear_critical_speed_converges_in_ramp_rate(bogie):
