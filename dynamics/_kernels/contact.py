@@ -29,9 +29,10 @@ _NORMAL_Y = (-1.0, 1.0)
 
 
 @jit_borrowing
-def axle_direction(psi, phi):
-    """Unit vector along the axle (towards the left wheel), track axes."""
-    return -math.sin(psi) * math.cos(phi), math.cos(psi) * math.cos(phi), math.sin(phi)
+def axle_direction(cos_psi, sin_psi, phi):
+    """Unit vector along the axle (towards the left wheel), track axes, at yaw psi and roll ``phi`` [rad]."""
+    cos_phi = math.cos(phi)
+    return -sin_psi * cos_phi, cos_psi * cos_phi, math.sin(phi)
 
 
 @jit_borrowing
@@ -66,9 +67,10 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
     -----
     Creepages are relative to ``speed``, which must be positive (at 0 they are inf or NaN).
     """
-    ax, ay, az = axle_direction(psi, phi)
-    return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, speed, y_dot, z_dot, math.cos(psi),
-                        math.sin(psi), psi_dot, phi_dot, spin, ax, ay, az)  # fmt: skip
+    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
+    ax, ay, az = axle_direction(cos_psi, sin_psi, phi)
+    return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi,
+                        psi_dot, phi_dot, spin, ax, ay, az)  # fmt: skip
 
 
 @jit_borrowing

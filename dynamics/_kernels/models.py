@@ -317,13 +317,14 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
                 (pose[n_pose + 1 + side] * vy_w + pose[2 * n_pose + 1 + side] * psi_rate) if p.with_contact_angle
                 else 0.0
             )  # fmt: skip
-            ax, ay, az = axle_direction(psi_w, 0.0)
+            cos_psi, sin_psi = math.cos(psi_w), math.sin(psi_w)
+            ax, ay, az = axle_direction(cos_psi, sin_psi, 0.0)
             spin = rolling + (x[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] if p.free_spin else 0.0)
             centre_speed = speed * (1.0 - kappa_w * (y_centre + e_w)) - e_w * rate_f
             radius = p.radius_l if side == 0 else p.radius_r
             force_x, force_y, _, moment_z, axle_moment = wheel_forces(
                 law, fields[side], valid[side], side, per_candidate, p.wheel_load + (transfer if side == 0 else
-                -transfer), e_w + y_w, psi_w, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, spin,
+                -transfer), e_w + y_w, cos_psi, sin_psi, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, spin,
                 centre_speed, radius + pose[1 + side], ax, ay, az, p.shear_modulus, p.friction, p.reference_load,
                 p.with_contact_angle, p.with_spin, out_candidates[w, side], out_wheels[w, side],
             )  # fmt: skip

@@ -99,8 +99,8 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
 
 
 @jit_borrowing
-def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_dot, z_dot, yaw_rate, roll_rate,
-                 spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
+def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, sin_psi, y_dot, z_dot, yaw_rate,
+                 roll_rate, spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
                  with_contact_angle, with_spin, out_candidates, out_wheel):  # fmt: skip
     """Contact forces on one wheel from its interpolated candidates.
 
@@ -108,9 +108,10 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
     the work rows of :func:`new_scratch`. The wheel's vertical ``load`` [N] is shared among
     the candidates (twice, the creep forces' vertical parts in the second share); creepages
     are taken at each contact point relative to the reference point: track lateral position
-    ``y_ref`` [m], axle height ``axle_height`` [m], moving at ``speed`` forward, ``y_dot``
-    and ``z_dot`` [m s-1] across, turning at ``yaw_rate`` and ``roll_rate`` about track z
-    and x, and the wheel at ``spin_rate`` about the axle (``ax, ay, az``) [rad s-1]. Fills
+    ``y_ref`` [m], axle height ``axle_height`` [m], yawed by psi (``cos_psi``, ``sin_psi``),
+    moving at ``speed`` forward, ``y_dot`` and ``z_dot`` [m s-1] across, turning at
+    ``yaw_rate`` and ``roll_rate`` about track z and x, and the wheel at ``spin_rate`` about
+    the axle (``ax, ay, az``) [rad s-1]. Fills
     ``out_candidates`` (K, N_CANDIDATE_FIELDS) and ``out_wheel`` (N_WHEEL_FIELDS,) as
     :func:`wheelset_forces` does.
 
@@ -127,10 +128,12 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, psi, y_do
     vertical_per_normal, normal, first_normal = per_candidate[4], per_candidate[5], per_candidate[6]
     k_max = valid.shape[0]
     sign = _NORMAL_Y[side]
-    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     for k in range(k_max):
         gaps[k] = fields[k, interp.F_GAP]
-        cosines[k], sines[k] = math.cos(fields[k, _F_ANGLE]), math.sin(fields[k, _F_ANGLE])
+        if valid[k] > 0.0:
+            cosines[k], sines[k] = math.cos(fields[k, _F_ANGLE]), math.sin(fields[k, _F_ANGLE])
+        else:  # a branch absent at this pose carries nothing: its angle's trigonometry is not needed
+            cosines[k], sines[k] = 1.0, 0.0
         # A branch valid at only some corners of the cell fades in with its weight share w
         # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces).
         share = valid[k]
@@ -269,15 +272,16 @@ def wheelset_forces(
     roll = pose[0]
     n_pose = interp.N_POSE
     roll_rate = (pose[n_pose] * y_dot + pose[2 * n_pose] * psi_dot) if with_contact_angle else 0.0
-    ax, ay, az = axle_direction(psi, roll)
+    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
+    ax, ay, az = axle_direction(cos_psi, sin_psi, roll)
     lateral = yaw = axle_l = axle_r = 0.0
     for side in range(2):
         rise_rate = (
             (pose[n_pose + 1 + side] * y_dot + pose[2 * n_pose + 1 + side] * psi_dot) if with_contact_angle else 0.0
         )
         _, force_y, _, moment_z, axle_moment = wheel_forces(
-            law, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r, y, psi, y_dot,
-            rise_rate, yaw_rate, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
+            law, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r, y, cos_psi, sin_psi,
+            y_dot, rise_rate, yaw_rate, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
             (radius_l if side == 0 else radius_r) + pose[1 + side], ax, ay, az, shear_modulus, friction,
             reference_load, with_contact_angle, with_spin, out_candidates[side], out_wheels[side],
         )  # fmt: skip
