@@ -284,8 +284,10 @@ def simulate(
 class _Run:
     """A run's output arrays and the two integrators that fill them.
 
-    They integrate in chunks of about 1/20 of the run (at least 1 s simulated) per kernel
-    call: progress updates, few calls.
+    With a progress bar they integrate in chunks of about 1/20 of the run (at least 1 s
+    simulated) per kernel call, so that it updates; without one, in a single call (numba's
+    typing of the call's arguments, the model tuple with its tables, takes about 3 ms a call
+    on this project's 2-core machine: measured, a third of a 20 s wheelset run's time).
     """
 
     def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal,
@@ -328,6 +330,9 @@ class _Run:
                 bar.update(min(count * step, self.duration - bar.n))
 
     def _per_chunk(self, step: float) -> int:
+        """Steps of ``step`` [s] per kernel call."""
+        if not self.show:
+            return max(1, math.ceil(self.duration / step - 1e-9))
         return max(1, round(max(1.0, self.duration / 20.0) / step))
 
     def rk4(self, dt: float | None, creep: str) -> dict:
@@ -371,7 +376,8 @@ class _Run:
                 *outputs, self.nadal_time, self.counts,
             )  # fmt: skip
             self.written = self.first + n
-        return self._settings("rk23", self.duration / max(1, self.counts[1]), 1)
+        elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
+        return self._settings("rk23", elapsed / max(1, self.counts[1]), 1)
 
     def _settings(self, integrator: str, time_step: float, max_substeps: int) -> dict:
         return {
