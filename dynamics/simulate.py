@@ -309,10 +309,10 @@ class _Run:
         self.out_wheels = np.zeros((rows, w, 2, len(WHEEL_FIELDS)))
 
     def _chunks(self, total: int, per_chunk: int, step: float):
-        """``(done, count, t0, v0, s0, outputs)`` per kernel call over ``total`` steps of ``step`` [s].
+        """``(count, t0, v0, s0, first, outputs)`` per kernel call over ``total`` steps of ``step`` [s].
 
-        ``outputs``: the output arrays from the row the call starts on (the last one written).
-        The caller sets ``self.written`` and ``self.event`` after each call.
+        ``outputs``: the output arrays from row ``first``, where the call starts (the last one
+        written). The caller sets ``self.written`` and ``self.event`` after each call.
         """
         bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
         done, self.event, self.event_time = 0, models.EVENT_NONE, math.nan
@@ -322,10 +322,10 @@ class _Run:
                 t0 = done * step
                 v0 = self.speed + self.acceleration * t0
                 s0 = self.speed * t0 + 0.5 * self.acceleration * t0**2
-                self.first = self.written if self.written == 0 else self.written - 1  # a chunk starts on the last row
-                outputs = tuple(a[self.first :] for a in (self.out_time, self.out_state, self.out_candidates,
-                                                          self.out_wheels))  # fmt: skip
-                yield done, count, t0, v0, s0, outputs
+                first = self.written if self.written == 0 else self.written - 1  # a chunk starts on the last row
+                outputs = tuple(a[first:] for a in (self.out_time, self.out_state, self.out_candidates,
+                                                    self.out_wheels))  # fmt: skip
+                yield count, t0, v0, s0, first, outputs
                 done += count
                 bar.update(min(count * step, self.duration - bar.n))
 
@@ -351,13 +351,13 @@ class _Run:
         n_steps = math.ceil(self.duration / dt - 1e-9)
         self._allocate(n_steps // record_every + 1)
         per_chunk = record_every * self._per_chunk(record_every * dt)
-        for _, steps, t0, v0, s0, outputs in self._chunks(n_steps, per_chunk, dt):
+        for steps, t0, v0, s0, first, outputs in self._chunks(n_steps, per_chunk, dt):
             n, self.event, self.event_time = integrate.run(
                 self.inputs, self.x, t0, s0, v0, self.acceleration, dt, steps, substeps, substeps_start,
                 substeps_width, record_every, vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal, *outputs,
                 self.nadal_time, self.counts,
             )  # fmt: skip
-            self.written = self.first + n
+            self.written = first + n
         return self._settings("rk4", dt, int(substeps.max()))
 
     def adaptive(self, tolerance: float) -> dict:
@@ -368,14 +368,14 @@ class _Run:
         self._allocate(n_records + 1)
         scale = tolerance * error_scales(self.vehicle)
         h = ADAPTIVE_FIRST_STEP
-        for _, records, t0, v0, s0, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
-                                                            self.output_step):  # fmt: skip
+        for records, t0, v0, s0, first, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
+                                                                self.output_step):  # fmt: skip
             n, self.event, self.event_time, h = integrate.run_adaptive(
                 self.inputs, self.x, t0, s0, v0, self.acceleration, h, scale, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP,
                 self.output_step, records, self.vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal,
                 *outputs, self.nadal_time, self.counts,
             )  # fmt: skip
-            self.written = self.first + n
+            self.written = first + n
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
         return self._settings("rk23", elapsed / max(1, self.counts[1]), 1)
 
