@@ -170,6 +170,8 @@ _BS_B1, _BS_B2, _BS_B3 = 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
 _BS_E1, _BS_E2, _BS_E3, _BS_E4 = -5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0
 #: Step growth and shrink per step, and the safety factor on the error's estimate of the step.
 _GROW, _SHRINK, _SAFETY = 5.0, 0.2, 0.9
+#: PI controller exponents of this step's and the previous step's error (Gustafsson: 0.7/k
+#: and 0.4/k, k = 3 for an error estimate of order 2).
 _PI_ERROR, _PI_PREVIOUS = 0.7 / 3.0, 0.4 / 3.0
 
 
@@ -184,7 +186,8 @@ def _bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, k1, k2, k3, k4, tr
     code : int
         ``EVENT_*`` code of the first stage that did not evaluate (``EVENT_NONE`` if all did).
     error : float
-        Largest estimated local error of a state relative to its ``scale`` (accept if <= 1).
+        Largest estimated local error of a state relative to its ``scale`` (accept if <= 1;
+        inf if a stage failed, NaN or inf if the stages were not finite).
     evaluations : int
         Stages evaluated (3, fewer if one failed).
     """
@@ -208,7 +211,7 @@ def _bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, k1, k2, k3, k4, tr
     for i in range(n):
         local = h * (_BS_E1 * k1[i] + _BS_E2 * k2[i] + _BS_E3 * k3[i] + _BS_E4 * k4[i])
         error = max(error, abs(local) / scale[i])
-    return EVENT_NONE, error if math.isfinite(error) else math.inf, 3
+    return EVENT_NONE, error, 3
 
 
 @jit
