@@ -46,7 +46,7 @@ The schema (every value in SI units; paths relative to the config file)::
     initial_lateral_displacement = 0.003
     output_step = 0.01
     stop_at_nadal = false
-    integrator = "auto"          # "rk23" (tolerance = 3e-7 wheelset, 3e-6 bogies), or "rk4" (time_step = ... [s])
+    integrator = "auto"          # "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
 
     [comparison]                 # wheelrail compare-bogies (dynamics.compare)
     bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
@@ -393,8 +393,10 @@ def simulate_options(config: RunConfig) -> dict:
         options["dt"] = _number("run", run, "time_step", positive=True)
     if "tolerance" in run:
         options["tolerance"] = _number("run", run, "tolerance", positive=True)
-    if options.get("integrator") == "rk23" and "dt" in options:
-        raise ConfigError("[run]: time_step is the rk4 step; integrator = 'rk23' sizes its steps from tolerance")
+    if options.get("integrator") in ("rk23", "rosenbrock") and "dt" in options:
+        raise ConfigError(
+            f"[run]: time_step is the rk4 step; integrator = {options['integrator']!r} sizes its steps from tolerance"
+        )
     return options
 
 

@@ -1,12 +1,12 @@
 """Time simulation of a vehicle on a track: :func:`simulate` -> ``xarray.Dataset``.
 
 The run integrates the model's equations (:mod:`dynamics._kernels.models`) with fixed-step
-RK4 or the adaptive Bogacki-Shampine pair (:mod:`dynamics._kernels.integrate`, which says
-when each) and records positions, contact forces per wheel and candidate, creepages, Y/Q
-with its 2 m sliding mean and Nadal's limit, the track-shift force, flange contact, wear
-number and dissipated power. Leaving the table, a diverging state or (if asked) a Y/Q above
-Nadal's limit ends the run; everything up to that moment is in the result, and the event is
-in its attributes.
+RK4, the adaptive Bogacki-Shampine pair or the adaptive Rosenbrock-W method ROS34PW2
+(:mod:`dynamics._kernels.integrate`, which says when each) and records positions, contact
+forces per wheel and candidate, creepages, Y/Q with its 2 m sliding mean and Nadal's limit,
+the track-shift force, flange contact, wear number and dissipated power. Leaving the table,
+a diverging state or (if asked) a Y/Q above Nadal's limit ends the run; everything up to
+that moment is in the result, and the event is in its attributes.
 """
 
 from __future__ import annotations
@@ -54,19 +54,32 @@ _STABLE_FRACTION = 2.0
 MAX_STEP = 1e-3
 
 #: The integrators of :func:`simulate`.
-INTEGRATORS = ("auto", "rk4", "rk23")
-#: ``"rk23"``: default tolerance per model, at which its runs on straight track stay at least
-#: as close to RK4 at 0.25 ms as RK4 at its automatic step (the wheelset's error per
-#: tolerance is 4 to 16 times smaller than a bogie's: measured, docs/simulation.md
-#: "Integration"). [1]
-ADAPTIVE_TOLERANCE = {"wheelset": 3e-7, "bogie": 3e-6, "articulated": 3e-6}
-#: ``"rk23"``: first and smallest step, and the largest (it also ends on every output row). [s]
+INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
+#: The adaptive integrators' steps (:func:`dynamics._kernels.integrate.run_adaptive`).
+_ADAPTIVE_STEPS = {"rk23": integrate.bs_step, "rosenbrock": integrate.rosenbrock_step}
+#: ``"auto"`` without ``dt``: the adaptive integrator per model (fewest evaluations for the
+#: accuracy of RK4 at its automatic step on straight track at 50 m/s; docs/simulation.md,
+#: "Integration").
+AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
+#: Default tolerance per adaptive integrator and model: over the first 2 s on straight track
+#: its runs stay at least as close to RK4 at 0.25 ms as RK4 at its automatic step, except
+#: the Rosenbrock bogie's hunting at 60 m/s, 6 % further (3.2 against 3.0 um). Measured:
+#: docs/simulation.md "Integration", which also gives the 10 s figures. [1]
+ADAPTIVE_TOLERANCE = {
+    "rk23": {"wheelset": 3e-7, "bogie": 3e-6, "articulated": 3e-6},
+    "rosenbrock": {"wheelset": 1e-7, "bogie": 1e-6, "articulated": 1e-6},
+}
+#: Adaptive integrators: first and smallest step, and the largest (it also ends on every
+#: output row). [s]
 ADAPTIVE_FIRST_STEP = 1e-4
 ADAPTIVE_MIN_STEP = 1e-7
 ADAPTIVE_MAX_STEP = 1e-2
-#: ``"rk23"``: a rate's error counts against this many times its state's unit (a displacement's
-#: error in m against a velocity's in m s-1). [s-1]
+#: Adaptive integrators: a rate's error counts against this many times its state's unit (a
+#: displacement's error in m against a velocity's in m s-1). [s-1]
 _RATE_SCALE = 30.0
+#: ``"rosenbrock"``: the finite-difference Jacobian perturbs each state by this fraction of
+#: its error unit (0.1 um, 0.1 urad, 3 um s-1 ...): far below the table's 0.1 mm cells. [1]
+_JACOBIAN_PERTURBATION = 1e-7
 
 _UNITS = {
     "normal_force": ("N", "normal force"),
@@ -129,7 +142,7 @@ def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
 
 
 def error_scales(vehicle: Vehicle) -> np.ndarray:
-    """Per state, what a local error of ``tolerance`` is a fraction of (``"rk23"``).
+    """Per state, what a local error of ``tolerance`` is a fraction of (adaptive integrators).
 
     1 m or 1 rad for displacements and angles, :data:`_RATE_SCALE` times that for their rates
     and for the wheels' spin perturbations.
@@ -230,20 +243,22 @@ def simulate(
         Wheel/rail friction coefficient.
     acceleration : float
         Constant change of speed (a ramp; < 0 slows down). [m s-2]
-    integrator : {"auto", "rk4", "rk23"}
+    integrator : {"auto", "rk4", "rk23", "rosenbrock"}
         ``"rk4"``: the classical Runge-Kutta method at a fixed step (``dt``); ``"rk23"``:
-        the Bogacki-Shampine 3(2) pair with error control (``tolerance``); ``"auto"``:
-        ``"rk23"`` without ``dt``, else ``"rk4"``: the adaptive pair needs fewer evaluations
-        for the same accuracy (measured: :mod:`dynamics._kernels.integrate`).
+        the Bogacki-Shampine 3(2) pair with error control (``tolerance``);
+        ``"rosenbrock"``: the Rosenbrock-W method ROS34PW2 with error control, linearly
+        implicit, so that the stiff spin modes do not bound its step; ``"auto"``: ``"rk4"``
+        with ``dt``, else :data:`AUTO_INTEGRATOR` of the vehicle's model (fewest
+        evaluations for the same accuracy, measured: :mod:`dynamics._kernels.integrate`).
     dt : float, optional
         RK4 step [s]: the classical RK4 at this step, no sub-steps; default
         :func:`stable_step` at the lowest speed of the run (shortened so that
         ``output_step`` is a whole number of steps), with sub-steps where the contact is
         stiff (:func:`substep_map`).
     tolerance : float, optional
-        ``"rk23"``: the largest local error per step, as a fraction of each state's
-        :func:`error_scales` (1 m, 1 rad, ...); default :data:`ADAPTIVE_TOLERANCE` of the
-        vehicle's model. [1]
+        ``"rk23"``, ``"rosenbrock"``: the largest local error per step, as a fraction of
+        each state's :func:`error_scales` (1 m, 1 rad, ...); default
+        :data:`ADAPTIVE_TOLERANCE` of the integrator and the vehicle's model. [1]
     output_step : float
         Time between output rows [s] (``"rk4"``: rounded to whole steps).
     stop_at_nadal : bool
@@ -258,7 +273,7 @@ def simulate(
         ended the run: ``"none"``, ``"left_table"``, ``"diverged"`` or ``"nadal_exceeded"``
         with ``stop_at_nadal``), ``event_time``, ``event_distance`` and
         ``nadal_exceeded_time`` (first output row with a Y/Q above Nadal's limit, NaN if none);
-        and the integration's ``integrator``, ``time_step`` (``"rk23"``: the mean step),
+        and the integration's ``integrator``, ``time_step`` (adaptive: the mean step),
         ``max_substeps``, ``evaluations`` of the right-hand side, ``steps`` and
         ``rejected_steps``.
     """
@@ -273,13 +288,16 @@ def simulate(
     if integrator not in INTEGRATORS:
         raise ValueError(f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
     if integrator == "auto":
-        integrator = "rk23" if dt is None else "rk4"
-    if integrator == "rk23" and dt is not None:
-        raise ValueError("dt is the rk4 step; the rk23 integrator sizes its steps from tolerance: give one of the two")
+        integrator = AUTO_INTEGRATOR[vehicle.model] if dt is None else "rk4"
+    if integrator in _ADAPTIVE_STEPS and dt is not None:
+        raise ValueError(
+            f"dt is the rk4 step; the {integrator} integrator sizes its steps from tolerance: give one of the two"
+        )
     x = _initial_state(vehicle, initial)
     run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal, progress)
-    if integrator == "rk23":
-        settings = run.adaptive(ADAPTIVE_TOLERANCE[vehicle.model] if tolerance is None else tolerance)
+    if integrator in _ADAPTIVE_STEPS:
+        default = ADAPTIVE_TOLERANCE[integrator][vehicle.model]
+        settings = run.adaptive(integrator, default if tolerance is None else tolerance)
     else:
         settings = run.rk4(dt, creep)
     settings.update(creep_law=creep, friction=friction)
@@ -365,24 +383,26 @@ class _Run:
             self.written = first + n
         return self._settings("rk4", dt, int(substeps.max()))
 
-    def adaptive(self, tolerance: float) -> dict:
-        """Adaptive Bogacki-Shampine 3(2) (:func:`dynamics._kernels.integrate.run_adaptive`); returns the settings."""
+    def adaptive(self, integrator: str, tolerance: float) -> dict:
+        """``"rk23"`` or ``"rosenbrock"`` (:func:`dynamics._kernels.integrate.run_adaptive`); returns the settings."""
         if not tolerance > 0.0:
             raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
         n_records = math.ceil(self.duration / self.output_step - 1e-9)
         self._allocate(n_records + 1)
-        scale = tolerance * error_scales(self.vehicle)
+        units = error_scales(self.vehicle)
+        scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
+        step = _ADAPTIVE_STEPS[integrator]
         h = ADAPTIVE_FIRST_STEP
         for records, t0, v0, s0, first, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
                                                                 self.output_step):  # fmt: skip
             n, self.event, self.event_time, h = integrate.run_adaptive(
-                self.inputs, self.x, t0, s0, v0, self.acceleration, h, scale, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP,
-                self.output_step, records, self.vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal,
-                *outputs, self.nadal_time, self.counts,
+                self.inputs, self.x, t0, s0, v0, self.acceleration, h, step, scale, perturbation, ADAPTIVE_MIN_STEP,
+                ADAPTIVE_MAX_STEP, self.output_step, records, self.vehicle.flange_angle, self.nadal_limits,
+                self.stop_at_nadal, *outputs, self.nadal_time, self.counts,
             )  # fmt: skip
             self.written = first + n
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
-        return self._settings("rk23", elapsed / max(1, self.counts[1]), 1)
+        return self._settings(integrator, elapsed / max(1, self.counts[1]), 1)
 
     def _settings(self, integrator: str, time_step: float, max_substeps: int) -> dict:
         return {

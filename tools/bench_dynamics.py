@@ -2,13 +2,15 @@
 
 Builds the default S1002 / 60E1 1:40 table and runs, on one thread after a warm-up, the
 Manchester suspended wheelset and bogie (with half car body) on straight track at 50 m/s
-from a 3 mm lateral offset, Polach creep, the default integrator (the adaptive RK23 pair at
-each model's default tolerance); median of repeats of the whole ``dynamics.simulate`` call
-(Dataset included), the right-hand side's evaluations per simulated second and the mean
-step. In the same run: both models with RK4 at its automatic step (the ratios are the
-adaptive step's gain), the same bogie with the contact searched online at every evaluation
-instead of the table (shorter runs: it is slow), and that ratio; both models again with RK4
-at a fixed 2 ms step, and the hunting amplitude at 2 ms against 1 ms steps (RK4's step cap).
+from a 3 mm lateral offset, Polach creep, the default integrator (``"auto"``: the
+Rosenbrock-W method for the wheelset, the RK23 pair for the bogie, at their default
+tolerances); median of repeats of the whole ``dynamics.simulate`` call (Dataset included),
+the right-hand side's evaluations per simulated second and the mean step. In the same run:
+each model with the other adaptive integrator and with RK4 at its automatic step (the
+ratios are the default's gain), the same bogie with the contact searched online at every
+evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
+again with RK4 at a fixed 2 ms step, and the hunting amplitude at 2 ms against 1 ms steps
+(RK4's step cap).
 
 Usage: ``python tools/bench_dynamics.py [--duration 20] [--repeats 5] [--json FILE]``
 """
@@ -70,11 +72,14 @@ def main() -> int:
     )
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
-    for name, vehicle in (("wheelset", wheelset), ("bogie", bogie)):
+    for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rosenbrock")):
+        rtf, evaluations, _ = _timed(vehicle, args.duration, args.repeats, integrator=other)
+        figures[f"{name}_{other}_rtf"], figures[f"{name}_{other}_evaluations_per_s"] = rtf, evaluations
+        figures[f"{name}_default_vs_{other}"] = figures[f"{name}_rtf"] / rtf
         rtf, evaluations, step = _timed(vehicle, args.duration, args.repeats, integrator="rk4")
         figures[f"{name}_rk4_rtf"], figures[f"{name}_rk4_evaluations_per_s"] = rtf, evaluations
         figures[f"{name}_rk4_time_step_s"] = step
-        figures[f"{name}_rk23_vs_rk4"] = figures[f"{name}_rtf"] / rtf
+        figures[f"{name}_default_vs_rk4"] = figures[f"{name}_rtf"] / rtf
     # RK4 at a fixed 2 ms step (no sub-steps): what its accuracy cap costs (see dynamics.simulate.MAX_STEP).
     figures["wheelset_rtf_2ms"] = _rtf(wheelset, args.duration, args.repeats, dt=2e-3)
     figures["bogie_rtf_2ms"] = _rtf(bogie, args.duration, args.repeats, dt=2e-3)

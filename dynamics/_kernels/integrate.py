@@ -1,4 +1,4 @@
-"""Integration of a vehicle model (numba kernels): fixed-step RK4 and an adaptive RK23 pair.
+"""Integration of a vehicle model (numba kernels): fixed-step RK4 and two adaptive methods.
 
 :func:`run`, the classical Runge-Kutta method at a fixed step: the creep forces make the
 models stiff in a simple way: their fastest modes are real and damped, with rates of order
@@ -9,12 +9,23 @@ the contact's kinks at jumps and two-point zones, not stability, set the accurac
 where the contact is laterally stiff a step is split into sub-steps. A fixed step gives
 reproducible, evenly sampled output and no step-size chatter at contact jumps.
 
-:func:`run_adaptive`, the Bogacki-Shampine 3(2) pair with error control and a PI step
-controller (``dynamics.simulate``'s default): a lone wheelset's step is bounded by its spin
-mode's stability, not by accuracy, and the adaptive step runs along that bound, about three
-times longer than RK4's capped one; a bogie's steps follow the accuracy its tolerance asks
-for, and take fewer evaluations than RK4 for the same error (measurements:
-``docs/simulation.md``, "Integration").
+:func:`run_adaptive`, with error control and a PI step controller, by one of two methods:
+
+- the Bogacki-Shampine 3(2) pair (explicit; the bogies' default in ``dynamics.simulate``).
+  A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
+  a bogie's steps follow the accuracy its tolerance asks for;
+- ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
+  order-2 solution (the lone wheelset's default): each stage solves a linear system with
+  ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the whole state kept for
+  :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
+  no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
+  again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
+  step is 8.4 ms, against 2.6 ms with RK23.
+
+Both steps share one signature (:func:`bs_step`), so that :func:`run_adaptive` compiles only
+the method a run takes.
+
+Measurements: ``docs/simulation.md``, "Integration".
 """
 
 from __future__ import annotations
@@ -178,10 +189,14 @@ _PI_ERROR, _PI_PREVIOUS = 0.7 / 3.0, 0.4 / 3.0
 
 
 @jit_borrowing
-def _bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, k1, k2, k3, k4, trial, x_new, candidates, wheels):
-    """One Bogacki-Shampine step of ``h`` from ``(t, x)`` with ``k1`` = f(t, x) into ``x_new``.
+def bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state, x_new,
+            candidates, wheels):  # fmt: skip
+    """One Bogacki-Shampine step of ``h`` from ``(t, x)`` into ``x_new`` (a step of :func:`run_adaptive`).
 
-    ``k4`` receives f(t + h, x_new), with the contact details in ``candidates``, ``wheels``.
+    ``vectors`` (8, n): row 0 holds f(t, x) on entry; row 1 receives f(t + h, x_new), with
+    the contact details in ``candidates``, ``wheels``; rows 2-4 are work space.
+    ``perturbation``, ``matrices``, ``pivots`` and ``state`` are :func:`rosenbrock_step`'s,
+    unused here.
 
     Returns
     -------
@@ -191,9 +206,10 @@ def _bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, k1, k2, k3, k4, tr
         Largest estimated local error of a state relative to its ``scale`` (accept if <= 1;
         inf if a stage failed, NaN or inf if the stages were not finite).
     evaluations : int
-        Stages evaluated (3, fewer if one failed).
+        Right-hand sides evaluated (3, fewer if one failed).
     """
     n = x.size
+    k1, k4, k2, k3, trial = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     for i in range(n):
         trial[i] = x[i] + _BS_C2 * h * k1[i]
     code = _stage(model, t + _BS_C2 * h, trial, k2, s0, v0, t0, acceleration, candidates, wheels)
@@ -216,22 +232,184 @@ def _bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, k1, k2, k3, k4, tr
     return EVENT_NONE, error, 3
 
 
+# ROS34PW2 (Rang & Angermann 2005, BIT 45, 761-787, table of ROS34PW2), in the form of Hairer
+# & Wanner (Solving ODEs II, IV.7): stage i solves (I - gamma h J) k_i = h f(t + c_i h, x +
+# sum_j alpha_ij k_j) + h J sum_j gamma_ij k_j; the step is sum_i b_i k_i, the error
+# estimate sum_i (b_i - b_hat_i) k_i (b_hat: the embedded order-2 weights).
+_RW_GAMMA = 4.3586652150845900e-1
+_RW_ALPHA = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [8.7173304301691801e-1, 0.0, 0.0, 0.0],
+    [8.4457060015369423e-1, -1.1299064236484185e-1, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+])  # fmt: skip
+_RW_GAMMAS = np.array([
+    [0.0, 0.0, 0.0, 0.0],
+    [-8.7173304301691801e-1, 0.0, 0.0, 0.0],
+    [-9.0338057013044082e-1, 5.4180672388095326e-2, 0.0, 0.0],
+    [2.4212380706095346e-1, -1.2232505839045147, 5.4526025533510214e-1, 0.0],
+])  # fmt: skip
+_RW_B = np.array([2.4212380706095346e-1, -1.2232505839045147, 1.5452602553351020, 4.3586652150845900e-1])
+_RW_B_HAT = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793326075422950e-1])
+_RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian column as 0
+
+#: ROS34PW2 keeps its finite-difference Jacobian (one evaluation per state) for this many
+#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset,
+#: evaluations per simulated second at 10 / 20 / 50 / 100 steps: the wheelset at 50 m/s
+#: 553 / 515 / 504 / 498, the bogie at 30 m/s 918 / 797 / 708 / 737. [1]
+JACOBIAN_STEPS = 50
+
+
+@jit_borrowing
+def _jacobian(model, t, x, f, s0, v0, t0, acceleration, perturbation, trial, column, candidates, wheels, out):
+    """Forward-difference Jacobian ``out`` (n, n) of the right-hand side at ``(t, x)``, ``f`` = f(t, x).
+
+    State ``j`` is perturbed by ``perturbation[j]``; returns the ``EVENT_*`` code of the
+    first evaluation that failed (``EVENT_NONE`` if none did).
+    """
+    n = x.size
+    for j in range(n):
+        for i in range(n):
+            trial[i] = x[i]
+        trial[j] += perturbation[j]
+        code = _stage(model, t, trial, column, s0, v0, t0, acceleration, candidates, wheels)
+        if code != EVENT_NONE:
+            return code
+        for i in range(n):
+            out[i, j] = (column[i] - f[i]) / perturbation[j]
+    return EVENT_NONE
+
+
+@jit_borrowing
+def _lu_factor(a, pivots):
+    """LU factorisation of ``a`` (n, n) in place, with partial pivoting (row swaps in ``pivots``)."""
+    n = a.shape[0]
+    for k in range(n):
+        p = k
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > abs(a[p, k]):
+                p = i
+        pivots[k] = p
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+        for i in range(k + 1, n):
+            a[i, k] /= a[k, k]
+            for j in range(k + 1, n):
+                a[i, j] -= a[i, k] * a[k, j]
+
+
+@jit_borrowing
+def _lu_solve(lu, pivots, b):
+    """Solve ``A z = b`` in place in ``b``, with ``lu, pivots`` from :func:`_lu_factor` of ``A``."""
+    n = b.size
+    for k in range(n):
+        p = pivots[k]
+        if p != k:
+            b[k], b[p] = b[p], b[k]
+    for i in range(n):
+        for j in range(i):
+            b[i] -= lu[i, j] * b[j]
+    for i in range(n - 1, -1, -1):
+        for j in range(i + 1, n):
+            b[i] -= lu[i, j] * b[j]
+        b[i] /= lu[i, i]
+
+
+@jit_borrowing
+def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state,
+                    x_new, candidates, wheels):  # fmt: skip
+    """One ROS34PW2 step of ``h`` from ``(t, x)`` into ``x_new`` (a step of :func:`run_adaptive`).
+
+    ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives f(t + h, x_new) whenever the
+    step evaluates to finite numbers); ``matrices`` (2, n, n): the Jacobian and work space;
+    ``pivots`` (n,) int work space; ``state[0]``: steps since the Jacobian was computed. It is
+    computed first (``perturbation[j]``: the difference step of state ``j``) when that reaches
+    :data:`JACOBIAN_STEPS`, and marked for computing again when a step fails or its error
+    exceeds 1. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
+    evaluations included).
+    """
+    n = x.size
+    f, f_new, ks, trial, coupled = vectors[0], vectors[1], vectors[2:6], vectors[6], vectors[7]
+    jacobian, lu = matrices[0], matrices[1]
+    evaluations = 0
+    if state[0] >= JACOBIAN_STEPS:
+        code = _jacobian(model, t, x, f, s0, v0, t0, acceleration, perturbation, trial, f_new, candidates, wheels,
+                         jacobian)  # fmt: skip
+        evaluations += n
+        if code != EVENT_NONE:
+            return code, math.inf, evaluations
+        state[0] = 0
+    for i in range(n):
+        for j in range(n):
+            lu[i, j] = (1.0 if i == j else 0.0) - h * _RW_GAMMA * jacobian[i, j]
+    _lu_factor(lu, pivots)
+    code, error = EVENT_NONE, 0.0
+    for stage in range(4):
+        k = ks[stage]
+        for i in range(n):
+            trial[i] = x[i]
+            coupled[i] = 0.0
+        for j in range(stage):
+            alpha, gamma = _RW_ALPHA[stage, j], _RW_GAMMAS[stage, j]
+            for i in range(n):
+                trial[i] += alpha * ks[j, i]
+                coupled[i] += gamma * ks[j, i]
+        if stage == 0:
+            for i in range(n):
+                k[i] = f[i]
+        else:
+            code = _stage(model, t + _RW_C[stage] * h, trial, k, s0, v0, t0, acceleration, candidates, wheels)
+            evaluations += 1
+            if code != EVENT_NONE:
+                break
+        for i in range(n):
+            total = k[i]
+            for j in range(n):
+                total += jacobian[i, j] * coupled[j]
+            k[i] = h * total
+        _lu_solve(lu, pivots, k)
+    if code == EVENT_NONE:
+        finite = True
+        for i in range(n):
+            step = local = 0.0
+            for stage in range(4):
+                step += _RW_B[stage] * ks[stage, i]
+                local += (_RW_B[stage] - _RW_B_HAT[stage]) * ks[stage, i]
+            x_new[i] = x[i] + step
+            error = max(error, abs(local) / scale[i])
+            finite = finite and math.isfinite(x_new[i]) and math.isfinite(local)
+        if not finite:
+            error = math.nan
+        if error < math.inf:  # the next step's first stage, and the contact details at x_new
+            code = _stage(model, t + h, x_new, f_new, s0, v0, t0, acceleration, candidates, wheels)
+            evaluations += 1
+    if code != EVENT_NONE or not error <= 1.0:
+        if state[0] > 0:
+            state[0] = JACOBIAN_STEPS
+        return code, math.inf if code != EVENT_NONE else error, evaluations
+    state[0] += 1
+    return EVENT_NONE, error, evaluations
+
+
 @jit
 def run_adaptive(
-    model, x, t0, s0, v0, acceleration, h, scale, min_step, max_step, record_step, n_records, flange_angle,
-    nadal_limits, stop_at_nadal, out_time, out_state, out_candidates, out_wheels, out_nadal_time, out_counts,
+    model, x, t0, s0, v0, acceleration, h, step, scale, perturbation, min_step, max_step, record_step, n_records,
+    flange_angle, nadal_limits, stop_at_nadal, out_time, out_state, out_candidates, out_wheels, out_nadal_time,
+    out_counts,
 ):  # fmt: skip
     """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(t0, x)`` with an adaptive step.
 
-    The Bogacki-Shampine 3(2) pair, its third-order solution carried on (local
-    extrapolation), with error control: a step is kept when every state's estimated local
-    error is within its ``scale`` (the same units as the state), and the next step is sized
-    from that estimate; steps end on every record time. A step whose stage leaves the table
-    or does not evaluate to finite numbers is taken again four times shorter, down to
-    ``min_step``; below that the event stops the run. ``h`` is the first step to try
-    [s], at most ``max_step``. Records, events and Nadal's check as in :func:`run` (row 0
-    is ``(t0, x)``); ``out_counts`` (int, 3) gains the evaluations, the steps kept and the
-    steps rejected.
+    ``step``: :func:`bs_step`, the explicit Bogacki-Shampine 3(2) pair, its third-order
+    solution carried on (local extrapolation); or :func:`rosenbrock_step`, ROS34PW2 with a
+    forward-difference Jacobian (state ``j`` perturbed by ``perturbation[j]``). A step is
+    kept when every state's estimated local error is within its ``scale`` (the same units as
+    the state), and the next step is sized from that estimate; steps end on every record
+    time. A step whose stage leaves the table or does not evaluate to finite numbers is
+    taken again four times shorter, down to ``min_step``; below that the event stops the run.
+    ``h`` is the first step to try [s], at most ``max_step``. Records, events and Nadal's
+    check as in :func:`run` (row 0 is ``(t0, x)``); ``out_counts`` (int, 3) gains the
+    evaluations (the Jacobian's too), the steps kept and the steps rejected.
 
     Returns
     -------
@@ -241,9 +419,11 @@ def run_adaptive(
         The step to try next [s] (to carry on in another call).
     """
     n = x.size
-    k1, k2, k3, k4, trial, x_new = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    vectors, x_new = np.empty((8, n)), np.empty(n)
+    matrices, pivots = np.zeros((2, n, n)), np.empty(n, dtype=np.int64)
+    jacobian_age = np.full(1, JACOBIAN_STEPS)  # compute the Jacobian before the first step
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
-    code = _stage(model, t0, x, k1, s0, v0, t0, acceleration, out_candidates[0], out_wheels[0])
+    code = _stage(model, t0, x, vectors[0], s0, v0, t0, acceleration, out_candidates[0], out_wheels[0])
     out_counts[0] += 1
     out_time[0] = t0
     out_state[0] = x
@@ -262,8 +442,8 @@ def run_adaptive(
             last = h >= remaining * (1.0 - 1e-9)
             h_step = remaining if last else h
             into_c, into_w = (out_candidates[row], out_wheels[row]) if last else (candidates, wheels)
-            code, error, evaluations = _bs_step(model, t, x, h_step, s0, v0, t0, acceleration, scale, k1, k2, k3, k4,
-                                                trial, x_new, into_c, into_w)  # fmt: skip
+            code, error, evaluations = step(model, t, x, h_step, s0, v0, t0, acceleration, scale, perturbation, vectors,
+                                            matrices, pivots, jacobian_age, x_new, into_c, into_w)  # fmt: skip
             out_counts[0] += evaluations
             if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
                 if h_step <= min_step:
@@ -282,7 +462,7 @@ def run_adaptive(
             out_counts[1] += 1
             t = t_record if last else t + h_step
             x[:] = x_new
-            k1[:] = k4
+            vectors[0] = vectors[1]
             h = max(h, h_step * factor) if last else h_step * factor  # a step cut short to the record keeps its size
             arrived = last
         out_time[row] = t

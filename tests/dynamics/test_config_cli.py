@@ -167,8 +167,9 @@ def test_the_irregular_track_example_loads_the_standard_spectrum(tmp_path, monke
 @pytest.mark.parametrize(
     ("lines", "message"),
     [
-        ('integrator = "euler"', "[run] integrator = 'euler'; accepted: auto, rk4, rk23"),
+        ('integrator = "euler"', "[run] integrator = 'euler'; accepted: auto, rk4, rk23, rosenbrock"),
         ('integrator = "rk23"\ntime_step = 0.001', "[run]: time_step is the rk4 step; integrator = 'rk23'"),
+        ('integrator = "rosenbrock"\ntime_step = 0.001', "[run]: time_step is the rk4 step; integrator = 'rosenbrock'"),
     ],
 )
 def test_the_integrator_is_checked(config, tmp_path, capsys, lines, message):

@@ -1,4 +1,5 @@
-"""The two integrators of ``dynamics.simulate``: fixed-step RK4 and the adaptive Bogacki-Shampine pair.
+"""The integrators of ``dynamics.simulate``: fixed-step RK4, the adaptive Bogacki-Shampine pair
+and the adaptive Rosenbrock-W method ROS34PW2.
 
 Manchester benchmark vehicle 1 (reference/dynamics-parameters.md (b)) on S1002 / 60E1 1:40.
 The reference solution of each case is RK4 at 0.25 ms, a quarter of its automatic step.
@@ -8,9 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.integrate
 
 import contact_tables as ct
 import dynamics
+from dynamics._kernels import integrate
+from dynamics.simulate import AUTO_INTEGRATOR
 
 START = {"lateral_displacement": 3e-3}
 
@@ -39,19 +43,71 @@ def _auto_against_rk4(vehicle):
     reference = dynamics.simulate(vehicle, dt=2.5e-4, **run)
     adaptive = dynamics.simulate(vehicle, **run)
     fixed = dynamics.simulate(vehicle, integrator="rk4", **run)
-    assert adaptive.attrs["integrator"] == "rk23" and fixed.attrs["integrator"] == "rk4"
+    assert adaptive.attrs["integrator"] == AUTO_INTEGRATOR[vehicle.model]
+    assert fixed.attrs["integrator"] == "rk4"
     return adaptive, fixed, _lateral_error(adaptive, reference), _lateral_error(fixed, reference)
 
 
 def test_the_lone_wheelset_runs_adaptive_closer_to_the_reference_with_fewer_evaluations(wheelset):
-    # The wheelset's step is bounded by its spin mode's stability (-950 s-1 at 50 m/s), which
-    # RK23 rides at about 2.4 ms while RK4 keeps its 1 ms accuracy cap: docs/simulation.md
-    # measured 1 284 against 4 000 evaluations per second, 0.018 against 0.029 um. What must
-    # hold is why "auto" picks it: as close to the reference, in under half the evaluations.
+    # "auto" takes ROS34PW2 for the wheelset: measured here 1 341 evaluations against RK4's
+    # 4 001 in this 1 s run, 0.020 against 0.029 um. What must hold is why: as close to the
+    # reference, in under half the evaluations.
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(wheelset)
     assert adaptive_error <= fixed_error
     assert adaptive.attrs["evaluations"] < 0.5 * fixed.attrs["evaluations"]
     assert adaptive.attrs["steps"] > 0 and adaptive.attrs["rejected_steps"] < 0.1 * adaptive.attrs["steps"]
+
+
+def test_the_wheelset_takes_the_rosenbrock_method_as_its_spin_mode_bounds_rk23s_step(wheelset):
+    # RK23's step is bounded by the spin mode's stability (-950 s-1 at 50 m/s: about 2.5 ms);
+    # the linearly implicit ROS34PW2 is not, and once the first swing has settled its steps
+    # grow to the 10 ms output step. Measured over these 4 s: 2 577 evaluations against
+    # RK23's 4 888, errors 0.020 and 0.018 um (RK4: 0.029 um). Both must stay as close as
+    # RK4, the Rosenbrock method with far fewer evaluations.
+    run = dict(speed=50.0, duration=4.0, initial=START)
+    reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
+    rosenbrock, rk23, rk4 = (
+        dynamics.simulate(wheelset, integrator=name, **run) for name in ("rosenbrock", "rk23", "rk4")
+    )
+    assert max(_lateral_error(rosenbrock, reference), _lateral_error(rk23, reference)) <= _lateral_error(rk4, reference)
+    assert rosenbrock.attrs["evaluations"] < 0.6 * rk23.attrs["evaluations"]
+    assert rosenbrock.attrs["time_step"] > 2.0 * rk23.attrs["time_step"]
+
+
+def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embedding():
+    # ROS34PW2 (Rang & Angermann 2005) keeps order 3 (its embedded solution order 2) for any
+    # matrix in place of the Jacobian: integrate a damped, forced pendulum with the kernel's
+    # coefficients, taking the Jacobian exactly, as zero and as an unrelated matrix; halving
+    # the step must divide the global error by about 8 (4 for the embedded solution).
+    def f(t, y):
+        return np.array([y[1], -np.sin(y[0]) - 0.3 * y[1] + 0.1 * np.cos(t)])
+
+    jacobians = {
+        "exact": lambda t, y: np.array([[0.0, 1.0], [-np.cos(y[0]), -0.3]]),
+        "zero": lambda t, y: np.zeros((2, 2)),
+        "unrelated": lambda t, y: np.array([[-5.0, 2.0], [1.0, -3.0]]),
+    }
+
+    def solve(h, jacobian, weights):
+        t, y = 0.0, np.array([1.0, 0.0])
+        for _ in range(round(2.0 / h)):
+            matrix = jacobian(t, y)
+            system = np.eye(2) - h * integrate._RW_GAMMA * matrix
+            ks = []
+            for i in range(4):
+                stage = y + sum(integrate._RW_ALPHA[i, j] * ks[j] for j in range(i))
+                coupled = sum((integrate._RW_GAMMAS[i, j] * ks[j] for j in range(i)), np.zeros(2))
+                rhs = h * f(t + integrate._RW_C[i] * h, stage) + h * matrix @ coupled
+                ks.append(np.linalg.solve(system, rhs))
+            y = y + sum(w * k for w, k in zip(weights, ks, strict=True))
+            t += h
+        return y
+
+    exact = scipy.integrate.solve_ivp(f, (0.0, 2.0), [1.0, 0.0], method="DOP853", rtol=1e-13, atol=1e-13).y[:, -1]
+    for name, jacobian in jacobians.items():
+        for weights, order in ((integrate._RW_B, 3), (integrate._RW_B_HAT, 2)):
+            errors = [np.abs(solve(h, jacobian, weights) - exact).max() for h in (0.025, 0.0125)]
+            assert np.log2(errors[0] / errors[1]) == pytest.approx(order, abs=0.2), name
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
@@ -63,23 +119,27 @@ def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluation
     assert adaptive.attrs["evaluations"] < 0.75 * fixed.attrs["evaluations"]
 
 
-def test_the_adaptive_error_falls_with_the_tolerance(wheelset):
+@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])
+def test_the_adaptive_error_falls_with_the_tolerance(wheelset, integrator):
     # At 20 m/s the step is set by accuracy, not stability: a tighter tolerance costs more
-    # evaluations and must give a closer solution (measured 0.034 um at 1e-6, 0.006 um at 1e-7).
+    # evaluations and must give a closer solution (measured from 1e-6 to 1e-7: 0.035 to
+    # 0.0067 um with rk23, 0.156 to 0.012 um with rosenbrock).
     run = dict(speed=20.0, duration=1.0, initial=START)
     reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
-    loose, tight = (dynamics.simulate(wheelset, integrator="rk23", tolerance=tol, **run) for tol in (1e-6, 1e-7))
+    loose, tight = (dynamics.simulate(wheelset, integrator=integrator, tolerance=tol, **run) for tol in (1e-6, 1e-7))
     assert _lateral_error(tight, reference) < _lateral_error(loose, reference)
     assert tight.attrs["evaluations"] > loose.attrs["evaluations"]
 
 
-def test_the_adaptive_run_of_a_bogie_keeps_its_rows_and_stops_where_it_leaves_the_table(table):
+@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])
+def test_the_adaptive_run_of_a_bogie_keeps_its_rows_and_stops_where_it_leaves_the_table(table, integrator):
     # The left-table case of test_bogie (a leading wheelset thrown at its flange at 2 m/s),
     # adaptive: the steps shorten onto the flange, the rows stay on the output times, and the
     # run stops with the event and everything before it.
     bogie = dynamics.presets.bogie("manchester-1", table)
     initial = {"lateral_displacement_0": 0.008, "lateral_velocity_0": 2.0}
-    result = dynamics.simulate(bogie, speed=30.0, duration=2.0, initial=initial, integrator="rk23", output_step=0.005)
+    result = dynamics.simulate(bogie, speed=30.0, duration=2.0, initial=initial, integrator=integrator,
+                               output_step=0.005)  # fmt: skip
     assert result.attrs["event"] == "left_table" and 0.0 <= result.attrs["event_time"] < 2.0
     times = result["time"].values
     np.testing.assert_allclose(times, 0.005 * np.arange(times.size), rtol=0, atol=1e-12)
@@ -89,11 +149,12 @@ def test_the_adaptive_run_of_a_bogie_keeps_its_rows_and_stops_where_it_leaves_th
 
 def test_integrator_options_are_checked(wheelset):
     run = dict(speed=30.0, duration=0.1)
-    with pytest.raises(ValueError, match="unknown integrator 'euler'; choose one of auto, rk4, rk23"):
+    with pytest.raises(ValueError, match="unknown integrator 'euler'; choose one of auto, rk4, rk23, rosenbrock"):
         dynamics.simulate(wheelset, integrator="euler", **run)
-    with pytest.raises(ValueError, match="dt is the rk4 step"):
-        dynamics.simulate(wheelset, integrator="rk23", dt=1e-3, **run)
-    with pytest.raises(ValueError, match="tolerance must be > 0, got 0.0"):
-        dynamics.simulate(wheelset, integrator="rk23", tolerance=0.0, **run)
+    for integrator in ("rk23", "rosenbrock"):
+        with pytest.raises(ValueError, match=f"dt is the rk4 step; the {integrator} integrator sizes its steps"):
+            dynamics.simulate(wheelset, integrator=integrator, dt=1e-3, **run)
+        with pytest.raises(ValueError, match="tolerance must be > 0, got 0.0"):
+            dynamics.simulate(wheelset, integrator=integrator, tolerance=0.0, **run)
     # dt given: "auto" takes RK4 at that step
     assert dynamics.simulate(wheelset, dt=1e-3, **run).attrs["integrator"] == "rk4"
