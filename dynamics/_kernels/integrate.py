@@ -261,26 +261,6 @@ JACOBIAN_STEPS = 50
 
 
 @jit_borrowing
-def _jacobian(model, t, x, f, s0, v0, t0, acceleration, perturbation, trial, column, candidates, wheels, out):
-    """Forward-difference Jacobian ``out`` (n, n) of the right-hand side at ``(t, x)``, ``f`` = f(t, x).
-
-    State ``j`` is perturbed by ``perturbation[j]``; returns the ``EVENT_*`` code of the
-    first evaluation that failed (``EVENT_NONE`` if none did).
-    """
-    n = x.size
-    for j in range(n):
-        for i in range(n):
-            trial[i] = x[i]
-        trial[j] += perturbation[j]
-        code = _stage(model, t, trial, column, s0, v0, t0, acceleration, candidates, wheels)
-        if code != EVENT_NONE:
-            return code
-        for i in range(n):
-            out[i, j] = (column[i] - f[i]) / perturbation[j]
-    return EVENT_NONE
-
-
-@jit_borrowing
 def _lu_factor(a, pivots):
     """LU factorisation of ``a`` (n, n) in place, with partial pivoting (row swaps in ``pivots``)."""
     n = a.shape[0]
@@ -333,12 +313,17 @@ def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbatio
     f, f_new, ks, trial, coupled = vectors[0], vectors[1], vectors[2:6], vectors[6], vectors[7]
     jacobian, lu = matrices[0], matrices[1]
     evaluations = 0
-    if state[0] >= JACOBIAN_STEPS:
-        code = _jacobian(model, t, x, f, s0, v0, t0, acceleration, perturbation, trial, f_new, candidates, wheels,
-                         jacobian)  # fmt: skip
-        evaluations += n
-        if code != EVENT_NONE:
-            return code, math.inf, evaluations
+    if state[0] >= JACOBIAN_STEPS:  # forward differences, column j from x with state j moved by perturbation[j]
+        for j in range(n):
+            for i in range(n):
+                trial[i] = x[i]
+            trial[j] += perturbation[j]
+            code = _stage(model, t, trial, f_new, s0, v0, t0, acceleration, candidates, wheels)
+            evaluations += 1
+            if code != EVENT_NONE:
+                return code, math.inf, evaluations
+            for i in range(n):
+                jacobian[i, j] = (f_new[i] - f[i]) / perturbation[j]
         state[0] = 0
     for i in range(n):
         for j in range(n):
