@@ -112,8 +112,8 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
     # A bogie's error per tolerance is 4 to 16 times a lone wheelset's, so its default
-    # tolerance is 3e-6: docs/simulation.md measured 2 286 against RK4's 4 000 evaluations per
-    # second at 50 m/s, 0.63 against 0.72 um. What must hold is why "auto" picks it.
+    # tolerance is 3e-6: measured over 2 s at 50 m/s, 2 286 against RK4's 4 000 evaluations
+    # per second, 0.63 against 0.72 um. What must hold is why "auto" picks it.
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(dynamics.presets.bogie("manchester-1", table))
     assert adaptive_error <= fixed_error
     assert adaptive.attrs["evaluations"] < 0.75 * fixed.attrs["evaluations"]
