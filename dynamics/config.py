@@ -88,7 +88,7 @@ from profiles_db.cli import resolve_profile
 
 from .creep import CREEP_MODELS
 from .errors import ConfigError
-from .simulate import INTEGRATORS
+from .simulate import ADAPTIVE_INTEGRATORS, INTEGRATORS
 from .table import ContactTable
 from .track import ERRI_B176_ALIGNMENT, Curve, Irregularities, Straight, Track, erri_b176_alignment_psd, rational_psd
 from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_preset
@@ -393,7 +393,7 @@ def simulate_options(config: RunConfig) -> dict:
         options["dt"] = _number("run", run, "time_step", positive=True)
     if "tolerance" in run:
         options["tolerance"] = _number("run", run, "tolerance", positive=True)
-    if options.get("integrator") in ("rk23", "rosenbrock") and "dt" in options:
+    if options.get("integrator") in ADAPTIVE_INTEGRATORS and "dt" in options:
         raise ConfigError(
             f"[run]: time_step is the rk4 step; integrator = {options['integrator']!r} sizes its steps from tolerance"
         )

@@ -57,6 +57,8 @@ MAX_STEP = 1e-3
 INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
 #: The adaptive integrators' steps (:func:`dynamics._kernels.integrate.run_adaptive`).
 _ADAPTIVE_STEPS = {"rk23": integrate.bs_step, "rosenbrock": integrate.rosenbrock_step}
+#: The integrators that size their steps from ``tolerance`` (and refuse ``dt``).
+ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_STEPS)
 #: ``"auto"`` without ``dt``: the adaptive integrator per model (fewest evaluations for the
 #: accuracy of RK4 at its automatic step on straight track at 50 m/s; docs/simulation.md,
 #: "Integration").
