@@ -71,11 +71,15 @@ ADAPTIVE_TOLERANCE = {
     "rk23": {"wheelset": 3e-7, "bogie": 3e-6, "articulated": 3e-6},
     "rosenbrock": {"wheelset": 1e-7, "bogie": 1e-6, "articulated": 1e-6},
 }
-#: Adaptive integrators: first and smallest step, and the largest (it also ends on every
-#: output row). [s]
+#: Adaptive integrators: first and smallest step, and the largest. A step up to one output
+#: step long ends on the next output row it reaches; a longer one (the Rosenbrock method's,
+#: once the motion is smooth) runs past rows, which are interpolated. Measured with the
+#: wheelset at 50 m/s over 10 s (docs/simulation.md, "Integration"): evaluations per
+#: simulated second 505 / 281 / 242 at a largest step of 0.01 / 0.05 / 0.1 s, all within
+#: 0.020 um of the reference. [s]
 ADAPTIVE_FIRST_STEP = 1e-4
 ADAPTIVE_MIN_STEP = 1e-7
-ADAPTIVE_MAX_STEP = 1e-2
+ADAPTIVE_MAX_STEP = 5e-2
 #: Adaptive integrators: a rate's error counts against this many times its state's unit (a
 #: displacement's error in m against a velocity's in m s-1). [s-1]
 _RATE_SCALE = 30.0

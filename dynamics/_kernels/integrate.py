@@ -20,7 +20,7 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
   no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
   again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
-  step is 8.4 ms, against 2.6 ms with RK23.
+  step is 23 ms, against 2.6 ms with RK23.
 
 Both steps share one signature (:func:`bs_step`), so that :func:`run_adaptive` compiles only
 the method a run takes.
@@ -254,7 +254,8 @@ _RW_B_HAT = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793
 _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian column as 0
 
 #: ROS34PW2 keeps its finite-difference Jacobian (one evaluation per state) for this many
-#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset,
+#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset
+#: (with a largest step of 10 ms, before it became 50 ms),
 #: evaluations per simulated second at 10 / 20 / 50 / 100 steps: the wheelset at 50 m/s
 #: 553 / 515 / 504 / 498, the bogie at 30 m/s 918 / 797 / 708 / 737. [1]
 JACOBIAN_STEPS = 50
@@ -377,6 +378,16 @@ def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbatio
     return EVENT_NONE, error, evaluations
 
 
+@jit_borrowing
+def _hermite(x0, f0, x1, f1, h, theta, out):
+    """Cubic Hermite interpolation at ``t + theta h`` between ``(x0, f0)`` at t and ``(x1, f1)`` at t + h."""
+    a1 = theta * theta * (3.0 - 2.0 * theta)  # weight of x1 (x0 has 1 - a1)
+    b0 = theta * (1.0 - theta) * (1.0 - theta) * h
+    b1 = -theta * theta * (1.0 - theta) * h
+    for i in range(x0.size):
+        out[i] = x0[i] + a1 * (x1[i] - x0[i]) + b0 * f0[i] + b1 * f1[i]
+
+
 @jit
 def run_adaptive(
     model, x, t0, s0, v0, acceleration, h, step, scale, perturbation, min_step, max_step, record_step, n_records,
@@ -389,12 +400,16 @@ def run_adaptive(
     solution carried on (local extrapolation); or :func:`rosenbrock_step`, ROS34PW2 with a
     forward-difference Jacobian (state ``j`` perturbed by ``perturbation[j]``). A step is
     kept when every state's estimated local error is within its ``scale`` (the same units as
-    the state), and the next step is sized from that estimate; steps end on every record
-    time. A step whose stage leaves the table or does not evaluate to finite numbers is
-    taken again four times shorter, down to ``min_step``; below that the event stops the run.
-    ``h`` is the first step to try [s], at most ``max_step``. Records, events and Nadal's
-    check as in :func:`run` (row 0 is ``(t0, x)``); ``out_counts`` (int, 3) gains the
-    evaluations (the Jacobian's too), the steps kept and the steps rejected.
+    the state), and the next step is sized from that estimate. A step up to ``record_step``
+    long ends on the next record it reaches; a longer one runs past records, which take their
+    state from the cubic Hermite interpolant of the step's end states and derivatives (its
+    error is of the step's own order) and their contact details from one more evaluation
+    there; the call's last step ends on its last record. A step whose stage leaves the table
+    or does not evaluate to finite numbers is taken again four times shorter, down to
+    ``min_step``; below that the event stops the run. ``h`` is the first step to try [s], at
+    most ``max_step``. Records, events and Nadal's check as in :func:`run` (row 0 is ``(t0,
+    x)``); ``out_counts`` (int, 3) gains the evaluations (the Jacobian's and the passed
+    records' too), the steps kept and the steps rejected.
 
     Returns
     -------
@@ -418,40 +433,59 @@ def run_adaptive(
         return 1, EVENT_NADAL, t0, h
     t = t0
     previous_error = 1.0
-    for row in range(1, n_records + 1):
-        t_record = t0 + row * record_step
-        arrived = False
-        while not arrived:
-            h = min(h, max_step)
-            remaining = t_record - t
-            last = h >= remaining * (1.0 - 1e-9)
-            h_step = remaining if last else h
-            into_c, into_w = (out_candidates[row], out_wheels[row]) if last else (candidates, wheels)
-            code, error, evaluations = step(model, t, x, h_step, s0, v0, t0, acceleration, scale, perturbation, vectors,
-                                            matrices, pivots, jacobian_age, x_new, into_c, into_w)  # fmt: skip
-            out_counts[0] += evaluations
-            if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
-                if h_step <= min_step:
-                    return row, EVENT_DIVERGED if code == EVENT_NONE else code, t + h_step, h
-                h = 0.25 * h_step
-                out_counts[2] += 1
-                continue
-            error = max(error, 1e-10)
-            if error > 1.0 and h_step > min_step:
-                h = h_step * max(_SHRINK, _SAFETY * error ** (-1.0 / 3.0))
-                out_counts[2] += 1
-                continue
-            # PI control (Gustafsson): the previous step's error damps the step's swings
-            factor = min(_GROW, max(_SHRINK, _SAFETY * error**-_PI_ERROR * previous_error**_PI_PREVIOUS))
-            previous_error = error
-            out_counts[1] += 1
-            t = t_record if last else t + h_step
-            x[:] = x_new
-            vectors[0] = vectors[1]
-            h = max(h, h_step * factor) if last else h_step * factor  # a step cut short to the record keeps its size
-            arrived = last
-        out_time[row] = t
-        out_state[row] = x
-        if _beyond_nadal(out_wheels[row], flange_angle, nadal_limits, out_nadal_time, t) and stop_at_nadal:
-            return row + 1, EVENT_NADAL, t, h
+    row = 1  # the next row to record
+    while row <= n_records:
+        h = min(h, max_step)
+        # A step up to a record step long ends on the next record if it reaches it; a longer
+        # one runs past records (interpolated below) and ends on the call's last one.
+        end_row = row if h <= record_step else n_records
+        remaining = t0 + end_row * record_step - t
+        ends_on_record = h >= remaining * (1.0 - 1e-9)
+        h_step = remaining if ends_on_record else h
+        into_c, into_w = (out_candidates[end_row], out_wheels[end_row]) if ends_on_record else (candidates, wheels)
+        code, error, evaluations = step(model, t, x, h_step, s0, v0, t0, acceleration, scale, perturbation, vectors,
+                                        matrices, pivots, jacobian_age, x_new, into_c, into_w)  # fmt: skip
+        out_counts[0] += evaluations
+        if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
+            if h_step <= min_step:
+                return row, EVENT_DIVERGED if code == EVENT_NONE else code, t + h_step, h
+            h = 0.25 * h_step
+            out_counts[2] += 1
+            continue
+        error = max(error, 1e-10)
+        if error > 1.0 and h_step > min_step:
+            h = h_step * max(_SHRINK, _SAFETY * error ** (-1.0 / 3.0))
+            out_counts[2] += 1
+            continue
+        # PI control (Gustafsson): the previous step's error damps the step's swings
+        factor = min(_GROW, max(_SHRINK, _SAFETY * error**-_PI_ERROR * previous_error**_PI_PREVIOUS))
+        previous_error = error
+        out_counts[1] += 1
+        t_next = t0 + end_row * record_step if ends_on_record else t + h_step
+        # Records the step passed: the state from the step's cubic Hermite interpolant, the
+        # contact details from one more evaluation there.
+        last_passed = end_row - 1 if ends_on_record else n_records
+        while row <= last_passed and t0 + row * record_step <= t_next:
+            t_record = t0 + row * record_step
+            _hermite(x, vectors[0], x_new, vectors[1], h_step, (t_record - t) / h_step, out_state[row])
+            code = _stage(model, t_record, out_state[row], vectors[2], s0, v0, t0, acceleration, out_candidates[row],
+                          out_wheels[row])  # fmt: skip
+            out_counts[0] += 1
+            out_time[row] = t_record
+            if code != EVENT_NONE:
+                return row + 1, code, t_record, h
+            beyond = _beyond_nadal(out_wheels[row], flange_angle, nadal_limits, out_nadal_time, t_record)
+            row += 1
+            if beyond and stop_at_nadal:
+                return row, EVENT_NADAL, t_record, h
+        t = t_next
+        x[:] = x_new
+        vectors[0] = vectors[1]
+        h = max(h, h_step * factor) if ends_on_record else h_step * factor  # a step cut short keeps its size
+        if ends_on_record:
+            out_time[end_row] = t
+            out_state[end_row] = x
+            row = end_row + 1
+            if _beyond_nadal(out_wheels[end_row], flange_angle, nadal_limits, out_nadal_time, t) and stop_at_nadal:
+                return row, EVENT_NADAL, t, h
     return n_records + 1, EVENT_NONE, math.nan, h

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.optimize
 
 import contact_tables as ct
 from dynamics import FIELDS, ContactTable
@@ -74,6 +75,31 @@ def test_single_contact_carries_the_load_through_its_normal():
     approach = share_normal_load(60e3, np.array([0.0]), cosine, np.array([9e10]), cosine, np.array([1.0]), normal)
     assert normal[0] * np.cos(0.4) == pytest.approx(60e3, rel=1e-12)
     assert 9e10 * (approach * np.cos(0.4)) ** 1.5 == pytest.approx(normal[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_shared_load_solves_the_vertical_balance(seed):
+    # Three candidates a few micrometres apart share a wheel's load: the approach is the root of
+    # sum_k K_k ((Delta - gap_k) cos d_k)_+^1.5 v_k = Q (DESIGN.md section 6), found here
+    # independently by bracketing (scipy's brentq).
+    rng = np.random.default_rng(seed)
+    gaps = np.array([0.0, *rng.uniform(0.0, 8e-6, 2)])
+    cosines = np.cos(rng.uniform(0.0, 1.1, 3))
+    stiffness = rng.uniform(5e10, 2e11, 3)
+    vertical = cosines * rng.uniform(0.9, 1.1, 3)
+    load = 60e3
+
+    def carried(approach):
+        penetration = np.clip((approach - gaps) * cosines, 0.0, None)
+        return np.sum(stiffness * penetration**1.5 * vertical)
+
+    root = scipy.optimize.brentq(lambda a: carried(a) - load, 0.0, 1e-3, xtol=1e-18, rtol=1e-15)
+    normal = np.zeros(3)
+    approach = share_normal_load(load, gaps, cosines, stiffness, vertical, np.ones(3), normal)
+    assert approach == pytest.approx(root, rel=1e-9)
+    assert normal @ vertical == pytest.approx(load, rel=1e-9)
+    expected = stiffness * np.clip((root - gaps) * cosines, 0.0, None) ** 1.5
+    np.testing.assert_allclose(normal, expected, rtol=1e-8, atol=1e-9 * load)
 
 
 def test_load_split_goes_continuously_through_the_flange_root_jump():

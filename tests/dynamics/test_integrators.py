@@ -49,8 +49,8 @@ def _auto_against_rk4(vehicle):
 
 
 def test_the_lone_wheelset_runs_adaptive_closer_to_the_reference_with_fewer_evaluations(wheelset):
-    # "auto" takes ROS34PW2 for the wheelset: measured here 1 341 evaluations against RK4's
-    # 4 001 in this 1 s run, 0.020 against 0.029 um. What must hold is why: as close to the
+    # "auto" takes ROS34PW2 for the wheelset: measured here 1 169 evaluations against RK4's
+    # 4 001 in this 1 s run, 0.019 against 0.029 um. What must hold is why: as close to the
     # reference, in under half the evaluations.
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(wheelset)
     assert adaptive_error <= fixed_error
@@ -61,8 +61,8 @@ def test_the_lone_wheelset_runs_adaptive_closer_to_the_reference_with_fewer_eval
 def test_the_wheelset_takes_the_rosenbrock_method_as_its_spin_mode_bounds_rk23s_step(wheelset):
     # RK23's step is bounded by the spin mode's stability (-950 s-1 at 50 m/s: about 2.5 ms);
     # the linearly implicit ROS34PW2 is not, and once the first swing has settled its steps
-    # grow to the 10 ms output step. Measured over these 4 s: 2 577 evaluations against
-    # RK23's 4 888, errors 0.020 and 0.018 um (RK4: 0.029 um). Both must stay as close as
+    # grow past the 10 ms output step. Measured over these 4 s: 1 715 evaluations against
+    # RK23's 4 821, errors 0.019 and 0.018 um (RK4: 0.029 um). Both must stay as close as
     # RK4, the Rosenbrock method with far fewer evaluations.
     run = dict(speed=50.0, duration=4.0, initial=START)
     reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
@@ -72,6 +72,37 @@ def test_the_wheelset_takes_the_rosenbrock_method_as_its_spin_mode_bounds_rk23s_
     assert max(_lateral_error(rosenbrock, reference), _lateral_error(rk23, reference)) <= _lateral_error(rk4, reference)
     assert rosenbrock.attrs["evaluations"] < 0.6 * rk23.attrs["evaluations"]
     assert rosenbrock.attrs["time_step"] > 2.0 * rk23.attrs["time_step"]
+
+
+def test_records_inside_long_steps_are_interpolated_as_closely_as_rk4_records(wheelset):
+    # Over 4 s at 50 m/s the Rosenbrock steps outgrow the 10 ms output step; the rows they pass
+    # take the Hermite interpolant of the step's ends and one evaluation of the contact there.
+    # Those rows, state and forces, must be as close to the reference as RK4's own rows.
+    # Measured: mean step 13.0 ms; largest errors 0.019 um, and 1.08 / 0.15 / 0.15 N in the
+    # normal force, the lateral creep force and Y (RK4: 0.029 um, 4.5 / 0.19 / 0.19 N).
+    run = dict(speed=50.0, duration=4.0, initial=START)
+    reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
+    rosenbrock, rk4 = (dynamics.simulate(wheelset, integrator=name, **run) for name in ("rosenbrock", "rk4"))
+    assert rosenbrock.attrs["time_step"] > 0.01
+    assert _lateral_error(rosenbrock, reference) <= _lateral_error(rk4, reference)
+    for name in ("normal_force", "creep_force_y", "lateral_force"):
+        errors = [float(np.abs(run[name] - reference[name]).max()) for run in (rosenbrock, rk4)]
+        assert errors[0] <= errors[1], name
+
+
+def test_hermite_interpolation_is_exact_for_a_cubic():
+    # The interpolant of the values and slopes at both ends of a step reproduces a cubic.
+    def cubic(t):
+        return np.array([1.0 - 2.0 * t + 0.5 * t**2 + 3.0 * t**3, 4.0 * t**3 - t])
+
+    def slope(t):
+        return np.array([-2.0 + t + 9.0 * t**2, 12.0 * t**2 - 1.0])
+
+    t, h = 0.3, 0.7
+    out = np.empty(2)
+    for theta in (0.0, 0.25, 0.5, 0.9, 1.0):
+        integrate._hermite(cubic(t), slope(t), cubic(t + h), slope(t + h), h, theta, out)
+        np.testing.assert_allclose(out, cubic(t + theta * h), rtol=1e-13, atol=1e-13)
 
 
 def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embedding():
