@@ -4,8 +4,9 @@ Every law is ``law(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi
 -> (fx, fy, mz)``: semi-axes [m], Kalker coefficients [1], G [Pa], friction coefficient [1],
 normal force [N], creepages [1, 1, m-1]; creep forces on the wheel in the contact plane [N]
 and the spin moment about the contact normal [N m], Kalker's signs (the forces oppose the
-creepages). Pass the jitted law to a jitted driver as an argument (a first-class function),
-so numba's cache keeps one compiled driver per law.
+creepages). Pass the jitted law to a jitted driver as an argument (a first-class function):
+numba compiles one driver per law. Found wrong: numba's on-disk cache does not find such a
+driver again in a new process (docs/simulation.md, "Compile time").
 """
 
 from .laws import evaluate_batch, fastsim, kalker_linear, polach, shen_hedrick_elkins
