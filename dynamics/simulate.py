@@ -20,9 +20,9 @@ import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
 
-from ._kernels import integrate, models, online
+from ._kernels import integrate, models
 from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
-from .creep import CREEP_MODELS
+from .creep import CREEP_CODES, CREEP_MODELS
 from .track import Track
 from .vehicle import Vehicle
 
@@ -55,10 +55,10 @@ MAX_STEP = 1e-3
 
 #: The integrators of :func:`simulate`.
 INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
-#: The adaptive integrators' steps (:func:`dynamics._kernels.integrate.run_adaptive`).
-_ADAPTIVE_STEPS = {"rk23": integrate.bs_step, "rosenbrock": integrate.rosenbrock_step}
+#: The adaptive integrators' codes for :func:`dynamics._kernels.integrate.run_adaptive`.
+_ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate.ROSENBROCK}
 #: The integrators that size their steps from ``tolerance`` (and refuse ``dt``).
-ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_STEPS)
+ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
 #: ``"auto"`` without ``dt``: the adaptive integrator per model (fewest evaluations for the
 #: accuracy of RK4 at its automatic step on straight track at 50 m/s; docs/simulation.md,
 #: "Integration").
@@ -114,18 +114,16 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction!r}")
     p = vehicle.kernel_parameters(friction)
     if vehicle.online is None:
-        contact = online.table_contact
         sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
     else:  # the same contact searched at every call (for comparisons)
         from .online import online_source
 
-        contact = online.online_contact
         sources = tuple(online_source(vehicle.online) for _ in range(vehicle.wheelsets))
     scratch = tuple(new_scratch(vehicle.table.candidates) for _ in range(vehicle.wheelsets))
     samples, start, step = track.sampled(end=end)
     bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
     bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
-    return p, contact, sources, scratch, CREEP_MODELS[creep], samples, start, step, bump_x, bump_f
+    return p, sources, scratch, CREEP_CODES[creep], samples, start, step, bump_x, bump_f
 
 
 def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
@@ -295,13 +293,13 @@ def simulate(
         raise ValueError(f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
     if integrator == "auto":
         integrator = AUTO_INTEGRATOR[vehicle.model] if dt is None else "rk4"
-    if integrator in _ADAPTIVE_STEPS and dt is not None:
+    if integrator in _ADAPTIVE_METHODS and dt is not None:
         raise ValueError(
             f"dt is the rk4 step; the {integrator} integrator sizes its steps from tolerance: give one of the two"
         )
     x = _initial_state(vehicle, initial)
     run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal, progress)
-    if integrator in _ADAPTIVE_STEPS:
+    if integrator in _ADAPTIVE_METHODS:
         default = ADAPTIVE_TOLERANCE[integrator][vehicle.model]
         settings = run.adaptive(integrator, default if tolerance is None else tolerance)
     else:
@@ -397,12 +395,12 @@ class _Run:
         self._allocate(n_records + 1)
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
-        step = _ADAPTIVE_STEPS[integrator]
+        method = _ADAPTIVE_METHODS[integrator]
         h = ADAPTIVE_FIRST_STEP
         for records, t0, v0, s0, first, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
                                                                 self.output_step):  # fmt: skip
             n, self.event, self.event_time, h = integrate.run_adaptive(
-                self.inputs, self.x, t0, s0, v0, self.acceleration, h, step, scale, perturbation, ADAPTIVE_MIN_STEP,
+                self.inputs, self.x, t0, s0, v0, self.acceleration, h, method, scale, perturbation, ADAPTIVE_MIN_STEP,
                 ADAPTIVE_MAX_STEP, self.output_step, records, self.vehicle.flange_angle, self.nadal_limits,
                 self.stop_at_nadal, *outputs, self.nadal_time, self.counts,
             )  # fmt: skip

@@ -22,8 +22,9 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
   step is 23 ms, against 2.6 ms with RK23.
 
-Both steps share one signature (:func:`bs_step`), so that :func:`run_adaptive` compiles only
-the method a run takes.
+Both steps share one signature (:func:`bs_step`); :func:`run_adaptive` takes the method's
+code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`) rather than the function, which numba's
+on-disk cache could not key on.
 
 Measurements: ``docs/simulation.md``, "Integration".
 """
@@ -388,16 +389,32 @@ def _hermite(x0, f0, x1, f1, h, theta, out):
         out[i] = x0[i] + a1 * (x1[i] - x0[i]) + b0 * f0[i] + b1 * f1[i]
 
 
+#: Codes of the adaptive methods, as :func:`run_adaptive` takes them.
+BOGACKI_SHAMPINE, ROSENBROCK = range(2)
+
+
+@jit_borrowing
+def _adaptive_step(method, model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots,
+                   state, x_new, candidates, wheels):  # fmt: skip
+    """:func:`bs_step` or :func:`rosenbrock_step` by ``method``'s code."""
+    if method == ROSENBROCK:
+        return rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices,
+                               pivots, state, x_new, candidates, wheels)  # fmt: skip
+    return bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state,
+                   x_new, candidates, wheels)  # fmt: skip
+
+
 @jit
 def run_adaptive(
-    model, x, t0, s0, v0, acceleration, h, step, scale, perturbation, min_step, max_step, record_step, n_records,
+    model, x, t0, s0, v0, acceleration, h, method, scale, perturbation, min_step, max_step, record_step, n_records,
     flange_angle, nadal_limits, stop_at_nadal, out_time, out_state, out_candidates, out_wheels, out_nadal_time,
     out_counts,
 ):  # fmt: skip
     """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(t0, x)`` with an adaptive step.
 
-    ``step``: :func:`bs_step`, the explicit Bogacki-Shampine 3(2) pair, its third-order
-    solution carried on (local extrapolation); or :func:`rosenbrock_step`, ROS34PW2 with a
+    ``method``: :data:`BOGACKI_SHAMPINE` (:func:`bs_step`), the explicit Bogacki-Shampine 3(2)
+    pair, its third-order solution carried on (local extrapolation); or :data:`ROSENBROCK`
+    (:func:`rosenbrock_step`), ROS34PW2 with a
     forward-difference Jacobian (state ``j`` perturbed by ``perturbation[j]``). A step is
     kept when every state's estimated local error is within its ``scale`` (the same units as
     the state), and the next step is sized from that estimate. A step up to ``record_step``
@@ -443,8 +460,9 @@ def run_adaptive(
         ends_on_record = h >= remaining * (1.0 - 1e-9)
         h_step = remaining if ends_on_record else h
         into_c, into_w = (out_candidates[end_row], out_wheels[end_row]) if ends_on_record else (candidates, wheels)
-        code, error, evaluations = step(model, t, x, h_step, s0, v0, t0, acceleration, scale, perturbation, vectors,
-                                        matrices, pivots, jacobian_age, x_new, into_c, into_w)  # fmt: skip
+        code, error, evaluations = _adaptive_step(method, model, t, x, h_step, s0, v0, t0, acceleration, scale,
+                                                  perturbation, vectors, matrices, pivots, jacobian_age, x_new, into_c,
+                                                  into_w)  # fmt: skip
         out_counts[0] += evaluations
         if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
             if h_step <= min_step:

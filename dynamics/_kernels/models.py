@@ -52,6 +52,7 @@ import numpy as np
 from . import interp
 from ._jit import jit, jit_borrowing
 from .contact import axle_direction
+from .online import contact_at
 from .wheelset_forces import new_scratch, wheel_forces, wheelset_forces
 
 GRAVITY = 9.80665  # [m s-2]
@@ -216,7 +217,7 @@ def wheelset_state_relative_to_rails(track, track_start, track_step, s, speed, y
 
 @jit_borrowing
 def wheelset_contact(
-    p, contact, source, scratch, law, track, track_start, track_step, x, offset, s, speed, support_roll,
+    p, source, scratch, law, track, track_start, track_step, x, offset, s, speed, support_roll,
     support_roll_rate, out_candidates, out_wheels,
 ):  # fmt: skip
     """Contact forces of the wheelset whose state starts at ``x[offset]``, at distance ``s``.
@@ -244,7 +245,7 @@ def wheelset_contact(
         spin_momentum = p.wheelset_spin_inertia * spin_l
     track_roll_rate = speed * track_slope(track, track_start, track_step, s, T_THETA)
     status, lateral, yaw, axle_l, axle_r, roll_moment = wheelset_forces(
-        contact, source, scratch, law, p.shear_modulus, p.friction, p.reference_load, p.radius_l, p.radius_r,
+        source, scratch, law, p.shear_modulus, p.friction, p.reference_load, p.radius_l, p.radius_r,
         p.with_contact_angle, p.with_spin, y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa,
         spin_l, spin_r, spin_momentum, track_roll_rate, speed * (1.0 - kappa * y), p.wheel_load + transfer,
         p.wheel_load - transfer, p.primary_roll_stiffness, p.primary_roll_damping, support_roll, support_roll_rate,
@@ -311,7 +312,7 @@ def _body_motion(p, x, dx, secondary, lateral_acceleration):
 
 
 @jit_borrowing
-def _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
+def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
                  acceleration, out_candidates, out_wheels):  # fmt: skip
     """The articulated bogie (the seed paper's BA, reduced): two half-frames with a yaw joint.
 
@@ -360,7 +361,7 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
             )
             work = scratch[w]
             fields, valid, active, pose, lookup_work, per_candidate = work
-            status = contact(sources[w], y_w, psi_w, fields, valid, active, pose, lookup_work)
+            status = contact_at(sources[w], y_w, psi_w, fields, valid, active, pose, lookup_work)
             if status != interp.OK:
                 return EVENT_LEFT_TABLE
             n_pose = interp.N_POSE
@@ -431,20 +432,20 @@ def _articulated(p, contact, sources, scratch, law, track, track_start, track_st
 def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 
-    ``model`` is ``(p, contact, sources, scratch, law, track, track_start, track_step,
-    bump_x, bump_f)`` (``dynamics.simulate.kernel_inputs``): the parameters, the contact
-    provider (:mod:`dynamics._kernels.online`) and its input per wheelset (the packed table),
-    a work tuple per wheelset, the creep law, the track samples and the bump-stop curve.
+    ``model`` is ``(p, sources, scratch, law, track, track_start, track_step, bump_x,
+    bump_f)`` (``dynamics.simulate.kernel_inputs``): the parameters, the contact's input per
+    wheelset (the packed table, or an online search's: :func:`dynamics._kernels.online.contact_at`),
+    a work tuple per wheelset, the creep law's code, the track samples and the bump-stop curve.
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).
     """
-    p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
+    p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
     if p.model == MODEL_ARTICULATED:
-        return _articulated(p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx,
+        return _articulated(p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx,
                             s, speed, acceleration, out_candidates, out_wheels)  # fmt: skip
     if p.model == MODEL_WHEELSET:
         status, lateral, yaw, axle_l, axle_r, _, lateral_acceleration = wheelset_contact(
-            p, contact, sources[0], scratch[0], law, track, track_start, track_step, x, 0, s, speed, 0.0, 0.0,
+            p, sources[0], scratch[0], law, track, track_start, track_step, x, 0, s, speed, 0.0, 0.0,
             out_candidates[0], out_wheels[0],
         )  # fmt: skip
         if status != interp.OK:
@@ -472,7 +473,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
             twist_slope = theta_slope - track_slope(track, track_start, track_step, s_w, T_THETA)
             support_roll_rate = vphi_f + speed * twist_slope
         status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration = wheelset_contact(
-            p, contact, sources[w], scratch[w], law, track, track_start, track_step, x, w * N_WHEELSET, s_w, speed,
+            p, sources[w], scratch[w], law, track, track_start, track_step, x, w * N_WHEELSET, s_w, speed,
             support_roll, support_roll_rate, out_candidates[w], out_wheels[w],
         )  # fmt: skip
         if status != interp.OK:
@@ -578,12 +579,12 @@ def lateral_force_sweep(model, ys, psi, speed, out, out_candidates, out_wheels):
 
     NaN where the pose is outside the table.
     """
-    p, contact, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
+    p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
     x = np.zeros(N_WHEELSET)
     for q in range(ys.size):
         x[WS_Y], x[WS_PSI] = ys[q], psi
         status, lateral, _, _, _, _, _ = wheelset_contact(
-            p, contact, sources[0], scratch[0], law, track, track_start, track_step, x, 0, 50.0, speed, 0.0, 0.0,
+            p, sources[0], scratch[0], law, track, track_start, track_step, x, 0, 50.0, speed, 0.0, 0.0,
             out_candidates[0], out_wheels[0],
         )  # fmt: skip
         out[q] = lateral if status == interp.OK else np.nan

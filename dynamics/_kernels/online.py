@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+from numba.extending import overload
+
 from contact_tables._kernels import search
 
 from . import interp
@@ -105,3 +107,28 @@ def online_contact(source, y, psi, fields, valid, active, pose, work):
         if best < 0:
             return interp.NO_BRANCH
     return interp.OK
+
+
+#: Length of the online search's packed input (``dynamics.online.online_source``); a packed
+#: table (``ContactTable.kernel_args()``) has 7 entries.
+ONLINE_SOURCE_LENGTH = 13
+
+
+def contact_at(source, y, psi, fields, valid, active, pose, work):
+    """The contact at pose ``(y, psi)``: of a packed table, or of an online search's input.
+
+    :func:`table_contact` or :func:`online_contact`, chosen by the type of ``source`` when
+    numba compiles the caller, so that the kernels take no function as an argument (which
+    numba's on-disk cache cannot key on). Jitted code only.
+    """
+    raise NotImplementedError("contact_at is called from jitted code only")
+
+
+@overload(contact_at, inline="always")
+def _contact_at(source, y, psi, fields, valid, active, pose, work):
+    provider = online_contact if len(source) == ONLINE_SOURCE_LENGTH else table_contact
+
+    def implementation(source, y, psi, fields, valid, active, pose, work):
+        return provider(source, y, psi, fields, valid, active, pose, work)
+
+    return implementation

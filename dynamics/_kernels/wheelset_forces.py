@@ -20,9 +20,11 @@ import math
 
 import numpy as np
 
+from ..creep.laws import creep_forces
 from . import interp
 from ._jit import jit, jit_borrowing
 from .contact import _NORMAL_Y, axle_direction, creepages_of, dissipated_power, share_normal_load, wear_number
+from .online import contact_at
 
 #: Per-candidate results, last axis of the candidate record.
 CANDIDATE_FIELDS = (
@@ -78,7 +80,8 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
                    out):  # fmt: skip
     """Creepages and creep forces of one candidate carrying ``normal`` into ``out``.
 
-    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle.
+    ``law``: the creep law's code (``dynamics.creep.CREEP_CODES``); ``f``: the candidate's
+    fields; ``sd, cd``: sine and cosine of its contact angle.
     """
     if normal <= 0.0:
         for n in range(N_CANDIDATE_FIELDS):
@@ -91,8 +94,8 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
     if not with_spin:
         spin = 0.0
     size = np.cbrt(normal / reference_load)  # Hertz: the semi-axes grow as N^(1/3)
-    fx, fy, mz = law(f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2], f[_F_C11 + 3],
-                     shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip
+    fx, fy, mz = creep_forces(law, f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2],
+                              f[_F_C11 + 3], shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip
     out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = normal, fx, fy, mz
     out[C_XI_X], out[C_XI_Y], out[C_SPIN] = xi_x, xi_y, spin
     out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
@@ -205,7 +208,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
 
 @jit_borrowing
 def wheelset_forces(
-    contact, source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
+    source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
     with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate_l, spin_rate_r, spin_momentum, track_roll_rate, speed,
     load_l, load_r, roll_stiffness, roll_damping, support_roll, support_roll_rate, contact_half_distance,
     out_candidates, out_wheels,
@@ -214,15 +217,13 @@ def wheelset_forces(
 
     Parameters
     ----------
-    contact : numba function
-        Contact provider with the signature of ``interp.lookup`` after its table arguments:
-        :func:`dynamics._kernels.online.table_contact` (a table) or ``online_contact``.
     source : tuple
-        What ``contact`` takes first (the packed table, or the packed assembly).
+        The packed table (``ContactTable.kernel_args()``), or the packed assembly of an
+        online search (:func:`dynamics._kernels.online.contact_at` picks by its type).
     scratch : tuple
         :func:`new_scratch`.
-    law : numba function
-        Creep law (:mod:`dynamics.creep`).
+    law : int
+        Creep law's code (``dynamics.creep.CREEP_CODES``).
     shear_modulus, friction : float
         G [Pa] and the friction coefficient [1].
     reference_load : float
@@ -298,7 +299,7 @@ def wheelset_forces(
     (2 b)``. In a left-hand curve (``psi_dot = V kappa > 0``) the outer, right wheel gains.
     """
     fields, valid, active, pose, work, per_candidate = scratch
-    status = contact(source, y, psi, fields, valid, active, pose, work)
+    status = contact_at(source, y, psi, fields, valid, active, pose, work)
     if status != interp.OK:
         return status, 0.0, 0.0, 0.0, 0.0, 0.0
     roll = pose[0]

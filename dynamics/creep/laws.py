@@ -160,3 +160,20 @@ def evaluate_batch(law, a, b, c11, c22, c23, c33, shear_modulus, friction, norma
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = mz
+
+
+#: Integer codes of the laws, which the simulation kernels take in place of the functions
+#: (numba's on-disk cache cannot find a kernel again whose arguments hold a function).
+KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
+
+
+@jit
+def creep_forces(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """The law of integer ``code`` (:data:`KALKER_LINEAR` ... :data:`FASTSIM`): ``(fx, fy, mz)``."""
+    if code == POLACH:
+        return polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    if code == SHEN_HEDRICK_ELKINS:
+        return shen_hedrick_elkins(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    if code == KALKER_LINEAR:
+        return kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    return fastsim(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
