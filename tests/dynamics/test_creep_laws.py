@@ -6,7 +6,7 @@ import numba
 import numpy as np
 import pytest
 
-from dynamics.creep import CREEP_MODELS, fastsim, kalker_linear, polach
+from dynamics.creep import CREEP_CODES, CREEP_MODELS, creep_forces, fastsim, kalker_linear, polach
 
 # A Hertzian tread contact: a = 6 mm, b = 4 mm (a/b = 1.5), C11/C22/C23/C33 for b/a = 0.67 at nu 0.28
 # (kalker-hertz.md 1: about 4.7, 4.35, 2.1, 0.95), G = 8.2e10 Pa, mu = 0.3, N = 80 kN.
@@ -164,3 +164,12 @@ def test_polach_stays_within_a_few_per_cent_of_fastsim(direction):
         creepage[direction] = saturation * mu_n / (shear_modulus * a * b * coefficient)
         reference = fastsim(*CONTACT, *creepage)[direction]
         assert polach(*CONTACT, *creepage)[direction] == pytest.approx(reference, abs=0.05 * mu_n)
+
+
+@pytest.mark.parametrize("name", sorted(CREEP_MODELS))
+def test_each_code_runs_its_own_law(name):
+    # The simulation kernels call a law by its code (creep_forces): every code must give exactly
+    # the named law's forces, at a creepage where the four laws differ.
+    creepage = (2e-3, -1.5e-3, 0.3)
+    assert CREEP_CODES.keys() == CREEP_MODELS.keys()
+    assert creep_forces(CREEP_CODES[name], *CONTACT, *creepage) == CREEP_MODELS[name](*CONTACT, *creepage)
