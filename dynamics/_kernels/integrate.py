@@ -22,9 +22,8 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
   step is 23 ms, against 2.6 ms with RK23.
 
-Both steps share one signature (:func:`bs_step`); :func:`run_adaptive` takes the method's
-code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`) rather than the function, which numba's
-on-disk cache could not key on.
+:func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
+rather than its step function, which numba's on-disk cache could not key on.
 
 Measurements: ``docs/simulation.md``, "Integration".
 """
@@ -190,14 +189,11 @@ _PI_ERROR, _PI_PREVIOUS = 0.7 / 3.0, 0.4 / 3.0
 
 
 @jit_borrowing
-def bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state, x_new,
-            candidates, wheels):  # fmt: skip
+def bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, vectors, x_new, candidates, wheels):
     """One Bogacki-Shampine step of ``h`` from ``(t, x)`` into ``x_new`` (a step of :func:`run_adaptive`).
 
     ``vectors`` (8, n): row 0 holds f(t, x) on entry; row 1 receives f(t + h, x_new), with
     the contact details in ``candidates``, ``wheels``; rows 2-4 are work space.
-    ``perturbation``, ``matrices``, ``pivots`` and ``state`` are :func:`rosenbrock_step`'s,
-    unused here.
 
     Returns
     -------
@@ -400,8 +396,7 @@ def _adaptive_step(method, model, t, x, h, s0, v0, t0, acceleration, scale, pert
     if method == ROSENBROCK:
         return rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices,
                                pivots, state, x_new, candidates, wheels)  # fmt: skip
-    return bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state,
-                   x_new, candidates, wheels)  # fmt: skip
+    return bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, vectors, x_new, candidates, wheels)
 
 
 @jit
@@ -414,8 +409,8 @@ def run_adaptive(
 
     ``method``: :data:`BOGACKI_SHAMPINE` (:func:`bs_step`), the explicit Bogacki-Shampine 3(2)
     pair, its third-order solution carried on (local extrapolation); or :data:`ROSENBROCK`
-    (:func:`rosenbrock_step`), ROS34PW2 with a
-    forward-difference Jacobian (state ``j`` perturbed by ``perturbation[j]``). A step is
+    (:func:`rosenbrock_step`), ROS34PW2 with a forward-difference Jacobian (state ``j``
+    perturbed by ``perturbation[j]``). A step is
     kept when every state's estimated local error is within its ``scale`` (the same units as
     the state), and the next step is sized from that estimate. A step up to ``record_step``
     long ends on the next record it reaches; a longer one runs past records, which take their
