@@ -235,7 +235,8 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
     field_of = {name: np.where(valid, cand[..., index], np.nan) for name, index in (
         ("gap", search.C_GAP), ("contact_x", search.C_X), ("contact_y", search.C_Y), ("contact_z", search.C_Z),
         ("s_wheel", search.C_S), ("rolling_radius", search.C_R), ("contact_angle", search.C_DELTA),
-        ("wheel_curvature", search.C_KW), ("rail_curvature", search.C_KR),
+        ("wheel_curvature", search.C_KW), ("rail_curvature", search.C_KR), ("climb", search.C_CLIMB),
+        ("sharing_weight", search.C_WEIGHT),
     )}  # fmt: skip
     rail_y = cand[..., search.C_YRAIL]
     s_rail = np.full(rail_y.shape, np.nan)

@@ -1,4 +1,4 @@
-"""The NetCDF schema of contact tables (version 1): names, dimensions, units, validation.
+"""The NetCDF schema of contact tables (version 2): names, dimensions, units, validation.
 
 See DESIGN.md section 5 and ``docs/contact_tables.md``. Every variable carries ``units``
 (UDUNITS), ``long_name`` and ``symbol``; :func:`validate` runs on write and on open.
@@ -21,7 +21,7 @@ __all__ = [
     "variable_attrs",
 ]
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2
 
 _POSE = ("y", "psi")
 _SIDE = ("y", "psi", "side")
@@ -57,6 +57,8 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "kalker_c22": (_CAND, "1", "Kalker coefficient C22", "C22"),
     "kalker_c23": (_CAND, "1", "Kalker coefficient C23", "C23"),
     "kalker_c33": (_CAND, "1", "Kalker coefficient C33 (unverified table)", "C33"),
+    "climb": (_CAND, "m", "climb from the gap minimum to a lower gap along the profile (inf: the lowest)", "c"),
+    "sharing_weight": (_CAND, "1", "share of its Hertz stiffness the candidate carries (1: a distinct minimum)", "w"),
     "candidate_flag": (_CAND, "1", "candidate flags (bit flags)", "flag"),
     "jump_y": (_JUMP, "m", "lateral displacement at which the contact jumps", "y_jump"),
     "jump_s_wheel_before": (_JUMP, "m", "wheel contact position before the jump", "s_w-"),
@@ -172,7 +174,7 @@ def variable_attrs(name: str, single_wheel: bool = False) -> dict[str, object]:
 
 
 def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
-    """Check a contact table (wheelset or single wheel) against schema version 1.
+    """Check a contact table (wheelset or single wheel) against schema version :data:`SCHEMA_VERSION`.
 
     Raises
     ------

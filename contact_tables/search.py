@@ -21,6 +21,8 @@ _FIELDS = {
     "contact_angle": kernels.C_DELTA,
     "wheel_curvature": kernels.C_KW,
     "rail_curvature": kernels.C_KR,
+    "climb": kernels.C_CLIMB,
+    "sharing_weight": kernels.C_WEIGHT,
 }
 
 

@@ -42,7 +42,7 @@ from .build import (
     scan_spec,
 )
 from .errors import AssemblyError
-from .schema import SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
+from .schema import SCHEMA_VERSION, SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
 
 __all__ = ["build_single_wheel_table", "DEFAULT_PHI"]
 
@@ -166,7 +166,7 @@ def _attrs(assembly: Assembly, side: str, spec: ScanSpec, centre: float, table: 
     centred = table.sel(psi=0.0, phi=0.0, method="nearest")
     jumps = centred["jump_y"].values
     return {
-        "schema_version": 1,
+        "schema_version": SCHEMA_VERSION,
         "table_kind": "single_wheel",
         "title": f"Single-wheel contact table {wheel.name} / {rail.name} ({side} wheel)",
         "wheel_profile": wheel.name,

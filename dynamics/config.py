@@ -68,7 +68,7 @@ The schema (every value in SI units; paths relative to the config file)::
     linear_speeds = {min = 10.0, max = 120.0, step = 5.0}
 
 A table built from ``[contact.assembly]`` is cached in ``$WHEELRAIL_CACHE`` (default
-``~/.cache/wheelrail/tables``) under the hash of its assembly, grid and scan settings.
+``~/.cache/wheelrail/tables``) under the hash of its assembly, grid and scan settings and the table schema's version.
 """
 
 from __future__ import annotations
@@ -84,6 +84,7 @@ from pathlib import Path
 import numpy as np
 
 import contact_tables
+from contact_tables.schema import SCHEMA_VERSION
 from profiles_db.cli import resolve_profile
 
 from .creep import CREEP_MODELS
@@ -215,7 +216,9 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
     y = _grid(grid["y"], "[contact.grid] y") if "y" in grid else contact_tables.DEFAULT_Y
     psi = _grid(grid["psi"], "[contact.grid] psi") if "psi" in grid else contact_tables.DEFAULT_PSI
     spec = contact_tables.ScanSpec(**contact.get("scan", {}))
-    key = json.dumps([kind, assembly.to_json(), y.tolist(), psi.tolist(), dataclasses.asdict(spec)], sort_keys=True)
+    key = json.dumps(
+        [kind, SCHEMA_VERSION, assembly.to_json(), y.tolist(), psi.tolist(), dataclasses.asdict(spec)], sort_keys=True
+    )
     cached = table_cache_dir() / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.nc"
     if not cached.exists():
         cached.parent.mkdir(parents=True, exist_ok=True)

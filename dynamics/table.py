@@ -76,7 +76,7 @@ class ContactTable:
 
     @classmethod
     def from_dataset(cls, table: xr.Dataset) -> ContactTable:
-        """Validate and pack a contact table Dataset (schema version 1, wheelset or single wheel)."""
+        """Validate and pack a contact table Dataset (the current schema version, wheelset or single wheel)."""
         return cls._of_kind(validate(table))
 
     @classmethod

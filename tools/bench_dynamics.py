@@ -9,9 +9,8 @@ the right-hand side's evaluations per simulated second and the mean step. In the
 each model with the other adaptive integrator and with RK4 at its automatic step (the
 ratios are the default's gain), the same bogie with the contact searched online at every
 evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
-again with RK4 at a fixed 2 ms step, and the hunting amplitude at 2 ms against 1 ms steps
-(RK4's step cap); and the bogie on a table of 0.05 mm y spacing with both adaptive
-integrators (on the default 0.1 mm table it keeps a spurious 0.18 mm limit cycle).
+again with RK4 at a fixed 2 ms step, and the bogie's hunting amplitude at 60 m/s with 2 ms
+against 1 ms steps (RK4's step cap).
 
 Usage: ``python tools/bench_dynamics.py [--duration 20] [--repeats 5] [--json FILE]``
 """
@@ -84,20 +83,10 @@ def main() -> int:
     # RK4 at a fixed 2 ms step (no sub-steps): what its accuracy cap costs (see dynamics.simulate.MAX_STEP).
     figures["wheelset_rtf_2ms"] = _rtf(wheelset, args.duration, args.repeats, dt=2e-3)
     figures["bogie_rtf_2ms"] = _rtf(bogie, args.duration, args.repeats, dt=2e-3)
-    coarse = dynamics.simulate(bogie, speed=50.0, duration=10.0, initial={"lateral_displacement": 3e-3}, dt=2e-3)
-    fine = dynamics.simulate(bogie, speed=50.0, duration=10.0, initial={"lateral_displacement": 3e-3}, dt=1e-3)
+    hunting = dict(speed=60.0, duration=10.0, initial={"lateral_displacement": 3e-3})  # a 1.3 mm limit cycle
+    coarse, fine = (dynamics.simulate(bogie, **hunting, dt=step) for step in (2e-3, 1e-3))
     amplitude = [np.abs(r["lateral_displacement"].values[-200:, 0]).max() for r in (coarse, fine)]
     figures["amplitude_2ms_vs_1ms"] = float(amplitude[0] / amplitude[1] - 1.0)
-    # The default table's 0.1 mm y spacing holds this bogie on a 0.18 mm limit cycle at 50 m/s
-    # that the online contact and a 0.05 mm table do not have (docs/simulation.md, "Table
-    # spacing and small motions"): the same bogie on the finer table, where its motion decays.
-    fine_y = np.round(np.linspace(-12e-3, 12e-3, 481), 12)
-    fine_table = dynamics.ContactTable.from_dataset(ct.build_table(assembly, y=fine_y, progress=False))
-    fine_bogie = dynamics.presets.bogie("manchester-1", fine_table)
-    for integrator in ("rk23", "rosenbrock"):
-        rtf, evaluations, _ = _timed(fine_bogie, args.duration, args.repeats, integrator=integrator)
-        figures[f"bogie_table_0p05mm_{integrator}_rtf"] = rtf
-        figures[f"bogie_table_0p05mm_{integrator}_evaluations_per_s"] = evaluations
     figures["threads"] = 1
     report(figures, args.json, width=32)
     return 0

@@ -43,8 +43,8 @@ from ._jit import jit, parallel_jit, prange
 T, ETA, RAD, ET0, RT0, ET1, RT1, WKAPPA = 0, 1, 2, 3, 4, 5, 6, 7
 H, HP, RKAPPA, RFLAG = 0, 1, 2, 3
 # Per-candidate result fields (last axis of ``cand``).
-C_T, C_GAP, C_X, C_Y, C_Z, C_S, C_YRAIL, C_R, C_DELTA, C_KW, C_KR, C_FLAG = range(12)
-N_FIELDS = 12
+C_T, C_GAP, C_X, C_Y, C_Z, C_S, C_YRAIL, C_R, C_DELTA, C_KW, C_KR, C_FLAG, C_CLIMB, C_WEIGHT = range(14)
+N_FIELDS = 14
 #: Candidates kept by one scan before the table keeps the K lowest.
 MAX_SCAN = 8
 #: The scan for minima looks at every SCAN_STRIDE-th station; each minimum found is then
@@ -655,6 +655,11 @@ def solve_pose(
             )  # fmt: skip
             if side == 1:
                 row[C_Y] = -row[C_Y]
+        if ncand[side] == 1:  # the lowest, alone
+            cand[side, 0, C_CLIMB], cand[side, 0, C_WEIGHT] = math.inf, 1.0
+        elif ncand[side] > 1:
+            count = scan_side(wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose, gaps)
+            sharing_weights(wheel, side, gaps, count, axle[side], prominence, cand[side], ncand[side])
         best = _active(cand, side, ncand[side])
         if best >= 0:
             active_flag = int(cand[side, best, C_FLAG])
@@ -663,6 +668,58 @@ def solve_pose(
             if active_flag & FLAG_EDGE:
                 status |= STATUS_EDGE
     return phi, axle[0], axle[1], ncand, overflow, status
+
+
+@jit
+def climb_of(wheel, side, gaps, count, t, g):
+    """Climb [m] from a minimum of gap ``g`` at arc length ``t`` to a lower gap, over ``gaps``.
+
+    ``gaps`` are :func:`scan_side`'s station gaps (in the frame of ``g``). The climb is the
+    smaller, over both directions along the profile, of the highest gap passed before a
+    station lower than ``g``, less ``g`` (as :func:`find_minima` measures prominence);
+    ``inf`` when no station on either side is lower (the lowest minimum).
+    """
+    right = 0  # the first scanned station beyond t
+    while right < count and wheel[side, T, right * SCAN_STRIDE] <= t:
+        right += 1
+    climb = math.inf
+    for step in (-1, 1):
+        j = right - 1 if step < 0 else right
+        top = g
+        while 0 <= j < count and gaps[j] < BIG:
+            if gaps[j] < g:
+                climb = min(climb, top - g)
+                break
+            top = max(top, gaps[j])
+            j += step
+    return climb
+
+
+@jit
+def sharing_weights(wheel, side, gaps, count, axle, prominence, rows, n):
+    """Fill ``C_CLIMB`` and ``C_WEIGHT`` of one side's ``n`` candidate ``rows``.
+
+    The search keeps a shallow minimum (climb below ``prominence`` P) only within P of the
+    lowest gap. So that the normal load does not step where a minimum crosses that boundary,
+    a candidate's Hertz stiffness is shared with the weight ``w = s(max(ramp(climb / P - 1),
+    ramp(1 - excess / P)))``, ``excess`` its gap above the side's lowest, ``ramp`` clipped
+    to [0, 1] and ``s(u) = 3 u^2 - 2 u^3``: 1 for a distinct minimum (climb >= 2 P) and for
+    the lowest, 0 on the boundary. ``gaps`` are the side's station gaps at the pose
+    (:func:`scan_side`, axle at z = 0) and ``axle`` this side's axle height. [m]
+    """
+    lowest = math.inf
+    for c in range(n):
+        lowest = min(lowest, rows[c, C_GAP])
+    for c in range(n):
+        climb = climb_of(wheel, side, gaps, count, rows[c, C_T], rows[c, C_GAP] - axle)
+        rows[c, C_CLIMB] = climb
+        if prominence > 0.0:
+            distinct = min(max(climb / prominence - 1.0, 0.0), 1.0)
+            near_lowest = min(max(1.0 - (rows[c, C_GAP] - lowest) / prominence, 0.0), 1.0)
+            u = max(distinct, near_lowest)
+            rows[c, C_WEIGHT] = u * u * (3.0 - 2.0 * u)
+        else:
+            rows[c, C_WEIGHT] = 1.0
 
 
 @jit

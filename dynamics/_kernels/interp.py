@@ -56,6 +56,7 @@ FIELDS = (
     "kalker_c22",
     "kalker_c23",
     "kalker_c33",
+    "sharing_weight",
 )
 F_GAP = FIELDS.index("gap")
 N_FIELDS = len(FIELDS)

@@ -19,11 +19,11 @@ from contact_tables._kernels import search
 from . import interp
 from ._jit import jit, jit_borrowing
 
-_GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A, _B, _K, _C11 = (
+_GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A, _B, _K, _C11, _WEIGHT = (
     interp.FIELDS.index(name)
     for name in ("gap", "normal_gap", "contact_x", "contact_y", "contact_z", "s_wheel", "s_rail", "rolling_radius",
                  "contact_angle", "wheel_curvature", "rail_curvature", "semi_axis_a", "semi_axis_b",
-                 "hertz_stiffness", "kalker_c11")
+                 "hertz_stiffness", "kalker_c11", "sharing_weight")
 )  # fmt: skip
 #: Columns of the Hertz table: semi-axes a, b [m], stiffness [N m-1.5], C11, C22, C23, C33.
 N_HERTZ = 7
@@ -104,6 +104,7 @@ def online_contact(source, y, psi, fields, valid, active, pose, work):
             out[_S_WHEEL], out[_S_RAIL] = row[search.C_S], row[search.C_YRAIL]
             out[_RADIUS], out[_ANGLE] = radius, angle
             out[_KW], out[_KR] = row[search.C_KW], row[search.C_KR]
+            out[_WEIGHT] = row[search.C_WEIGHT]
             wheel_angle = angle - (phi if side == 0 else -phi)
             a_sum = 0.5 * math.cos(wheel_angle) / radius
             b_sum = 0.5 * (row[search.C_KW] + row[search.C_KR])

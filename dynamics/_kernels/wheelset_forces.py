@@ -55,6 +55,7 @@ _F_A = interp.FIELDS.index("semi_axis_a")
 _F_B = interp.FIELDS.index("semi_axis_b")
 _F_K = interp.FIELDS.index("hertz_stiffness")
 _F_C11 = interp.FIELDS.index("kalker_c11")
+_F_WEIGHT = interp.FIELDS.index("sharing_weight")
 
 #: A candidate counts as loaded, for the wheel's flange angle, above this share of the wheel load.
 LOADED_SHARE = 0.01
@@ -138,9 +139,10 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
         else:  # a branch absent at this pose carries nothing: its angle's trigonometry is not needed
             cosines[k], sines[k] = 1.0, 0.0
         # A branch valid at only some corners of the cell fades in with its weight share w
-        # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces).
+        # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces);
+        # a shallow minimum carries only its sharing weight (contact_tables' sharing_weights).
         share = valid[k]
-        stiffness[k] = fields[k, _F_K] * share * share * (3.0 - 2.0 * share)
+        stiffness[k] = fields[k, _F_K] * fields[k, _F_WEIGHT] * share * share * (3.0 - 2.0 * share)
         vertical_per_normal[k] = cosines[k]
     share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, valid, normal)
     for k in range(k_max):

@@ -14,6 +14,7 @@ import pytest
 from scipy.optimize import brentq
 
 import contact_tables as ct
+from contact_tables._kernels import search
 from profiles_db import load
 
 R0 = 0.46
@@ -179,3 +180,23 @@ def test_circle_files_on_circle_files(profile_dir):
             (contact,) = result[side]
             assert contact["s_wheel"] == pytest.approx(expected[side]["s_wheel"], abs=1e-6)
             assert contact["contact_y"] == pytest.approx(expected[side]["contact_y"], abs=1e-6)
+
+
+def test_climb_of_a_double_well_is_its_saddle_height():
+    # g(t) = (t^2 - 1)^2 + 0.1 t has minima near t = -1 (the lower) and t = 1 and a saddle
+    # near t = 0, all from the roots of g'(t) = 4 t^3 - 4 t + 0.1. On stations h apart the
+    # highest station next to the saddle is within h^2 |g''| / 8 of it (|g''| <= 4 there).
+    h = 1e-3
+    stations = np.arange(-2.0, 2.0 + h / 2, h / search.SCAN_STRIDE)
+    wheel = np.zeros((2, 8, stations.size))
+    wheel[0, search.T] = stations
+    scanned = stations[:: search.SCAN_STRIDE]
+
+    def g(t):
+        return (t**2 - 1.0) ** 2 + 0.1 * t
+
+    gaps = g(scanned)
+    lower, saddle, upper = np.sort(np.roots([4.0, 0.0, -4.0, 0.1]).real)
+    climb = search.climb_of(wheel, 0, gaps, scanned.size, upper, g(upper))
+    assert climb == pytest.approx(g(saddle) - g(upper), abs=4.0 * h**2 / 8.0)
+    assert search.climb_of(wheel, 0, gaps, scanned.size, lower, g(lower)) == np.inf

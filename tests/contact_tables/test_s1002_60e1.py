@@ -210,3 +210,32 @@ def test_results_do_not_depend_on_the_thread_count(assembly):
         numba.set_num_threads(previous)
     for name in ("roll_angle", "gap", "s_wheel", "contact_x", "jump_y"):
         np.testing.assert_array_equal(one[name].values, many[name].values)
+
+
+def test_a_shallow_minimum_takes_its_share_of_the_load_from_zero(assembly):
+    # The tread has a second, shallow gap minimum (a climb of 2.3 um to the saddle, below the
+    # 5 um prominence), which the search keeps only once its gap is within the prominence P of
+    # the lowest: from y = 0.09-0.10 mm at psi 0. Its sharing weight w = 3 u^2 - 2 u^3, u = 1 -
+    # gap / P, is 0 on that boundary (contact_tables._kernels.search.sharing_weights), and it
+    # grows to 1 as the minimum becomes the lowest (0.225 mm). Where it first appears, u is
+    # one 1 um step of y (its gap moves by about 0.04 um, P / 125) plus the scan's own offset:
+    # the keep test takes the gaps at stations 0.2 mm apart, up to about 0.1 um above the
+    # refined minimum (P / 50). So u < 0.03 and w < 3 * 0.03^2.
+    packed = ct.pack(assembly)
+    weights, gaps = [], []
+    for y in np.arange(0.080e-3, 0.2205e-3, 1e-6):  # up to just before it becomes the lowest
+        left = ct.search_pose(packed, y)["left"]
+        lowest = min(c["gap"] for c in left)
+        assert all(c["sharing_weight"] == 1.0 for c in left if c["gap"] == lowest)
+        assert all(0.0 <= c["sharing_weight"] <= 1.0 for c in left)
+        shallow = [c for c in left if c["gap"] > lowest]
+        weights.append(shallow[0]["sharing_weight"] if shallow else np.nan)
+        gaps.append(shallow[0]["gap"] if shallow else np.nan)
+    kept = np.flatnonzero(np.isfinite(weights))
+    first, last = kept[0], kept[-1]
+    assert 0.08e-3 + first * 1e-6 == pytest.approx(0.095e-3, abs=0.005e-3)
+    prominence = ct.ScanSpec().prominence
+    assert np.abs(np.diff(gaps[first : first + 2])) < prominence / 100
+    assert 1.0 - gaps[first] / prominence < 0.03
+    assert weights[first] < 3 * 0.03**2
+    assert np.all(np.diff(weights[first : last + 1]) > 0.0) and weights[last] > 0.99

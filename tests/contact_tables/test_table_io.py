@@ -62,10 +62,10 @@ def test_interrupted_write_leaves_the_previous_file(table, tmp_path, monkeypatch
 
 def test_open_refuses_other_schema_versions(table, tmp_path):
     old = table.copy()
-    old.attrs["schema_version"] = 0
+    old.attrs["schema_version"] = 1  # before the candidates' climb and sharing weight
     path = tmp_path / "old.nc"
     old.to_netcdf(path)
-    with pytest.raises(ct.TableSchemaError, match="schema_version 0 is not 1; rebuild"):
+    with pytest.raises(ct.TableSchemaError, match="schema_version 1 is not 2; rebuild"):
         ct.open_table(path)
 
 

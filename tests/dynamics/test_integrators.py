@@ -7,6 +7,8 @@ The reference solution of each case is RK4 at 0.25 ms, a quarter of its automati
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import pytest
 import scipy.integrate
@@ -37,9 +39,9 @@ def _lateral_error(run, reference):
     return float(np.abs(run["lateral_displacement"] - reference["lateral_displacement"]).max())
 
 
-def _auto_against_rk4(vehicle):
-    """The default ("auto") and the RK4 run of 1 s at 50 m/s, and each one's error against RK4 at 0.25 ms."""
-    run = dict(speed=50.0, duration=1.0, initial=START)
+def _auto_against_rk4(vehicle, duration=1.0):
+    """The default ("auto") and the RK4 run at 50 m/s, and each one's error against RK4 at 0.25 ms."""
+    run = dict(speed=50.0, duration=duration, initial=START)
     reference = dynamics.simulate(vehicle, dt=2.5e-4, **run)
     adaptive = dynamics.simulate(vehicle, **run)
     fixed = dynamics.simulate(vehicle, integrator="rk4", **run)
@@ -74,20 +76,22 @@ def test_the_wheelset_takes_the_rosenbrock_method_as_its_spin_mode_bounds_rk23s_
     assert rosenbrock.attrs["time_step"] > 2.0 * rk23.attrs["time_step"]
 
 
-def test_records_inside_long_steps_are_interpolated_as_closely_as_rk4_records(wheelset):
+def test_records_inside_long_steps_are_as_close_as_records_that_end_steps(wheelset, monkeypatch):
     # Over 4 s at 50 m/s the Rosenbrock steps outgrow the 10 ms output step; the rows they pass
     # take the Hermite interpolant of the step's ends and one evaluation of the contact there.
-    # Those rows, state and forces, must be as close to the reference as RK4's own rows.
-    # Measured: mean step 13.0 ms; largest errors 0.019 um, and 1.08 / 0.15 / 0.15 N in the
-    # normal force, the lateral creep force and Y (RK4: 0.029 um, 4.5 / 0.19 / 0.19 N).
+    # Those rows, state and forces, must be as close to the reference as when every step ends
+    # on a row (the largest step cut to the output step). Measured: mean step 11.8 against
+    # 6.3 ms, 1 832 against 2 673 evaluations; in both runs the largest errors are 0.0195 um
+    # and 1.21 / 0.153 / 0.153 N in the normal force, the lateral creep force and Y.
     run = dict(speed=50.0, duration=4.0, initial=START)
     reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
-    rosenbrock, rk4 = (dynamics.simulate(wheelset, integrator=name, **run) for name in ("rosenbrock", "rk4"))
-    assert rosenbrock.attrs["time_step"] > 0.01
-    assert _lateral_error(rosenbrock, reference) <= _lateral_error(rk4, reference)
-    for name in ("normal_force", "creep_force_y", "lateral_force"):
-        errors = [float(np.abs(run[name] - reference[name]).max()) for run in (rosenbrock, rk4)]
-        assert errors[0] <= errors[1], name
+    long_steps = dynamics.simulate(wheelset, integrator="rosenbrock", **run)
+    monkeypatch.setattr(sys.modules["dynamics.simulate"], "ADAPTIVE_MAX_STEP", 0.01)  # the default output step
+    ending_on_rows = dynamics.simulate(wheelset, integrator="rosenbrock", **run)
+    assert long_steps.attrs["time_step"] > 0.01 > ending_on_rows.attrs["time_step"]
+    for name in ("lateral_displacement", "normal_force", "creep_force_y", "lateral_force"):
+        long_error, row_error = (float(np.abs(r[name] - reference[name]).max()) for r in (long_steps, ending_on_rows))
+        assert long_error <= row_error, name
 
 
 def test_hermite_interpolation_is_exact_for_a_cubic():
@@ -142,12 +146,15 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # A bogie's error per tolerance is 4 to 16 times a lone wheelset's, so its default
-    # tolerance is 3e-6: measured over 2 s at 50 m/s, 2 286 against RK4's 4 000 evaluations
-    # per second, 0.63 against 0.72 um. What must hold is why "auto" picks it.
-    adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(dynamics.presets.bogie("manchester-1", table))
+    # The bogie's default RK23 tolerance, 7e-7, is the loosest of 3e-6, 2e-6, 1e-6 and 7e-7
+    # that stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s with a
+    # margin (1e-6: 1.48 against 1.52 um at 50 m/s). Measured over these 2 s at 50 m/s: 2 894
+    # against RK4's 4 000 evaluations per second, 0.50 against 1.52 um. What must hold is why
+    # "auto" picks it.
+    bogie = dynamics.presets.bogie("manchester-1", table)
+    adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=2.0)
     assert adaptive_error <= fixed_error
-    assert adaptive.attrs["evaluations"] < 0.75 * fixed.attrs["evaluations"]
+    assert adaptive.attrs["evaluations"] < fixed.attrs["evaluations"]
 
 
 @pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])

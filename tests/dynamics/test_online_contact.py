@@ -1,14 +1,19 @@
-"""The online contact search in place of a table: its pose slopes (``online_pose_slopes``)."""
+"""The online contact search in place of a table: its pose slopes (``online_pose_slopes``), and
+how tables converge to its force."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
 
 import contact_tables as ct
+import dynamics
 from dynamics import ContactTable
-from dynamics._kernels import interp, online
+from dynamics._kernels import interp, models, online
 from dynamics.online import online_source
+from dynamics.simulate import CANDIDATE_FIELDS, WHEEL_FIELDS, kernel_inputs
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
 Y_GRID = np.round(np.arange(2.8e-3, 3.31e-3, 1e-4), 12)  # no jump between 2.8 and 3.3 mm at psi 0 [m]
@@ -71,3 +76,39 @@ def test_online_pose_slopes_match_the_tables(table):
     rounding = 2 * PRECISION / online.SLOPE_STEP + 2 * PRECISION / width
     np.testing.assert_array_less(np.abs(pose[3:6] - tabled[3:6]), width * curvature + rounding)
     np.testing.assert_array_less(np.abs(pose[:3] - tabled[:3]), width**2 / 8 * curvature + 2 * PRECISION)
+
+
+def _lateral_force(wheelset, ys):
+    """Quasi-static lateral contact force on ``wheelset`` at 50 m/s, yaw 0, Polach, mu 0.3. [N]"""
+    model = kernel_inputs(wheelset, dynamics.Track(), "polach", 0.3, 100.0)
+    candidates = np.zeros((1, 2, wheelset.table.candidates, len(CANDIDATE_FIELDS)))
+    wheels = np.zeros((1, 2, len(WHEEL_FIELDS)))
+    force = np.empty(ys.size)
+    models.lateral_force_sweep(model, ys, 0.0, 50.0, force, candidates, wheels)
+    return force
+
+
+def test_the_table_force_converges_to_the_online_force_which_has_no_step():
+    # The quasi-static lateral force on the Manchester wheelset over |y| <= 0.5 mm at yaw 0.
+    # The tread's shallow second minimum is kept from 0.09-0.10 mm and dropped at 0.36-0.37
+    # mm; before the candidates' sharing weights the online force stepped by about 0.6 kN at
+    # each (docs/simulation.md, "Table spacing and small motions"). Now its largest change
+    # between 2 um samples is 18 N (measured); a step of a sixth of the old one fails. The
+    # tables' force, continuous too, comes closer to it at every halving of the spacing, by
+    # more than first-order convergence's factor 0.5 plus a margin: measured mean deviations
+    # 121 / 38 / 9.1 N at 0.2 / 0.1 / 0.05 mm.
+    ys = np.arange(-0.5e-3, 0.5e-3 + 1e-9, 2e-6)
+    wheelset = dynamics.presets.wheelset("manchester-1", ContactTable.from_dataset(_table(1e-4)))
+    online_force = _lateral_force(dataclasses.replace(wheelset, online=ASSEMBLY, online_pose_slopes=True), ys)
+    assert np.abs(np.diff(online_force)).max() < 100.0
+    deviations = []
+    for spacing in (2e-4, 1e-4, 5e-5):
+        tabled = dynamics.presets.wheelset("manchester-1", ContactTable.from_dataset(_table(spacing)))
+        deviations.append(np.abs(_lateral_force(tabled, ys) - online_force).mean())
+    assert deviations[1] < 0.6 * deviations[0] and deviations[2] < 0.6 * deviations[1]
+
+
+def _table(spacing):
+    """S1002 / 60E1 1:40 over |y| <= 1 mm at ``spacing`` [m], psi -2.5, 0, 2.5 mrad."""
+    y = np.round(np.arange(-1e-3, 1e-3 + spacing / 2, spacing), 12)
+    return ct.build_table(ASSEMBLY, y=y, psi=np.array([-2.5e-3, 0.0, 2.5e-3]), progress=False)
