@@ -68,7 +68,8 @@ The schema (every value in SI units; paths relative to the config file)::
     linear_speeds = {min = 10.0, max = 120.0, step = 5.0}
 
 A table built from ``[contact.assembly]`` is cached in ``$WHEELRAIL_CACHE`` (default
-``~/.cache/wheelrail/tables``) under the hash of its assembly, grid and scan settings and the table schema's version.
+``~/.cache/wheelrail/tables``) under the hash of its assembly, grid and scan settings and
+the table schema's version.
 """
 
 from __future__ import annotations

@@ -6,11 +6,10 @@ a table: the reference), computes:
 
 - the quasi-static lateral contact force on the Manchester wheelset at 50 m/s (Polach, mu
   0.3) over |y| <= 0.5 mm at yaw 0 and 1 mrad: the mean deviation from the online force.
-  The online force steps where a nearly touching candidate (the second minimum of the gap)
-  appears or vanishes with a gap below the elastic approach: it then carries load at once.
-  A table fades such a branch in over the y-cell in which it starts
-  (``dynamics._kernels.interp.lookup``, ``out_valid``), so its step becomes a ramp one grid
-  spacing wide;
+  In this band the tread's shallow second gap minimum takes or gives up its load, from
+  zero, with its sharing weight (``contact_tables._kernels.search.sharing_weights``); a
+  table interpolates the weight with the other fields, and fades the branch in over the
+  y-cell in which it starts (``dynamics._kernels.interp.lookup``, ``out_valid``);
 - the same force across the flange jump (6.0 to 6.6 mm, yaw 0): the online force steps
   there, where the tread's minimum vanishes; a table carries the vanishing branch on, faded
   out towards the next node, so its force reaches the online one only there. Reported: the

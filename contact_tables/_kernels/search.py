@@ -697,15 +697,15 @@ def climb_of(wheel, side, gaps, count, t, g):
 
 @jit
 def sharing_weights(wheel, side, gaps, count, axle, prominence, rows, n):
-    """Fill ``C_CLIMB`` and ``C_WEIGHT`` of one side's ``n`` candidate ``rows``.
+    """Fill ``C_CLIMB`` [m] and ``C_WEIGHT`` [1] of one side's ``n`` candidate ``rows``.
 
     The search keeps a shallow minimum (climb below ``prominence`` P) only within P of the
     lowest gap. So that the normal load does not step where a minimum crosses that boundary,
-    a candidate's Hertz stiffness is shared with the weight ``w = s(max(ramp(climb / P - 1),
-    ramp(1 - excess / P)))``, ``excess`` its gap above the side's lowest, ``ramp`` clipped
-    to [0, 1] and ``s(u) = 3 u^2 - 2 u^3``: 1 for a distinct minimum (climb >= 2 P) and for
-    the lowest, 0 on the boundary. ``gaps`` are the side's station gaps at the pose
-    (:func:`scan_side`, axle at z = 0) and ``axle`` this side's axle height. [m]
+    the dynamics multiply a candidate's Hertz constant by the weight ``w = s(max(ramp(climb
+    / P - 1), ramp(1 - excess / P)))``, ``excess`` its gap above the side's lowest, ``ramp``
+    clipped to [0, 1] and ``s(u) = 3 u^2 - 2 u^3``: 1 for a distinct minimum (climb >= 2 P)
+    and for the lowest, 0 on the boundary. ``gaps`` are the side's station gaps at the pose
+    (:func:`scan_side`, axle at z = 0) and ``axle`` [m] this side's axle height.
     """
     lowest = math.inf
     for c in range(n):

@@ -140,7 +140,8 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
             cosines[k], sines[k] = 1.0, 0.0
         # A branch valid at only some corners of the cell fades in with its weight share w
         # there (interp.lookup's out_valid), smoothly (3 w^2 - 2 w^3: no kink in the forces);
-        # a shallow minimum carries only its sharing weight (contact_tables' sharing_weights).
+        # a shallow gap minimum carries its sharing weight's share of it
+        # (contact_tables._kernels.search.sharing_weights).
         share = valid[k]
         stiffness[k] = fields[k, _F_K] * fields[k, _F_WEIGHT] * share * share * (3.0 - 2.0 * share)
         vertical_per_normal[k] = cosines[k]
