@@ -59,10 +59,13 @@ INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
 _ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate.ROSENBROCK}
 #: The integrators that size their steps from ``tolerance`` (and refuse ``dt``).
 ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
-#: ``"auto"`` without ``dt``: the adaptive integrator per model (fewest evaluations for the
-#: accuracy of RK4 at its automatic step on straight track at 50 m/s; docs/simulation.md,
-#: "Integration").
-AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
+#: ``"auto"`` without ``dt``: the adaptive integrator per model, the one with the fewest
+#: evaluations at RK4's accuracy over runs that settle (10 s on straight track from 3 mm, a
+#: curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
+AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rosenbrock", "articulated": "rk23"}
+#: The integrator of :func:`dynamics.critical_speed`'s runs, which hunt: there RK23 takes the
+#: fewer evaluations for a bogie (5 268 against 13 741 per second at 60 m/s).
+RAMP_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
 #: Default tolerance per adaptive integrator and model: over the first 2 s on straight track
 #: from 3 mm (the wheelset at 20 and 50 m/s, the bogie at 30, 50 and 60 m/s) its runs stay at
 #: least as close to RK4 at 0.25 ms as RK4 at its automatic step. The articulated bogie keeps

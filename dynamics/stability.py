@@ -152,20 +152,23 @@ def critical_speed(
         ``nonlinear_critical_speed_per_ramp``, ``ramp_rates`` [m s-2], ``threshold`` [m]
         and ``ramp_agreement`` (relative difference between the two ramps).
     """
-    from .simulate import simulate
+    from .simulate import RAMP_INTEGRATOR, simulate
 
     if not start_speed > end_speed > 0.0 or not deceleration > 0.0:
         raise ValueError("need start_speed > end_speed > 0 and deceleration > 0 (m/s, m/s2)")
     rates = [deceleration, deceleration / 4.0] if check_ramp else [deceleration]
+    integrator = RAMP_INTEGRATOR[vehicle.model]
     curves, criticals = [], []
     for rate in rates:
         settled = simulate(vehicle, speed=start_speed, duration=settle_time, creep=creep, friction=friction,
-                           initial={"lateral_displacement": disturbance}, progress=False)  # fmt: skip
+                           initial={"lateral_displacement": disturbance}, integrator=integrator,
+                           progress=False)  # fmt: skip
         if settled.attrs["event"] != "none":
             raise RuntimeError(f"the run at {start_speed} m/s ended with {settled.attrs['event']}: start lower")
         state = _final_state(vehicle, settled.isel(time=-1))
         ramp = simulate(vehicle, speed=start_speed, duration=(start_speed - end_speed) / rate, creep=creep,
-                        friction=friction, acceleration=-rate, initial=state, progress=progress)  # fmt: skip
+                        friction=friction, acceleration=-rate, initial=state, integrator=integrator,
+                        progress=progress)  # fmt: skip
         if ramp.attrs["event"] != "none":
             raise RuntimeError(f"the speed ramp ended with {ramp.attrs['event']} at t = {ramp.attrs['event_time']} s")
         speeds, amplitudes = limit_cycle_amplitudes(ramp)

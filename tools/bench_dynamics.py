@@ -3,9 +3,9 @@
 Builds the default S1002 / 60E1 1:40 table and runs, on one thread after a warm-up, the
 Manchester suspended wheelset and bogie (with half car body) on straight track at 50 m/s
 from a 3 mm lateral offset, Polach creep, the default integrator (``"auto"``: the
-Rosenbrock-W method for the wheelset, the RK23 pair for the bogie, at their default
-tolerances); median of repeats of the whole ``dynamics.simulate`` call (Dataset included),
-the right-hand side's evaluations per simulated second and the mean step. In the same run:
+Rosenbrock-W method for both, at their default tolerances); median of repeats of the
+whole ``dynamics.simulate`` call (Dataset included), the right-hand side's evaluations per
+simulated second and the mean step. In the same run:
 each model with the other adaptive integrator and with RK4 at its automatic step (the
 ratios are the default's gain), the same bogie with the contact searched online at every
 evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
@@ -72,7 +72,7 @@ def main() -> int:
     )
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
-    for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rosenbrock")):
+    for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rk23")):
         rtf, evaluations, _ = _timed(vehicle, args.duration, args.repeats, integrator=other)
         figures[f"{name}_{other}_rtf"], figures[f"{name}_{other}_evaluations_per_s"] = rtf, evaluations
         figures[f"{name}_default_vs_{other}"] = figures[f"{name}_rtf"] / rtf

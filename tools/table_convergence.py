@@ -15,7 +15,7 @@ a table: the reference), computes:
   out towards the next node, so its force reaches the online one only there. Reported: the
   online step and where each table comes within 5 % of that step of the online force;
 - the Manchester bogie on straight track at 50 m/s from a 3 mm offset for ``--duration`` s
-  (default integrator): the largest lateral displacement of the leading wheelset over the
+  (RK23, as the critical-speed ramps): the largest lateral displacement of the leading wheelset over the
   last 2 s (0: the motion decays; a few tenths of a mm: a small limit cycle), and the
   right-hand side's evaluations per simulated second;
 - the bogie's nonlinear critical speed from one speed ramp, 70 to 35 m/s at ``--ramp`` m/s2
@@ -63,7 +63,7 @@ def lateral_force(wheelset: dynamics.Vehicle, yaw: float, ys: np.ndarray = SWEEP
 def bogie_motion(bogie: dynamics.Vehicle, duration: float) -> tuple[np.ndarray, np.ndarray, float]:
     """Time [s], leading wheelset's lateral displacement [m] and evaluations per simulated second."""
     result = dynamics.simulate(bogie, speed=SPEED, duration=duration, initial={"lateral_displacement": 3e-3},
-                               progress=False)  # fmt: skip
+                               integrator="rk23", progress=False)  # fmt: skip
     return result["time"].values, result["lateral_displacement"].values[:, 0], result.attrs["evaluations"] / duration
 
 

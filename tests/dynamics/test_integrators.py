@@ -16,7 +16,7 @@ import scipy.integrate
 import contact_tables as ct
 import dynamics
 from dynamics._kernels import integrate
-from dynamics.simulate import AUTO_INTEGRATOR
+from dynamics.simulate import AUTO_INTEGRATOR, RAMP_INTEGRATOR
 
 START = {"lateral_displacement": 3e-3}
 
@@ -146,15 +146,26 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # The bogie's default RK23 tolerance, 7e-7, is the loosest of 3e-6, 2e-6, 1e-6 and 7e-7
-    # that stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s with a
-    # margin (1e-6: 1.48 against 1.52 um at 50 m/s). Measured over these 2 s at 50 m/s: 2 894
-    # against RK4's 4 000 evaluations per second, 0.50 against 1.52 um. What must hold is why
-    # "auto" picks it.
+    # "auto" takes the Rosenbrock method for the bogie, at 5e-7: the loosest tolerance that
+    # stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s (1e-6 does not at
+    # 30 m/s: 0.62 against 0.26 um). Over the transient's first 2 s at 50 m/s it takes more
+    # evaluations than RK4 (5 888 against 4 000 per second); over these 10 s, as the motion
+    # settles, 1 330 against 4 000, 0.24 against 1.52 um. What must hold is why "auto" picks it.
     bogie = dynamics.presets.bogie("manchester-1", table)
-    adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=2.0)
+    adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=10.0)
     assert adaptive_error <= fixed_error
-    assert adaptive.attrs["evaluations"] < fixed.attrs["evaluations"]
+    assert adaptive.attrs["evaluations"] < 0.5 * fixed.attrs["evaluations"]
+
+
+def test_critical_speed_ramps_take_rk23_where_a_bogie_hunts(table):
+    # On the hunting cycle at 60 m/s RK23 takes 5 268 evaluations per simulated second, the
+    # Rosenbrock method 13 741 (docs/simulation.md, "Integration"): the ramps, which hunt,
+    # run with RK23. Checked here over 1 s of hunting from 3 mm.
+    bogie = dynamics.presets.bogie("manchester-1", table)
+    run = dict(speed=60.0, duration=1.0, initial=START)
+    rk23, rosenbrock = (dynamics.simulate(bogie, integrator=name, **run) for name in ("rk23", "rosenbrock"))
+    assert rk23.attrs["evaluations"] < rosenbrock.attrs["evaluations"]
+    assert RAMP_INTEGRATOR["bogie"] == "rk23"
 
 
 @pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])
