@@ -11,11 +11,12 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
 
 :func:`run_adaptive`, with error control and a PI step controller, by one of two methods:
 
-- the Bogacki-Shampine 3(2) pair (explicit; the bogies' default in ``dynamics.simulate``).
+- the Bogacki-Shampine 3(2) pair (explicit; the articulated bogie's default in
+  ``dynamics.simulate``, and the bogies' in the critical-speed ramps).
   A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
   a bogie's steps follow the accuracy its tolerance asks for;
 - ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
-  order-2 solution (the lone wheelset's default): each stage solves a linear system with
+  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a linear system with
   ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the whole state kept for
   :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
   no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
