@@ -199,16 +199,29 @@ def substep_map(vehicle: Vehicle, speed: float, dt: float, creep: str = "polach"
     return substeps, float(vehicle.table.y[0]), _SUBSTEP_BIN
 
 
+def lateral_contact_force(
+    vehicle: Vehicle, ys: np.ndarray, yaw: float = 0.0, speed: float = 50.0, creep: str = "polach",
+    friction: float = 0.3,
+) -> np.ndarray:  # fmt: skip
+    """Quasi-static lateral contact force on the first wheelset at each lateral displacement ``ys`` [m].
+
+    The wheelset at rest relative to the moving frame at yaw ``yaw`` [rad] and ``speed``
+    [m s-1] on straight track, the spin at rolling; [N], NaN where a pose is outside the table.
+    """
+    model = kernel_inputs(vehicle, Track(), creep, friction, 100.0)
+    ys = np.ascontiguousarray(ys, dtype=np.float64)
+    force = np.empty(ys.size)
+    candidates = np.zeros((vehicle.wheelsets, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
+    wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
+    models.lateral_force_sweep(model, ys, float(yaw), float(speed), force, candidates, wheels)
+    return force
+
+
 @functools.lru_cache(maxsize=64)
 def _lateral_frequencies(vehicle: Vehicle, speed: float, creep: str, friction: float) -> np.ndarray:
     """``sqrt(k / m)`` per 0.1 mm bin of the table's y range, ``k`` its steepest lateral contact stiffness. [rad s-1]"""
-    model = kernel_inputs(vehicle, Track(), creep, friction, 100.0)
     ys = np.arange(vehicle.table.y[0], vehicle.table.y[-1], 2e-6)
-    force = np.empty(ys.size)
-    k = vehicle.table.candidates
-    candidates = np.zeros((vehicle.wheelsets, 2, k, len(CANDIDATE_FIELDS)))
-    wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
-    models.lateral_force_sweep(model, ys, 0.0, speed, force, candidates, wheels)
+    force = lateral_contact_force(vehicle, ys, 0.0, speed, creep, friction)
     stiffness = np.nan_to_num(-np.diff(force) / np.diff(ys), nan=0.0)
     bins = ((ys[:-1] - ys[0]) / _SUBSTEP_BIN).astype(np.int64)
     steepest = np.zeros(int(bins[-1]) + 1)

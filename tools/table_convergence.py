@@ -41,23 +41,12 @@ from _report import report  # noqa: E402
 
 import contact_tables as ct  # noqa: E402
 import dynamics  # noqa: E402
-from dynamics._kernels import models  # noqa: E402
-from dynamics.simulate import CANDIDATE_FIELDS, WHEEL_FIELDS, kernel_inputs  # noqa: E402
+from dynamics.simulate import lateral_contact_force  # noqa: E402
 
 SPEED = 50.0  # [m s-1]
 SWEEP_Y = np.arange(-0.5e-3, 0.5e-3 + 1e-9, 2e-6)  # [m]
 SWEEP_YAWS = (0.0, 1e-3)  # [rad]
 FLANGE_Y = np.arange(6.0e-3, 6.6e-3 + 1e-9, 1e-6)  # across the flange jump at 6.26 mm (yaw 0) [m]
-
-
-def lateral_force(wheelset: dynamics.Vehicle, yaw: float, ys: np.ndarray = SWEEP_Y) -> np.ndarray:
-    """Quasi-static lateral contact force on ``wheelset`` at each of ``ys`` [N]."""
-    model = kernel_inputs(wheelset, dynamics.Track(), "polach", 0.3, 100.0)
-    candidates = np.zeros((1, 2, wheelset.table.candidates, len(CANDIDATE_FIELDS)))
-    wheels = np.zeros((1, 2, len(WHEEL_FIELDS)))
-    force = np.empty(ys.size)
-    models.lateral_force_sweep(model, ys, yaw, SPEED, force, candidates, wheels)
-    return force
 
 
 def bogie_motion(bogie: dynamics.Vehicle, duration: float) -> tuple[np.ndarray, np.ndarray, float]:
@@ -95,8 +84,8 @@ def main() -> int:
 
     forces, flange, motions, criticals = {}, {}, {}, {}
     for name, (wheelset, bogie) in cases.items():
-        forces[name] = [lateral_force(wheelset, yaw) for yaw in SWEEP_YAWS]
-        flange[name] = lateral_force(wheelset, 0.0, FLANGE_Y)
+        forces[name] = [lateral_contact_force(wheelset, SWEEP_Y, yaw, SPEED) for yaw in SWEEP_YAWS]
+        flange[name] = lateral_contact_force(wheelset, FLANGE_Y, 0.0, SPEED)
         motions[name] = bogie_motion(bogie, args.duration)
         ramp = dynamics.critical_speed(bogie, start_speed=70.0, end_speed=35.0, deceleration=args.ramp,
                                        check_ramp=False, progress=False)  # fmt: skip

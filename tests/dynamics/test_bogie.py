@@ -111,17 +111,12 @@ def test_wheel_forces_are_continuous_through_the_jumps(table, psi, start):
     # jump (it did, in a 300 m curve, before the branches leaving a jump cell were continued).
     # Continuity test: halving the sampling step halves the largest step of a continuous
     # function (Lipschitz), while a discontinuity keeps it.
-    from dynamics._kernels import models
-    from dynamics.simulate import kernel_inputs
+    from dynamics.simulate import lateral_contact_force
 
     vehicle = dynamics.presets.wheelset("manchester-1", table)
-    model = kernel_inputs(vehicle, dynamics.Track(), "polach", 0.3, 100.0)
-    candidates, wheels = np.zeros((1, 2, table.candidates, 10)), np.zeros((1, 2, 5))
 
     def largest_step(spacing):
-        ys = np.arange(start, start + 0.7e-3, spacing)
-        force = np.empty(ys.size)
-        models.lateral_force_sweep(model, ys, psi, 20.0, force, candidates, wheels)
+        force = lateral_contact_force(vehicle, np.arange(start, start + 0.7e-3, spacing), psi, 20.0)
         assert np.isfinite(force).all()
         return np.abs(np.diff(force)).max()
 

@@ -11,9 +11,9 @@ import pytest
 import contact_tables as ct
 import dynamics
 from dynamics import ContactTable
-from dynamics._kernels import interp, models, online
+from dynamics._kernels import interp, online
 from dynamics.online import online_source
-from dynamics.simulate import CANDIDATE_FIELDS, WHEEL_FIELDS, kernel_inputs
+from dynamics.simulate import lateral_contact_force
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
 Y_GRID = np.round(np.arange(2.8e-3, 3.31e-3, 1e-4), 12)  # no jump between 2.8 and 3.3 mm at psi 0 [m]
@@ -78,16 +78,6 @@ def test_online_pose_slopes_match_the_tables(table):
     np.testing.assert_array_less(np.abs(pose[:3] - tabled[:3]), width**2 / 8 * curvature + 2 * PRECISION)
 
 
-def _lateral_force(wheelset, ys):
-    """Quasi-static lateral contact force on ``wheelset`` at 50 m/s, yaw 0, Polach, mu 0.3. [N]"""
-    model = kernel_inputs(wheelset, dynamics.Track(), "polach", 0.3, 100.0)
-    candidates = np.zeros((1, 2, wheelset.table.candidates, len(CANDIDATE_FIELDS)))
-    wheels = np.zeros((1, 2, len(WHEEL_FIELDS)))
-    force = np.empty(ys.size)
-    models.lateral_force_sweep(model, ys, 0.0, 50.0, force, candidates, wheels)
-    return force
-
-
 def test_the_table_force_converges_to_the_online_force_which_has_no_step():
     # The quasi-static lateral force on the Manchester wheelset over |y| <= 0.5 mm at yaw 0.
     # The tread's shallow second minimum is kept from 0.09-0.10 mm and dropped at 0.36-0.37
@@ -99,12 +89,12 @@ def test_the_table_force_converges_to_the_online_force_which_has_no_step():
     # 121 / 38 / 9.1 N at 0.2 / 0.1 / 0.05 mm.
     ys = np.arange(-0.5e-3, 0.5e-3 + 1e-9, 2e-6)
     wheelset = dynamics.presets.wheelset("manchester-1", ContactTable.from_dataset(_table(1e-4)))
-    online_force = _lateral_force(dataclasses.replace(wheelset, online=ASSEMBLY, online_pose_slopes=True), ys)
+    online_force = lateral_contact_force(dataclasses.replace(wheelset, online=ASSEMBLY, online_pose_slopes=True), ys)
     assert np.abs(np.diff(online_force)).max() < 100.0
     deviations = []
     for spacing in (2e-4, 1e-4, 5e-5):
         tabled = dynamics.presets.wheelset("manchester-1", ContactTable.from_dataset(_table(spacing)))
-        deviations.append(np.abs(_lateral_force(tabled, ys) - online_force).mean())
+        deviations.append(np.abs(lateral_contact_force(tabled, ys) - online_force).mean())
     assert deviations[1] < 0.6 * deviations[0] and deviations[2] < 0.6 * deviations[1]
 
 
