@@ -15,13 +15,13 @@ a table: the reference), computes:
   out towards the next node, so its force reaches the online one only there. Reported: the
   online step and where each table comes within 5 % of that step of the online force;
 - the Manchester bogie on straight track at 50 m/s from a 3 mm offset for ``--duration`` s
-  (RK23, as the critical-speed ramps): the largest lateral displacement of the leading wheelset over the
-  last 2 s (0: the motion decays; a few tenths of a mm: a small limit cycle), and the
-  right-hand side's evaluations per simulated second;
+  (RK23, as the critical-speed ramps): the largest lateral displacement of the leading
+  wheelset over the last 2 s (0: the motion decays; a few tenths of a mm: a small limit
+  cycle), and the right-hand side's evaluations per simulated second;
 - the bogie's nonlinear critical speed from one speed ramp, 70 to 35 m/s at ``--ramp`` m/s2
   (``dynamics.critical_speed``, 0.5 mm threshold).
 
-The online runs take most of the time (about 7 min in all on this project's 2-core machine).
+The online runs take most of the time (about 10 min in all on this project's 2-core machine).
 
 Usage: ``python tools/table_convergence.py [--spacings 0.2,0.1,0.05] [--duration 10]
 [--ramp 1.0] [--json FILE] [--plot FILE.png]``

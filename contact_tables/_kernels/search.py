@@ -236,7 +236,7 @@ def find_minima(gaps, count, prominence, found):
     """Stations of the local minima of ``gaps`` that stand out by ``prominence`` [m].
 
     The prominence of a minimum is the smaller of the climbs to a lower point on either
-    side (a side without a lower point counts as infinite). A minimum within ``prominence``
+    side (:func:`_climb`; a side without a lower point counts as infinite). A minimum within ``prominence``
     of the lowest gap is kept however shallow: near a jump the two touching candidates are
     that close, and either may touch once the roll is solved. Writes up to ``MAX_SCAN``
     station indices into ``found``, the lowest gaps kept, ordered from the field side
@@ -256,19 +256,7 @@ def find_minima(gaps, count, prominence, found):
         right_ok = k == count - 1 or gaps[k + 1] >= g
         if not (left_ok and right_ok):
             continue
-        climb = 1e300
-        for step in (-1, 1):
-            top = g
-            j = k + step
-            lower = False
-            while 0 <= j < count and gaps[j] < BIG:
-                if gaps[j] < g:
-                    lower = True
-                    break
-                top = max(top, gaps[j])
-                j += step
-            if lower:
-                climb = min(climb, top - g)
+        climb = _climb(gaps, count, k - 1, k + 1, g)
         if climb >= prominence or g - lowest <= prominence:
             index[n] = k
             value[n] = g
@@ -671,21 +659,17 @@ def solve_pose(
 
 
 @jit
-def climb_of(wheel, side, gaps, count, t, g):
-    """Climb [m] from a minimum of gap ``g`` at arc length ``t`` to a lower gap, over ``gaps``.
+def _climb(gaps, count, left, right, g):
+    """Climb [m] from gap ``g`` to a lower one over ``gaps``, walking down from ``left`` and up from ``right``.
 
-    ``gaps`` are :func:`scan_side`'s station gaps (in the frame of ``g``). The climb is the
-    smaller, over both directions along the profile, of the highest gap passed before a
-    station lower than ``g``, less ``g`` (as :func:`find_minima` measures prominence);
-    ``inf`` when no station on either side is lower (the lowest minimum).
+    The smaller, over the two directions, of the highest gap passed before a gap lower than
+    ``g``, less ``g``; a direction that reaches the end (or no rail) without one counts as
+    ``inf``.
     """
-    right = 0  # the first scanned station beyond t
-    while right < count and wheel[side, T, right * SCAN_STRIDE] <= t:
-        right += 1
     climb = math.inf
-    for step in (-1, 1):
-        j = right - 1 if step < 0 else right
+    for step, start in ((-1, left), (1, right)):
         top = g
+        j = start
         while 0 <= j < count and gaps[j] < BIG:
             if gaps[j] < g:
                 climb = min(climb, top - g)
@@ -693,6 +677,20 @@ def climb_of(wheel, side, gaps, count, t, g):
             top = max(top, gaps[j])
             j += step
     return climb
+
+
+@jit
+def climb_of(wheel, side, gaps, count, t, g):
+    """Climb [m] from a minimum of gap ``g`` at arc length ``t`` to a lower gap, over ``gaps``.
+
+    ``gaps`` are :func:`scan_side`'s station gaps (in the frame of ``g``); the climb is
+    measured as :func:`find_minima` measures prominence (:func:`_climb`), from the scanned
+    stations on either side of ``t``: ``inf`` for the lowest minimum.
+    """
+    right = 0  # the first scanned station beyond t
+    while right < count and wheel[side, T, right * SCAN_STRIDE] <= t:
+        right += 1
+    return _climb(gaps, count, right - 1, right, g)
 
 
 @jit
