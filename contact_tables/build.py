@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import time
-import warnings
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
 
@@ -25,12 +24,11 @@ from .hertz import hertz_ellipse, kalker_coefficients
 from .packing import CURVATURE_WAVELENGTH, PROMINENCE, RAIL_STEP, STATION_SPACING, PackedAssembly, pack
 from .schema import CANDIDATE_FLAGS, COORDINATES, SCHEMA_VERSION, STATUS_FLAGS, VARIABLES, validate, variable_attrs
 
-__all__ = ["ScanSpec", "build_table", "DEFAULT_Y", "DEFAULT_PSI"]
+__all__ = ["ScanSpec", "build_table", "software_version", "DEFAULT_Y", "DEFAULT_PSI"]
 
 #: Default grids: y = -12 ... 12 mm step 0.1 mm; psi = -30 ... 30 mrad step 2.5 mrad.
 DEFAULT_Y = np.round(np.arange(-120, 121) * 1e-4, 12)
 DEFAULT_PSI = np.round(np.arange(-12, 13) * 2.5e-3, 12)
-_MAX_JUMPS = 8
 
 
 @dataclass(frozen=True)
@@ -111,7 +109,8 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         "active": np.full((ny, npsi, 2), -1, dtype=np.int64),
         "overflow": np.zeros((ny, npsi), dtype=np.int64),
         "status": np.zeros((ny, npsi), dtype=np.int64),
-        "jumps": np.full((npsi, 2, _MAX_JUMPS, search.N_JUMP_FIELDS), np.nan),
+        # The kernel finds at most one jump per y-cell: room for every one a column can hold.
+        "jumps": np.full((npsi, 2, max(ny - 1, 1), search.N_JUMP_FIELDS), np.nan),
         "njumps": np.zeros((npsi, 2), dtype=np.int64),
     }
     chunk = chunk or 2 * thread_count()  # columns per kernel call: every thread busy, the bar still moves
@@ -228,6 +227,11 @@ def _hertz(assembly: Assembly, spec: ScanSpec, radius, angle, kappa_w, kappa_r, 
     return A, B, a, b, stiffness, kalker, conformal
 
 
+def _jump_slots(raw: dict[str, np.ndarray]) -> int:
+    """Jump records a table keeps per (psi, side): the most that any column of the scan found, at least 1."""
+    return max(int(raw["njumps"].max()), 1)
+
+
 def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = True) -> xr.Dataset:
     """The raw scan as a schema Dataset; ``derived=False`` leaves out the conicity and the attributes."""
     cand = raw["cand"]
@@ -281,7 +285,7 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
         "kalker_c33": kalker["c33"],
         "candidate_flag": flags.astype(np.int32),
     }
-    jumps = raw["jumps"]
+    jumps = raw["jumps"][:, :, : _jump_slots(raw)]
     for name, index in (
         ("jump_y", search.J_Y), ("jump_s_wheel_before", search.J_S_BEFORE), ("jump_s_wheel_after", search.J_S_AFTER),
         ("jump_contact_angle_before", search.J_DELTA_BEFORE), ("jump_contact_angle_after", search.J_DELTA_AFTER),
@@ -307,15 +311,12 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
     ):
         data[name] = np.nan_to_num(jumps[..., index], nan=-1.0).astype(np.int32)  # -1: no jump
     data["jump_branch_ends"] = np.nan_to_num(jumps[..., search.J_ENDS], nan=-1.0).astype(np.int32)
-    dropped = int(np.clip(raw["njumps"] - _MAX_JUMPS, 0, None).sum())
-    if dropped:
-        warnings.warn(f"{dropped} contact jumps beyond {_MAX_JUMPS} per psi column were not stored", stacklevel=3)
     coords = {
         "y": ("y", y, _coord_attrs("y")),
         "psi": ("psi", psi, _coord_attrs("psi")),
         "side": ("side", np.array(SIDES)),
         "candidate": ("candidate", np.arange(spec.candidates)),
-        "jump": ("jump", np.arange(_MAX_JUMPS)),
+        "jump": ("jump", np.arange(jumps.shape[2])),
         "amplitude": ("amplitude", np.array(spec.amplitudes), _coord_attrs("amplitude")),
     }
     variables = {}
@@ -343,7 +344,8 @@ def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> np.ndarray:
         return np.full(len(spec.amplitudes), np.nan)
 
 
-def _software_version() -> str:
+def software_version() -> str:
+    """The installed wheelrail version (package metadata; "unknown" in a source tree not installed)."""
     from importlib.metadata import PackageNotFoundError, version
 
     try:
@@ -394,9 +396,9 @@ def _global_attrs(assembly: Assembly, spec: ScanSpec, table: xr.Dataset) -> dict
         "title": f"Contact table {assembly.wheel_left.name} / {assembly.rail_left.name}",
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_table ({_software_version()})",
+        "history": f"built by contact_tables.build_table ({software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
     }
     for side in SIDES:

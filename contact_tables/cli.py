@@ -323,13 +323,28 @@ def _inspect_single_wheel(path: Path, table) -> int:
     return 0
 
 
+#: What each ``status`` bit means for the user, and what to do about it.
+_STATUS_ADVICE = {
+    "conformal": "the touching contact is near-conformal: its Hertz ellipse is unreliable",
+    "overflow": (
+        "more gap minima than candidate slots: those with the largest gaps were dropped, never the touching "
+        "one (--smooth 1 or 2 filters a measured profile's noise)"
+    ),
+    "search_failed": "the contact search did not converge: no values there",
+    "ill_conditioned": "touching on an undercut or near-vertical rail face, where the vertical gap is ill-conditioned",
+    "edge": "touching at the end of a profile: a profile that ends too soon, or a y range too wide",
+    "no_contact": "no contact: check the gauge and the profiles' sides and origins (wheelrail profiles show)",
+}
+
+
 def _status_warnings(table) -> None:
     status = table["status"].values
     meanings = table["status"].attrs["flag_meanings"].split()
     for bit, meaning in zip(table["status"].attrs["flag_masks"], meanings, strict=True):
         count = int(np.count_nonzero(status & bit))
         if count:
-            print(f"warning     {count} of {status.size} poses are {meaning.replace('_', ' ')}")
+            advice = _STATUS_ADVICE.get(meaning, meaning.replace("_", " "))
+            print(f"warning     {meaning}: {count} of {status.size} poses, {advice}")
 
 
 def _inspect(args: argparse.Namespace) -> int:

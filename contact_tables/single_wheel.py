@@ -36,10 +36,10 @@ from .build import (
     _check_grid,
     _dataset,
     _progress,
-    _software_version,
     pack_for_scan,
     run_scan,
     scan_spec,
+    software_version,
 )
 from .errors import AssemblyError
 from .schema import SCHEMA_VERSION, SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
@@ -130,7 +130,7 @@ def build_single_wheel_table(
         layers.append(_single_layer(_dataset(wheel_assembly, spec, track_y, psi, raw, derived=False), y, centre))
         bar.update(1)
     bar.close()
-    table = xr.concat(layers, dim=xr.DataArray(phi, dims="phi", name="phi"), combine_attrs="drop")
+    table = xr.concat(_same_jump_slots(layers), dim=xr.DataArray(phi, dims="phi", name="phi"), combine_attrs="drop")
     table = xr.Dataset(
         {
             name: (dims, table[name].transpose(*dims).values, variable_attrs(name, single_wheel=True))
@@ -147,6 +147,13 @@ def build_single_wheel_table(
     table.attrs.update(_attrs(assembly, side, spec, centre, table))
     table.attrs["build_seconds"] = round(time.perf_counter() - started, 3)
     return validate(table)
+
+
+def _same_jump_slots(layers: list[xr.Dataset]) -> list[xr.Dataset]:
+    """The roll angles' layers with as many jump slots each as the one with most (empty: NaN, labels -1)."""
+    slots = np.arange(max(layer.sizes["jump"] for layer in layers))
+    labels = ("jump_candidate_before", "jump_candidate_after", "jump_branch_ends")
+    return [layer.reindex(jump=slots, fill_value={name: -1 for name in labels}) for layer in layers]
 
 
 def _single_layer(layer: xr.Dataset, y: np.ndarray, centre: float) -> xr.Dataset:
@@ -177,9 +184,9 @@ def _attrs(assembly: Assembly, side: str, spec: ScanSpec, centre: float, table: 
         "wheel_centre_y": centre,
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_single_wheel_table ({_software_version()})",
+        "history": f"built by contact_tables.build_single_wheel_table ({software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
         "jump_y_centred": json.dumps([round(float(v), 9) for v in jumps[np.isfinite(jumps)]]),
         "max_contact_angle": float(np.nanmax(table["contact_angle"].values)),

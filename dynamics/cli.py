@@ -144,19 +144,41 @@ def _critical_speed(args: argparse.Namespace) -> int:
     result = critical_speed(config.vehicle, progress=False if args.no_progress else None, **options)
     if stability is not None:
         result.attrs["linear_critical_speed"] = stability.attrs["linear_critical_speed"]
-    per_ramp = ", ".join(
-        f"{v:.2f} m/s at {r:g} m/s2"
-        for v, r in zip(result.attrs["nonlinear_critical_speed_per_ramp"], result.attrs["ramp_rates"], strict=True)
-    )
-    threshold, agreement = result.attrs["threshold"], result.attrs["ramp_agreement"]
-    print(f"nonlinear critical speed: {result.attrs['nonlinear_critical_speed']:.2f} m/s ({per_ramp}; amplitude "
-          f"threshold {threshold * 1e3:g} mm; ramps agree to {agreement:.1%})")  # fmt: skip
+    _print_nonlinear_critical_speed(result.attrs, options["start_speed"], options["end_speed"])
     if args.output:
         write_result(result, args.output)
         print(f"wrote {args.output}")
     if args.plot:
         _save_figure(plots.critical_speed_figure(result, stability), args.plot)
     return 0
+
+
+def _print_nonlinear_critical_speed(attrs, start_speed: float, end_speed: float) -> None:
+    """The ramps' nonlinear critical speed, or what to change where a ramp found none."""
+    from .stability import HUNTING_TO_THE_END, NO_LIMIT_CYCLE
+
+    threshold = attrs["threshold"] * 1e3
+    findings = attrs["ramp_findings"].split(",")
+    if NO_LIMIT_CYCLE in findings or HUNTING_TO_THE_END in findings:
+        ramps = zip(findings, attrs["ramp_rates"], attrs["nonlinear_critical_speed_per_ramp"], strict=True)
+        for finding, rate, speed in ramps:
+            if finding == NO_LIMIT_CYCLE:
+                print(f"nonlinear critical speed: none found at {rate:g} m/s2: no limit cycle of {threshold:g} mm "
+                      f"or more from {start_speed:g} down to {end_speed:g} m/s; raise start_speed in "
+                      f"[critical_speed] above the linear critical speed")  # fmt: skip
+            elif finding == HUNTING_TO_THE_END:
+                print(f"nonlinear critical speed: none found at {rate:g} m/s2: still hunting at {end_speed:g} m/s; "
+                      f"lower end_speed in [critical_speed]")  # fmt: skip
+            else:
+                print(f"nonlinear critical speed: {speed:.2f} m/s at {rate:g} m/s2 (amplitude threshold "
+                      f"{threshold:g} mm)")  # fmt: skip
+        return
+    per_ramp = ", ".join(
+        f"{v:.2f} m/s at {r:g} m/s2"
+        for v, r in zip(attrs["nonlinear_critical_speed_per_ramp"], attrs["ramp_rates"], strict=True)
+    )
+    print(f"nonlinear critical speed: {attrs['nonlinear_critical_speed']:.2f} m/s ({per_ramp}; amplitude "
+          f"threshold {threshold:g} mm; ramps agree to {attrs['ramp_agreement']:.1%})")  # fmt: skip
 
 
 def _compare_bogies(args: argparse.Namespace) -> int:

@@ -120,6 +120,12 @@ def limit_cycle_amplitudes(result: xr.Dataset, wheelset: int = 0) -> tuple[np.nd
     return np.asarray(speeds), np.asarray(amplitudes)
 
 
+#: What a speed ramp found (``ramp_findings`` of :func:`critical_speed`).
+FOUND = "found"
+NO_LIMIT_CYCLE = "no_limit_cycle"
+HUNTING_TO_THE_END = "hunting_to_the_end"
+
+
 def critical_speed(
     vehicle: Vehicle,
     *,
@@ -149,8 +155,12 @@ def critical_speed(
     xarray.Dataset
         Bifurcation diagram: ``amplitude`` [m] against ``speed`` [m s-1] per cycle, over
         ``(ramp, cycle)``; attrs ``nonlinear_critical_speed`` (of the slowest ramp),
-        ``nonlinear_critical_speed_per_ramp``, ``ramp_rates`` [m s-2], ``threshold`` [m]
-        and ``ramp_agreement`` (relative difference between the two ramps).
+        ``nonlinear_critical_speed_per_ramp``, ``ramp_rates`` [m s-2], ``threshold`` [m],
+        ``ramp_agreement`` (relative difference between the two ramps) and ``ramp_findings``
+        (per ramp, comma-separated: :data:`FOUND`; :data:`NO_LIMIT_CYCLE`, no amplitude
+        reached the threshold, so the critical speed lies above ``start_speed`` if there is
+        one; :data:`HUNTING_TO_THE_END`, still hunting at ``end_speed``, so it lies below).
+        The critical speed of a ramp that found none is NaN.
     """
     from .simulate import RAMP_INTEGRATOR, simulate
 
@@ -158,7 +168,7 @@ def critical_speed(
         raise ValueError("need start_speed > end_speed > 0 and deceleration > 0 (m/s, m/s2)")
     rates = [deceleration, deceleration / 4.0] if check_ramp else [deceleration]
     integrator = RAMP_INTEGRATOR[vehicle.model]
-    curves, criticals = [], []
+    curves, criticals, findings = [], [], []
     for rate in rates:
         settled = simulate(vehicle, speed=start_speed, duration=settle_time, creep=creep, friction=friction,
                            initial={"lateral_displacement": disturbance}, integrator=integrator,
@@ -173,7 +183,13 @@ def critical_speed(
             raise RuntimeError(f"the speed ramp ended with {ramp.attrs['event']} at t = {ramp.attrs['event_time']} s")
         speeds, amplitudes = limit_cycle_amplitudes(ramp)
         above = np.flatnonzero(amplitudes >= threshold)
-        criticals.append(float(speeds[above[-1]]) if above.size else np.nan)
+        if above.size == 0:
+            findings.append(NO_LIMIT_CYCLE)
+        elif above[-1] == amplitudes.size - 1:
+            findings.append(HUNTING_TO_THE_END)
+        else:
+            findings.append(FOUND)
+        criticals.append(float(speeds[above[-1]]) if findings[-1] == FOUND else np.nan)
         curves.append((speeds, amplitudes))
     cycles = max(len(s) for s, _ in curves)
     speed = np.full((len(rates), cycles), np.nan)
@@ -190,6 +206,7 @@ def critical_speed(
         attrs={
             "nonlinear_critical_speed": criticals[-1],
             "nonlinear_critical_speed_per_ramp": criticals,
+            "ramp_findings": ",".join(findings),
             "ramp_rates": rates,
             "threshold": threshold,
             "ramp_agreement": agreement,

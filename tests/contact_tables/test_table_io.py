@@ -191,3 +191,22 @@ def test_written_tables_get_the_usual_permissions(table, tmp_path):
     finally:
         os.umask(umask)
     assert path.stat().st_mode & 0o777 == 0o644
+
+
+def test_a_measured_wheel_keeps_every_jump():
+    # The measured worn wheel of car 7216 (MiniProf, ../shared/profiles) on 60E1 1:40 switches
+    # its touching point ten times per side along y at psi = 0 (a table once kept eight). Every
+    # switch of the touching candidate between neighbouring nodes is a jump, refined inside
+    # that y-cell: the table holds one record for each.
+    assembly = ct.Assembly(wheel="measured-wheel-car7216", rail="60E1", inclination=1 / 40)
+    table = ct.build_table(assembly, psi=[0.0], progress=False)
+    y = table["y"].values
+    active = table["active"].values[:, 0, :]  # (y, side)
+    switch = (active[1:] != active[:-1]) & (active[1:] >= 0) & (active[:-1] >= 0)
+    assert switch.sum(axis=0).min() > 8
+    for side in range(2):
+        jump_y = table["jump_y"].values[0, side]
+        recorded = np.sort(jump_y[table["jump_candidate_before"].values[0, side] >= 0])
+        cells = np.flatnonzero(switch[:, side])
+        assert recorded.size == cells.size
+        assert np.all((y[cells] < recorded) & (recorded < y[cells + 1]))

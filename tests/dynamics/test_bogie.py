@@ -48,6 +48,17 @@ def test_nonlinear_critical_speed_converges_in_ramp_rate(bogie):
     assert float(amplitude.where(speed < slow - 2.0).max()) < result.attrs["threshold"]
 
 
+def test_a_ramp_that_misses_the_critical_speed_says_which_way(bogie):
+    # The nonlinear critical speed of this bogie is 51 m/s (the test above; docs/simulation.md):
+    # a ramp wholly below it finds no limit cycle, one wholly above it still hunts at its end.
+    # Neither has a critical speed, and each says which way it lies.
+    below = dynamics.critical_speed(bogie, start_speed=45.0, end_speed=40.0, check_ramp=False, progress=False)
+    above = dynamics.critical_speed(bogie, start_speed=70.0, end_speed=60.0, check_ramp=False, progress=False)
+    assert below.attrs["ramp_findings"] == dynamics.stability.NO_LIMIT_CYCLE
+    assert above.attrs["ramp_findings"] == dynamics.stability.HUNTING_TO_THE_END
+    assert np.isnan(below.attrs["nonlinear_critical_speed"]) and np.isnan(above.attrs["nonlinear_critical_speed"])
+
+
 def _curve_run(bogie, radius):
     track = dynamics.Track([dynamics.Straight(50.0), dynamics.Curve(radius=radius, length=200.0, cant=0.1,
                                                                     transition=50.0)])  # fmt: skip

@@ -82,6 +82,18 @@ def test_critical_speed_command(config, tmp_path, capsys):
     assert set(xr.open_dataset(tmp_path / "cs.nc")["ramp"].values) == {2.0, 0.5}
 
 
+def test_critical_speed_command_says_what_to_change_when_a_ramp_finds_none(config, capsys):
+    # From 45 to 40 m/s, below this bogie's nonlinear critical speed (51 m/s, docs/simulation.md).
+    ramp_below = CONFIG.replace("start_speed = 60.0", "start_speed = 45.0").replace(
+        "end_speed = 50.0", "end_speed = 40.0"
+    )
+    config.write_text(ramp_below)
+    assert main(["critical-speed", str(config), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert out.count("none found") == 2 and "raise start_speed in [critical_speed]" in out
+    assert "nan" not in out
+
+
 @pytest.mark.parametrize(
     ("change", "message"),
     [
