@@ -326,8 +326,9 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
         variables[name] = (dims, data[name], variable_attrs(name))
     table = xr.Dataset(variables, coords=coords)
     if derived:
-        conicity = _conicity_or_nan(table, spec)
-        table["equivalent_conicity"] = ("amplitude", conicity, variable_attrs("equivalent_conicity"))
+        conicity, reason = _conicity_or_nan(table, spec)
+        attrs = variable_attrs("equivalent_conicity") | ({"comment": f"not computed: {reason}"} if reason else {})
+        table["equivalent_conicity"] = ("amplitude", conicity, attrs)
         table.attrs.update(_global_attrs(assembly, spec, table))
     return table
 
@@ -337,11 +338,12 @@ def _coord_attrs(name: str) -> dict[str, str]:
     return {"units": units, "long_name": long_name}
 
 
-def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> np.ndarray:
+def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> tuple[np.ndarray, str | None]:
+    """The equivalent conicity at the spec's amplitudes, or NaN and the reason it has none."""
     try:
-        return equivalent_conicity(table, np.array(spec.amplitudes))
-    except ValueError:
-        return np.full(len(spec.amplitudes), np.nan)
+        return equivalent_conicity(table, np.array(spec.amplitudes)), None
+    except ValueError as error:
+        return np.full(len(spec.amplitudes), np.nan), str(error)
 
 
 def software_version() -> str:

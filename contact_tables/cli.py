@@ -374,6 +374,8 @@ def _inspect(args: argparse.Namespace) -> int:
         + ", ".join(f"{mm} mm: {attrs[f'equivalent_conicity_{mm}mm']:.4f}" for mm in (2, 3, 4))
         + "  (EN 15302 method A, psi = 0)"
     )
+    if "comment" in table["equivalent_conicity"].attrs:
+        print(f"            {table['equivalent_conicity'].attrs['comment']}")
     print(
         f"flangeway   {attrs['flangeway_clearance'] * 1e3:.2f} mm per side; max contact angle "
         f"{attrs['max_contact_angle']:.3f} rad"

@@ -179,21 +179,40 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
         radius = column["rolling_radius"].sel(side=side).values[ok]
         radii[side] = radius[np.arange(y.size), np.clip(active, 0, None)]
     extra_y, extra_dr = [], []
-    for side, sign in (("left", 1.0), ("right", -1.0)):
-        other = "right" if side == "left" else "left"
-        jumps = column["jump_y"].sel(side=side).values
-        for k, y_jump in enumerate(jumps):
-            if not np.isfinite(y_jump):
-                continue
-            other_radius = float(np.interp(y_jump, y, radii[other]))
-            for offset, name in ((-0.5e-6, "before"), (0.5e-6, "after")):
-                radius = float(column[f"jump_rolling_radius_{name}"].sel(side=side).values[k])
-                extra_y.append(y_jump + offset)
-                extra_dr.append(sign * (radius - other_radius))
+    for y_jump, radius_of in _jump_events(column):
+        for offset, half in ((-0.5e-6, 0), (0.5e-6, 1)):
+            at = {side: radius_of.get(side, (None, None))[half] for side in ("left", "right")}
+            left, right = (float(np.interp(y_jump, y, radii[side])) if at[side] is None else at[side]
+                           for side in ("left", "right"))  # fmt: skip
+            extra_y.append(y_jump + offset)
+            extra_dr.append(left - right)
     keep = np.ones(y.size, dtype=bool)
     for value in extra_y:  # a node closer than the jump points would break monotone y
         keep &= np.abs(y - value) > 0.25e-6
     return DeltaR(np.concatenate([y[keep], extra_y]), np.concatenate([delta_r[keep], extra_dr]))
+
+
+def _jump_events(column: xr.Dataset) -> list[tuple[float, dict[str, tuple[float, float]]]]:
+    """The jumps of a psi column in y order, those of the two wheels within 2 um merged.
+
+    Each is ``(y, {side: (rolling radius before, after)})`` [m]. A jump of one wheel moves
+    the wheelset's roll, and the other wheel's contact may jump with it, at the same y.
+    """
+    found = []
+    for side in ("left", "right"):
+        jumps = column["jump_y"].sel(side=side).values
+        before = column["jump_rolling_radius_before"].sel(side=side).values
+        after = column["jump_rolling_radius_after"].sel(side=side).values
+        found += [
+            (float(jumps[k]), side, float(before[k]), float(after[k])) for k in np.flatnonzero(np.isfinite(jumps))
+        ]
+    events = []
+    for y_jump, side, before, after in sorted(found):
+        if events and y_jump - events[-1][0] <= 2e-6 and side not in events[-1][1]:
+            events[-1][1][side] = (before, after)
+        else:
+            events.append((y_jump, {side: (before, after)}))
+    return events
 
 
 def equivalent_conicity(table, amplitude, method: str = "A") -> np.ndarray | float:

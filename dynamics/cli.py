@@ -9,6 +9,7 @@ adds the simulation commands ``simulate``, ``critical-speed``, ``compare-bogies`
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 from pathlib import Path
@@ -279,7 +280,11 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(_join_negative_ranges(argv))
     args.command_line = " ".join(["wheelrail", *argv])
-    return args.runner(args)
+    try:
+        return args.runner(args)
+    except BrokenPipeError:  # the output piped into a reader that stopped (``| head``): not an error
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
+        return 0
 
 
 if __name__ == "__main__":

@@ -72,6 +72,7 @@ STATUS_SEARCH_FAILED = 4
 STATUS_ILL_CONDITIONED = 8
 STATUS_EDGE = 16
 STATUS_NO_CONTACT = 32
+_UNSOLVED = STATUS_NO_CONTACT | STATUS_SEARCH_FAILED
 # Candidate flags (C_FLAG).
 FLAG_ILL_CONDITIONED = 1
 FLAG_EDGE = 2
@@ -921,15 +922,27 @@ def scan_table(
         present = np.zeros((2, k_max), dtype=np.bool_)
         phi_prev = 0.0
         phi_prev2 = 0.0
+        solved = 0  # poses solved so far in this column: the warm start extrapolates from the last two
         for iy in range(ny):
-            guess = phi_prev if iy < 2 else 2.0 * phi_prev - phi_prev2
+            guess = phi_prev if solved < 2 else 2.0 * phi_prev - phi_prev2
             if not solve_roll:
                 guess = fixed_roll
             phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
                 wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, guess, solve_roll, prominence,
                 gaps, cand, n_sides,
             )  # fmt: skip
-            phi_prev2, phi_prev = phi_prev, phi
+            # Where the roll itself jumps the extrapolated guess can be far off: then start again
+            # from the last solved roll, and from a level wheelset.
+            for retry in (phi_prev, 0.0):
+                if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess:
+                    continue
+                phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
+                    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, retry, solve_roll,
+                    prominence, gaps, cand, n_sides,
+                )  # fmt: skip
+            if (status & _UNSOLVED) == 0:
+                phi_prev2, phi_prev = phi_prev, phi
+                solved += 1
             out_pose[iy, ip] = phi
             out_axle[iy, ip, 0] = axle_l
             out_axle[iy, ip, 1] = axle_r

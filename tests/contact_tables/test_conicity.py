@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import xarray as xr
 from scipy.special import ellipk
 
 import contact_tables as ct
@@ -66,3 +67,42 @@ def test_methods_b_and_c_agree_on_a_cone():
 def test_amplitude_beyond_the_table_is_nan():
     y = np.linspace(-0.005, 0.005, 101)
     assert np.isnan(ct.equivalent_conicity(DeltaR(y, 0.1 * y), 0.006))
+
+
+def _cone_column(y_jump: float, step: float) -> xr.Dataset:
+    """A psi = 0 column of a 1:20 cone, r = r0 +- 0.05 y, whose two wheels jump together at ``y_jump``.
+
+    Both wheels' rolling radii step up by ``step`` [m] there (a jump of one wheel rolls the
+    wheelset, and the other wheel's contact may jump at the same y).
+    """
+    y = np.round(np.arange(-100, 101) * 1e-4, 12)
+    up = np.where(y > y_jump, step, 0.0)
+    left, right = 0.46 + 0.05 * y + up, 0.46 - 0.05 * y + up
+    radius = np.stack([left, right], axis=-1)[:, None, :, None]  # (y, psi, side, candidate)
+    jump = np.full((1, 2, 1), y_jump)
+    r_before = np.stack([0.46 + 0.05 * y_jump, 0.46 - 0.05 * y_jump])[None, :, None]
+    return xr.Dataset(
+        {
+            "delta_r": (("y", "psi"), (left - right)[:, None]),
+            "active": (("y", "psi", "side"), np.zeros((y.size, 1, 2), dtype=np.int32)),
+            "rolling_radius": (("y", "psi", "side", "candidate"), radius),
+            "jump_y": (("psi", "side", "jump"), jump),
+            "jump_rolling_radius_before": (("psi", "side", "jump"), r_before),
+            "jump_rolling_radius_after": (("psi", "side", "jump"), r_before + step),
+        },
+        coords={"y": y, "psi": [0.0], "side": ["left", "right"]},
+    )
+
+
+def test_both_wheels_jumping_at_one_y_are_one_event():
+    # A jump record on each wheel at the same y (within 2 um): the samples either side of it
+    # take both wheels' recorded radii. Without a step this is the plain cone (Klingel:
+    # tan(gamma_e) = 0.05 at every amplitude, to the quadrature's 1e-7 of the Duffing test, here
+    # with samples 1 um apart inside the oscillation); with equal steps on both wheels delta_r
+    # has none.
+    for y_jump in (3.05e-3, -0.25e-3):
+        values = ct.equivalent_conicity(_cone_column(y_jump, 0.0), np.array([2e-3, 4e-3]))
+        np.testing.assert_allclose(values, 0.05, rtol=1e-7)
+        stepped = ct.delta_r_function(_cone_column(y_jump, 1e-4))
+        either_side = stepped(np.array([y_jump - 0.5e-6, y_jump + 0.5e-6]))  # the jump records' values
+        np.testing.assert_allclose(either_side, 2 * 0.05 * y_jump, rtol=0, atol=1e-15)

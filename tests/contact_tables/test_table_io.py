@@ -10,7 +10,7 @@ import pytest
 import xarray as xr
 
 import contact_tables as ct
-from contact_tables.schema import SCHEMA_VERSION, VARIABLES
+from contact_tables.schema import SCHEMA_VERSION, STATUS_FLAGS, VARIABLES
 
 GRID = dict(y=np.round(np.arange(-10, 11) * 0.5e-3, 12), psi=np.array([-0.005, 0.0, 0.005]), progress=False)
 
@@ -210,3 +210,31 @@ def test_a_measured_wheel_keeps_every_jump():
         cells = np.flatnonzero(switch[:, side])
         assert recorded.size == cells.size
         assert np.all((y[cells] < recorded) & (recorded < y[cells + 1]))
+
+
+def test_a_table_without_conicity_says_why():
+    table = ct.build_table(ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40), y=GRID["y"], psi=[0.005],
+                           progress=False)  # fmt: skip
+    assert np.isnan(table["equivalent_conicity"].values).all()
+    assert table["equivalent_conicity"].attrs["comment"] == (
+        "not computed: equivalent conicity needs a psi = 0 column in the table"
+    )
+
+
+def test_a_roll_jump_does_not_leave_the_rest_of_the_column_unsolved():
+    # The wear-simulation wheel on its rail (../shared/profiles, flangeway 1.13 mm): at
+    # y = -1.25 mm the right wheel leaves its flange and the roll jumps by 0.011 rad. The guess
+    # extrapolated from before the jump found no contact, and every pose after it in the column
+    # failed (3104 of 6025 on the default grid). Now each pose is solved; from the jump on the
+    # column follows the tread contacts a search from a level wheelset finds (symmetric pair:
+    # level at y = 0).
+    assembly = ct.Assembly(wheel="wear-simulation-wheel-288", rail="wear-simulation-rail-288", inclination=0)
+    y = np.round(np.arange(-20, 21) * 1e-4, 12)
+    table = ct.build_table(assembly, y=y, psi=[0.0], progress=False)
+    unsolved = STATUS_FLAGS["no_contact"] | STATUS_FLAGS["search_failed"]
+    assert not np.any(table["status"].values & unsolved)
+    roll = table["roll_angle"].values[:, 0]
+    assert abs(roll[y == 0.0][0]) < 1e-12
+    after_jump = np.flatnonzero(y >= -1.2e-3)
+    direct = [ct.search_pose(assembly, float(y[i]), 0.0)["roll_angle"] for i in after_jump]
+    np.testing.assert_allclose(roll[after_jump], direct, rtol=0, atol=1e-9)
