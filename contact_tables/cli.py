@@ -173,6 +173,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     inspect = subparsers.add_parser("inspect", help="summarise a contact table")
     inspect.add_argument("table", type=Path)
+    inspect.add_argument("--plot", type=Path, metavar="PNG", help="also plot delta r, contact angles, positions and "
+                         "semi-axes against y (wheelset tables)")  # fmt: skip
+    inspect.add_argument("--psi", type=float, default=0.0, help="yaw angle of the plot [mrad] (default 0)")
     inspect.set_defaults(handler=_inspect, runner=run)
 
     jumps = subparsers.add_parser("jumps", help="list the contact jumps of a table")
@@ -350,9 +353,14 @@ def _status_warnings(table) -> None:
 def _inspect(args: argparse.Namespace) -> int:
     table = open_table(args.table)
     if table.attrs["table_kind"] == "single_wheel":
+        if args.plot:
+            raise ValueError(f"--plot draws wheelset tables; {args.table} is a single-wheel table (leave out --plot)")
         return _inspect_single_wheel(args.table, table)
     attrs = table.attrs
     y, psi = table["y"].values, table["psi"].values
+    if args.plot and not np.any(np.isclose(psi, args.psi * 1e-3, rtol=0, atol=1e-9)):
+        columns = ", ".join(f"{value * 1e3:g}" for value in psi)
+        raise ValueError(f"--psi {args.psi:g}: {args.table} has no such column; its psi [mrad]: {columns}")
     print(f"table       {args.table}  ({attrs['title']}, schema {attrs['schema_version']})")
     print(
         f"grid        y {y[0] * 1e3:.2f} .. {y[-1] * 1e3:.2f} mm ({y.size}), "
@@ -392,7 +400,24 @@ def _inspect(args: argparse.Namespace) -> int:
     made = f"{attrs['created']} by wheelrail {attrs['software_version']}"
     print(f"made        {made} in {attrs.get('build_seconds', '?')} s")
     print(f"history     {attrs['history']}")
+    if args.plot:
+        _save_table_figure(table, args.psi * 1e-3, args.plot)
     return 0
+
+
+def _save_table_figure(table, psi: float, path: Path) -> None:
+    """Write :func:`contact_tables.plots.table_figure` at ``psi`` [rad] to a PNG, atomically."""
+    import matplotlib.pyplot as plt
+
+    from profiles_db.io import atomic_output
+
+    from .plots import table_figure
+
+    figure = table_figure(table, psi)
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=120, format="png")
+    plt.close(figure)
+    print(f"wrote {path}")
 
 
 def _jumps(args: argparse.Namespace) -> int:

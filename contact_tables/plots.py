@@ -18,6 +18,8 @@ __all__ = [
     "plot_delta_r",
     "plot_contact_angle",
     "plot_semi_axes",
+    "plot_contact_positions",
+    "table_figure",
     "conicity_histogram",
 ]
 
@@ -115,6 +117,40 @@ def plot_semi_axes(ax, table: xr.Dataset, side: str = "left", psi: float = 0.0) 
     ax.set_ylabel(f"semi-axis [mm], {side} wheel")
     ax.legend()
     ax.grid(True, alpha=0.4)
+
+
+def plot_contact_positions(ax, table: xr.Dataset, psi: float = 0.0) -> None:
+    """Where the touching point lies on each wheel (solid) and rail (dotted) against y, the jumps marked."""
+    column = _column(table, psi)
+    for side, colour in zip(SIDES, ("tab:blue", "tab:red"), strict=True):
+        for name, style in (("s_wheel", "-"), ("s_rail", ":")):
+            values = touching(column, name).sel(side=side)
+            ax.plot(values["y"] * 1e3, values * 1e3, style, color=colour, label=f"{side} {name.replace('s_', '')}")
+    _mark_jumps(ax, table, psi)
+    ax.set_xlabel("lateral displacement y [mm]")
+    ax.set_ylabel("contact position s [mm]")
+    ax.legend(fontsize="small")
+    ax.grid(True, alpha=0.4)
+
+
+def table_figure(table: xr.Dataset, psi: float = 0.0):
+    """A wheelset table at one yaw angle [rad] in four panels: delta r, contact angles, positions, semi-axes.
+
+    Returns the matplotlib ``Figure``; the jumps are dotted lines (left wheel blue, right red).
+    """
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(2, 2, figsize=(12, 8), sharex=True)
+    plot_delta_r(axes[0, 0], table, psi)
+    plot_contact_angle(axes[0, 1], table, psi)
+    plot_contact_positions(axes[1, 0], table, psi)
+    plot_semi_axes(axes[1, 1], table, "left", psi)
+    for ax in axes[0]:
+        ax.set_xlabel("")
+    shown = float(_column(table, psi)["psi"]) * 1e3
+    figure.suptitle(f"{table.attrs.get('title', 'contact table')}, psi = {shown:g} mrad")
+    figure.tight_layout()
+    return figure
 
 
 def conicity_histogram(summary: xr.Dataset, path, limit: float | None = None) -> None:

@@ -31,6 +31,14 @@ def test_inspect_summarises(table_path, capsys):
         assert text in out
 
 
+def test_inspect_plots_the_table_at_a_yaw_angle(table_path, tmp_path, capsys):
+    assert main(["inspect", str(table_path), "--plot", str(tmp_path / "table.png")]) == 0
+    assert (tmp_path / "table.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert (tmp_path / "table.png").stat().st_size > 30_000
+    assert main(["inspect", str(table_path), "--plot", str(tmp_path / "other.png"), "--psi", "3"]) == 2
+    assert "--psi 3: " in capsys.readouterr().err and not (tmp_path / "other.png").exists()
+
+
 def test_jumps_lists_both_sides(table_path, capsys):
     assert main(["jumps", str(table_path), "--psi", "0"]) == 0
     lines = capsys.readouterr().out.strip().splitlines()
