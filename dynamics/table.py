@@ -191,15 +191,24 @@ class ContactTable:
         return self.valid.shape[3]
 
     def flange_angles(self) -> np.ndarray:
-        """The largest contact angle of any candidate in the table, per side (the flange angle). [rad]"""
+        """The largest contact angle of a touching contact in the table, per side (the flange angle). [rad]
+
+        The touching candidate of a node is its lowest gap. A candidate that does not touch
+        does not count: on a measured wheel such a gap minimum can face the rail's near-vertical
+        side 7 mm away (88.6 degrees on the wheel of car 7216 against 70.8 for the touching
+        contacts), and Nadal's limit there would be 3.05 instead of 1.44.
+        """
         return self._flange_angles.copy()
 
     @functools.cached_property
     def _flange_angles(self) -> np.ndarray:
         # found once per table: the search over every node took 3 ms, a third of a short
         # simulate call's fixed cost (measured on the default table)
-        angles = np.where(self.valid > 0, self.fields[..., FIELDS.index("contact_angle")], -np.inf)
-        return angles.max(axis=(0, 1, 3))
+        gaps = np.where(self.valid > 0, self.fields[..., FIELDS.index("gap")], np.inf)
+        touching = np.argmin(gaps, axis=-1)[..., None]
+        angles = np.take_along_axis(self.fields[..., FIELDS.index("contact_angle")], touching, axis=-1)[..., 0]
+        solved = np.isfinite(np.take_along_axis(gaps, touching, axis=-1)[..., 0])
+        return np.where(solved, angles, -np.inf).max(axis=(0, 1))
 
     def kernel_args(self) -> tuple:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""

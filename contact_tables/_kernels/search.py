@@ -900,8 +900,11 @@ def scan_table(
 ):  # fmt: skip
     """Solve every pose of a (y, psi) grid; detect and refine the jumps along y.
 
-    ``prange`` runs over psi; along y each column is solved in order, warm-started from the
-    previous pose, so the result does not depend on the number of threads. Without
+    ``prange`` runs over psi, so the result does not depend on the number of threads. Each
+    column is solved outwards from its node nearest y = 0, first towards +y, then from there
+    towards -y, each pose warm-started from the one before: where a pose has two rigid
+    solutions (roll and height) the column keeps the one reached from the centred wheelset,
+    and a symmetric pair gives a symmetric table. Without
     ``solve_roll`` the roll is ``fixed_roll`` [rad]; ``n_sides`` (1 or 2) as in
     :func:`solve_pose` (with 1, the right side's outputs are left as they are).
 
@@ -922,8 +925,23 @@ def scan_table(
         present = np.zeros((2, k_max), dtype=np.bool_)
         phi_prev = 0.0
         phi_prev2 = 0.0
-        solved = 0  # poses solved so far in this column: the warm start extrapolates from the last two
-        for iy in range(ny):
+        solved = 0  # poses solved so far on this pass: the warm start extrapolates from the last two
+        centre = int(np.argmin(np.abs(y_grid)))
+        centre_t = np.zeros((2, k_max))
+        centre_present = np.zeros((2, k_max), dtype=np.bool_)
+        centre_phi, centre_solved = 0.0, 0
+        for m in range(ny):
+            if m < ny - centre:  # centre, centre + 1, ..., ny - 1
+                iy = centre + m
+                before = max(iy - 1, centre)
+            else:  # centre - 1, ..., 0: again from the centre's state
+                iy = ny - 1 - m
+                before = iy + 1
+                if iy == centre - 1:
+                    last_t[:, :] = centre_t
+                    present[:, :] = centre_present
+                    phi_prev = phi_prev2 = centre_phi
+                    solved = centre_solved
             guess = phi_prev if solved < 2 else 2.0 * phi_prev - phi_prev2
             if not solve_roll:
                 guess = fixed_roll
@@ -950,7 +968,6 @@ def scan_table(
             dropped = overflow
             for side in range(n_sides):
                 n = ncand[side]
-                before = max(iy - 1, 0)
                 _assign_labels(
                     wheel, wcount, rail, rstart, rstep, rcount, psi, y_grid[before], out_pose[before, ip], y_grid[iy],
                     phi, side, cand, n, last_t, present, labels, k_max, jump_tol,
@@ -969,6 +986,10 @@ def scan_table(
             out_overflow[iy, ip] = dropped
             if dropped > 0:
                 out_status[iy, ip] |= STATUS_OVERFLOW
+            if iy == centre:
+                centre_t[:, :] = last_t
+                centre_present[:, :] = present
+                centre_phi, centre_solved = phi_prev, min(solved, 1)
         for side in range(n_sides):
             count = 0
             for iy in range(1, ny):

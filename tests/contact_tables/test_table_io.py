@@ -221,20 +221,39 @@ def test_a_table_without_conicity_says_why():
     )
 
 
-def test_a_roll_jump_does_not_leave_the_rest_of_the_column_unsolved():
-    # The wear-simulation wheel on its rail (../shared/profiles, flangeway 1.13 mm): at
-    # y = -1.25 mm the right wheel leaves its flange and the roll jumps by 0.011 rad. The guess
-    # extrapolated from before the jump found no contact, and every pose after it in the column
-    # failed (3104 of 6025 on the default grid). Now each pose is solved; from the jump on the
-    # column follows the tread contacts a search from a level wheelset finds (symmetric pair:
-    # level at y = 0).
+def test_a_roll_jump_is_solved_again_from_the_last_solved_roll():
+    # The wear-simulation wheel on its rail (../shared/profiles, flangeway 1.13 mm) at psi =
+    # +-22.5 mrad: between y = 1.7 and 1.8 mm (and the mirrored poses) the wheelset rolls onto a
+    # flange and the roll jumps by 0.011 rad. The guess extrapolated across the jump finds no
+    # contact at 1.9 mm; solved again from the last solved roll, every pose is solved, and each
+    # is a solution that a search started from its roll returns. (A failed pose once also
+    # steered the next one's guess: scanned from y = -12 mm, 3104 of the 6025 poses of the
+    # default grid failed.)
     assembly = ct.Assembly(wheel="wear-simulation-wheel-288", rail="wear-simulation-rail-288", inclination=0)
-    y = np.round(np.arange(-20, 21) * 1e-4, 12)
-    table = ct.build_table(assembly, y=y, psi=[0.0], progress=False)
+    y = np.round(np.arange(-25, 26) * 1e-4, 12)
+    table = ct.build_table(assembly, y=y, psi=[-0.0225, 0.0225], progress=False)
     unsolved = STATUS_FLAGS["no_contact"] | STATUS_FLAGS["search_failed"]
     assert not np.any(table["status"].values & unsolved)
-    roll = table["roll_angle"].values[:, 0]
-    assert abs(roll[y == 0.0][0]) < 1e-12
-    after_jump = np.flatnonzero(y >= -1.2e-3)
-    direct = [ct.search_pose(assembly, float(y[i]), 0.0)["roll_angle"] for i in after_jump]
-    np.testing.assert_allclose(roll[after_jump], direct, rtol=0, atol=1e-9)
+    roll = table["roll_angle"].values
+    assert np.abs(np.diff(roll[:, 1])).max() > 0.01  # the roll jump
+    psi = (-0.0225, 0.0225)
+    again = [[ct.search_pose(assembly, float(y[i]), psi[j], roll_guess=float(roll[i, j]))["roll_angle"]
+              for j in range(2)] for i in range(y.size)]  # fmt: skip
+    np.testing.assert_allclose(roll, again, rtol=0, atol=1e-12)
+
+
+def test_a_pose_with_two_rigid_solutions_keeps_the_one_reached_from_the_centre():
+    # The averaged measured wheel (../shared/profiles, MINIPROF, not smoothed) on 60E1 1:40 has
+    # poses with two solutions of roll and height. Scanned from y = -12 mm upwards a column came
+    # into them from the flange on one side and from the centre on the other, and the table of
+    # this symmetric pair was not symmetric: 184 of 6025 poses, the roll -0.0092 rad at y = -9 mm,
+    # psi = -12.5 mrad and +0.0022 at the mirrored pose. Scanned outwards from y = 0 both ways,
+    # each side reaches them from the centred wheelset: roll(y, psi) = -roll(-y, -psi) exactly.
+    assembly = ct.Assembly(wheel="averaged-wheel", rail="60E1", inclination=1 / 40)
+    table = ct.build_table(assembly, psi=[-0.0125, 0.0, 0.0125], progress=False)
+    roll = table["roll_angle"].values
+    np.testing.assert_array_equal(roll, -roll[::-1, ::-1])
+    angle = table["contact_angle"].values  # (y, psi, side, candidate), at the touching candidate:
+    active = table["active"].values[..., None]
+    touching = np.take_along_axis(angle, active, axis=-1)[..., 0]
+    np.testing.assert_array_equal(touching[:, :, 0], touching[::-1, ::-1, 1])

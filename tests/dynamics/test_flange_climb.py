@@ -93,3 +93,17 @@ def test_nadal_formula_matches_the_reference_table():
     assert _nadal(math.radians(70), 0.1) == pytest.approx(2.077, abs=5e-4)
     assert _nadal(math.radians(70), 0.36) == pytest.approx(1.200, abs=5e-4)
     assert _nadal(math.radians(60), 0.36) == pytest.approx(0.845, abs=5e-4)
+
+
+def test_nadal_limit_takes_the_steepest_touching_contact():
+    # The measured wheel of car 7216 (../shared/profiles) on 60E1 1:40: at psi = -17.5 mrad a
+    # gap minimum that does not touch (7.7 mm away) faces the rail's near-vertical side at
+    # 88.6 degrees. The flange angle is that of the steepest touching contact, 70.7 degrees:
+    # Nadal's limit 1.38 at mu = 0.3, not 3.05.
+    assembly = ct.Assembly(wheel="measured-wheel-car7216", rail="60E1", inclination=1 / 40)
+    dataset = ct.build_table(assembly, psi=[-0.0175, 0.0, 0.0175], progress=False)
+    angle = dataset["contact_angle"].values  # (y, psi, side, candidate)
+    touching = np.take_along_axis(angle, dataset["active"].values[..., None], axis=-1)[..., 0]
+    flange_angles = ContactTable.from_dataset(dataset).flange_angles()
+    np.testing.assert_array_equal(flange_angles, np.nanmax(touching, axis=(0, 1)))
+    assert math.degrees(np.nanmax(angle)) > 88.0 > 71.0 > math.degrees(flange_angles.max())
