@@ -346,6 +346,18 @@ def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> tuple[np.ndarray, str
         return np.full(len(spec.amplitudes), np.nan), str(error)
 
 
+def max_touching_angle(table: xr.Dataset) -> float:
+    """The largest contact angle of a touching contact in a table (the flange angle reached). [rad]
+
+    A candidate that does not touch does not count: it can face the rail's near-vertical side
+    far away (88.6 degrees on the measured wheel of car 7216, 7.7 mm from touching).
+    """
+    active = table["active"].values
+    angle = table["contact_angle"].transpose(*table["active"].dims, "candidate").values
+    touching = np.take_along_axis(angle, np.clip(active, 0, None)[..., None], axis=-1)[..., 0][active >= 0]
+    return float(np.nanmax(touching)) if np.isfinite(touching).any() else float("nan")
+
+
 def software_version() -> str:
     """The installed wheelrail version (package metadata; "unknown" in a source tree not installed)."""
     from importlib.metadata import PackageNotFoundError, version
@@ -379,8 +391,7 @@ def _headlines(assembly: Assembly, table: xr.Dataset) -> dict[str, object]:
         else:
             spans.append([float(y[i]), float(y[i + 1])])
     out["delta_r_decreasing"] = json.dumps(spans)
-    angles = table["contact_angle"].values[table["valid"].values > 0]
-    out["max_contact_angle"] = float(angles.max()) if angles.size else float("nan")
+    out["max_contact_angle"] = max_touching_angle(table)
     try:
         thickness = sum(
             wheel_parameters(assembly.wheel_profile(side), assembly.tape_offset).flange_thickness for side in SIDES

@@ -36,6 +36,7 @@ from .build import (
     _check_grid,
     _dataset,
     _progress,
+    max_touching_angle,
     pack_for_scan,
     run_scan,
     scan_spec,
@@ -189,5 +190,5 @@ def _attrs(assembly: Assembly, side: str, spec: ScanSpec, centre: float, table: 
         "history": f"built by contact_tables.build_single_wheel_table ({software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
         "jump_y_centred": json.dumps([round(float(v), 9) for v in jumps[np.isfinite(jumps)]]),
-        "max_contact_angle": float(np.nanmax(table["contact_angle"].values)),
+        "max_contact_angle": max_touching_angle(table),
     }

@@ -106,4 +106,5 @@ def test_nadal_limit_takes_the_steepest_touching_contact():
     touching = np.take_along_axis(angle, dataset["active"].values[..., None], axis=-1)[..., 0]
     flange_angles = ContactTable.from_dataset(dataset).flange_angles()
     np.testing.assert_array_equal(flange_angles, np.nanmax(touching, axis=(0, 1)))
+    assert dataset.attrs["max_contact_angle"] == flange_angles.max()  # the table's headline says the same
     assert math.degrees(np.nanmax(angle)) > 88.0 > 71.0 > math.degrees(flange_angles.max())
