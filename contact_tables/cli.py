@@ -340,6 +340,19 @@ _STATUS_ADVICE = {
 }
 
 
+#: A touching contact steeper than this is on the flange (as ``dynamics`` counts flange contact). [rad]
+_FLANGE_ANGLE = 0.35
+
+
+def _flanging_amplitudes(table, psi: float) -> list[int]:
+    """Which of the 2, 3 and 4 mm headline amplitudes reach flange contact at ``psi`` [rad]."""
+    from .plots import touching
+
+    angle = touching(table.sel(psi=psi), "contact_angle").max("side")
+    y = np.abs(table["y"].values)
+    return [mm for mm in (2, 3, 4) if np.nanmax(angle.values[y <= mm * 1e-3], initial=0.0) > _FLANGE_ANGLE]
+
+
 def _status_warnings(table) -> None:
     status = table["status"].values
     meanings = table["status"].attrs["flag_meanings"].split()
@@ -384,6 +397,10 @@ def _inspect(args: argparse.Namespace) -> int:
     )
     if "comment" in table["equivalent_conicity"].attrs:
         print(f"            {table['equivalent_conicity'].attrs['comment']}")
+    flanging = _flanging_amplitudes(table, psi[int(np.argmin(np.abs(psi)))])
+    if flanging:
+        print(f"            at {', '.join(f'{mm}' for mm in flanging)} mm: flange contact within the amplitude "
+              f"(a touching contact steeper than {np.degrees(_FLANGE_ANGLE):.0f} deg)")  # fmt: skip
     print(
         f"flangeway   {attrs['flangeway_clearance'] * 1e3:.2f} mm per side; max contact angle "
         f"{attrs['max_contact_angle']:.3f} rad"

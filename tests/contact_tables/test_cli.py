@@ -31,6 +31,18 @@ def test_inspect_summarises(table_path, capsys):
         assert text in out
 
 
+def test_inspect_says_where_the_conicity_includes_flange_contact(table_path, tmp_path, capsys):
+    # The wear-simulation pair (../shared/profiles) has a flangeway clearance of 1.13 mm: its
+    # conicity at 2 to 4 mm comes from flange contact. S1002 / 60E1 flanges beyond 6 mm.
+    path = tmp_path / "wear288.nc"
+    assert main(["build", "--wheel", "wear-simulation-wheel-288", "--rail", "wear-simulation-rail-288",
+                 "--inclination", "0", "--psi", "0:0:1", "--no-progress", "-o", str(path)]) == 0  # fmt: skip
+    assert main(["inspect", str(path)]) == 0
+    assert "at 2, 3, 4 mm: flange contact within the amplitude" in capsys.readouterr().out
+    assert main(["inspect", str(table_path)]) == 0
+    assert "flange contact within" not in capsys.readouterr().out
+
+
 def test_inspect_plots_the_table_at_a_yaw_angle(table_path, tmp_path, capsys):
     assert main(["inspect", str(table_path), "--plot", str(tmp_path / "table.png")]) == 0
     assert (tmp_path / "table.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
