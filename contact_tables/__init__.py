@@ -16,7 +16,7 @@ Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 
 from . import batch, fleet
 from .assembly import Assembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, software_version
+from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
 from .conicity import DeltaR, delta_r_function, equivalent_conicity
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
@@ -31,7 +31,7 @@ __all__ = [
     "ScanSpec",
     "build_table",
     "build_single_wheel_table",
-    "software_version",
+    "builder_fingerprint",
     "write_table",
     "open_table",
     "equivalent_conicity",

@@ -33,9 +33,10 @@ import xarray as xr
 from profiles_db.io import atomic_output
 
 from .assembly import Assembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
+from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
 from .errors import AssemblyError
 from .io import write_table
+from .schema import SCHEMA_VERSION
 
 __all__ = ["BatchRow", "read_pairs", "build_many", "dask_client", "close_owned", "SUMMARY_COLUMNS"]
 
@@ -104,7 +105,9 @@ def _file_name(row_id: str) -> str:
 
 
 def _input_key(assembly: Assembly, y: np.ndarray, psi: np.ndarray, spec: ScanSpec) -> str:
-    text = json.dumps([assembly.to_json(), y.tolist(), psi.tolist(), asdict(spec)], sort_keys=True)
+    """sha256 of everything a row's table comes from: assembly (with the profiles' hashes), grids, scan, code."""
+    text = json.dumps([SCHEMA_VERSION, builder_fingerprint(), assembly.to_json(), y.tolist(), psi.tolist(),
+                       asdict(spec)], sort_keys=True)  # fmt: skip
     return hashlib.sha256(text.encode()).hexdigest()
 
 

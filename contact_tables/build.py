@@ -7,10 +7,13 @@ the result does not depend on the chunking or on the thread count).
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import json
 import time
 from dataclasses import asdict, dataclass, field
 from datetime import UTC, datetime
+from pathlib import Path
 
 import numpy as np
 import xarray as xr
@@ -24,7 +27,7 @@ from .hertz import hertz_ellipse, kalker_coefficients
 from .packing import CURVATURE_WAVELENGTH, PROMINENCE, RAIL_STEP, STATION_SPACING, PackedAssembly, pack
 from .schema import CANDIDATE_FLAGS, COORDINATES, SCHEMA_VERSION, STATUS_FLAGS, VARIABLES, validate, variable_attrs
 
-__all__ = ["ScanSpec", "build_table", "software_version", "DEFAULT_Y", "DEFAULT_PSI"]
+__all__ = ["ScanSpec", "build_table", "builder_fingerprint", "DEFAULT_Y", "DEFAULT_PSI"]
 
 #: Default grids: y = -12 ... 12 mm step 0.1 mm; psi = -30 ... 30 mrad step 2.5 mrad.
 DEFAULT_Y = np.round(np.arange(-120, 121) * 1e-4, 12)
@@ -94,8 +97,10 @@ def _check_grid(values, name: str, unit: str) -> np.ndarray:
 
 def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: Assembly, spec: ScanSpec,
              progress: bool = False, chunk: int | None = None, fixed_roll: float = 0.0,
-             sides: int = 2) -> dict[str, np.ndarray]:  # fmt: skip
+             sides: int = 2, y_centred: float = 0.0) -> dict[str, np.ndarray]:  # fmt: skip
     """Run the kernel over the grid, in chunks of psi columns; raw kernel outputs.
+
+    Each column is scanned outwards from its node nearest ``y_centred`` [m], the centred pose.
 
     Without ``assembly.solve_roll`` the roll is ``fixed_roll`` [rad]; ``sides=1`` solves the
     left side alone (a single wheel).
@@ -124,7 +129,7 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         njumps = np.ascontiguousarray(out["njumps"][part])
         search.scan_table(
             packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
-            packed.rail_count, y, np.ascontiguousarray(psi[part]), assembly.solve_roll, fixed_roll, sides,
+            packed.rail_count, y, np.ascontiguousarray(psi[part]), y_centred, assembly.solve_roll, fixed_roll, sides,
             spec.prominence, k,
             spec.jump_tolerance, pieces["cand"], pieces["valid"], pieces["roll"], pieces["axle"], pieces["active"],
             pieces["overflow"], pieces["status"], jumps, njumps,
@@ -358,7 +363,24 @@ def max_touching_angle(table: xr.Dataset) -> float:
     return float(np.nanmax(touching)) if np.isfinite(touching).any() else float("nan")
 
 
-def software_version() -> str:
+@functools.cache
+def builder_fingerprint() -> str:
+    """sha256 of the source code that builds a table (``profiles_db`` and ``contact_tables``).
+
+    Part of the keys under which built tables are cached and batches skip tables already
+    built: a table made by other code is built again.
+    """
+    digest = hashlib.sha256()
+    import profiles_db
+
+    for package in (Path(__file__).parent, Path(profiles_db.__file__).parent):
+        for path in sorted(package.rglob("*.py")):
+            digest.update(path.relative_to(package.parent).as_posix().encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
+def _software_version() -> str:
     """The installed wheelrail version (package metadata; "unknown" in a source tree not installed)."""
     from importlib.metadata import PackageNotFoundError, version
 
@@ -409,9 +431,9 @@ def _global_attrs(assembly: Assembly, spec: ScanSpec, table: xr.Dataset) -> dict
         "title": f"Contact table {assembly.wheel_left.name} / {assembly.rail_left.name}",
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": software_version(),
+        "software_version": _software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_table ({software_version()})",
+        "history": f"built by contact_tables.build_table ({_software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
     }
     for side in SIDES:

@@ -175,7 +175,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     inspect.add_argument("table", type=Path)
     inspect.add_argument("--plot", type=Path, metavar="PNG", help="also plot delta r, contact angles, positions and "
                          "semi-axes against y (wheelset tables)")  # fmt: skip
-    inspect.add_argument("--psi", type=float, default=0.0, help="yaw angle of the plot [mrad] (default 0)")
+    inspect.add_argument("--psi", type=float, help="yaw angle of the plot [mrad] (default 0)")
     inspect.set_defaults(handler=_inspect, runner=run)
 
     jumps = subparsers.add_parser("jumps", help="list the contact jumps of a table")
@@ -364,6 +364,9 @@ def _status_warnings(table) -> None:
 
 
 def _inspect(args: argparse.Namespace) -> int:
+    if args.psi is not None and not args.plot:
+        raise ValueError(f"--psi {args.psi:g} chooses the yaw angle of the plot: give --plot PNG too")
+    args.psi = 0.0 if args.psi is None else args.psi
     table = open_table(args.table)
     if table.attrs["table_kind"] == "single_wheel":
         if args.plot:

@@ -36,11 +36,11 @@ from .build import (
     _check_grid,
     _dataset,
     _progress,
+    _software_version,
     max_touching_angle,
     pack_for_scan,
     run_scan,
     scan_spec,
-    software_version,
 )
 from .errors import AssemblyError
 from .schema import SCHEMA_VERSION, SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
@@ -127,7 +127,7 @@ def build_single_wheel_table(
     bar = _progress(phi.size, progress, unit="roll angle", desc="single-wheel table")
     layers = []
     for roll in phi:
-        raw = run_scan(packed, track_y, psi, wheel_assembly, spec, fixed_roll=float(roll), sides=1)
+        raw = run_scan(packed, track_y, psi, wheel_assembly, spec, fixed_roll=float(roll), sides=1, y_centred=centre)
         layers.append(_single_layer(_dataset(wheel_assembly, spec, track_y, psi, raw, derived=False), y, centre))
         bar.update(1)
     bar.close()
@@ -185,9 +185,9 @@ def _attrs(assembly: Assembly, side: str, spec: ScanSpec, centre: float, table: 
         "wheel_centre_y": centre,
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": software_version(),
+        "software_version": _software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_single_wheel_table ({software_version()})",
+        "history": f"built by contact_tables.build_single_wheel_table ({_software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
         "jump_y_centred": json.dumps([round(float(v), 9) for v in jumps[np.isfinite(jumps)]]),
         "max_contact_angle": max_touching_angle(table),

@@ -69,7 +69,8 @@ The schema (every value in SI units; paths relative to the config file)::
 
 A table built from ``[contact.assembly]`` is cached in ``$WHEELRAIL_CACHE`` (default
 ``~/.cache/wheelrail/tables``) under the hash of its assembly, grid and scan settings, the
-table schema's version and the wheelrail version that builds it (a new version builds anew).
+table schema's version and the code that builds it (:func:`contact_tables.builder_fingerprint`:
+changed code builds anew).
 """
 
 from __future__ import annotations
@@ -218,7 +219,7 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
     psi = _grid(grid["psi"], "[contact.grid] psi") if "psi" in grid else contact_tables.DEFAULT_PSI
     spec = contact_tables.ScanSpec(**contact.get("scan", {}))
     key = json.dumps(
-        [kind, SCHEMA_VERSION, contact_tables.software_version(), assembly.to_json(), y.tolist(), psi.tolist(),
+        [kind, SCHEMA_VERSION, contact_tables.builder_fingerprint(), assembly.to_json(), y.tolist(), psi.tolist(),
          dataclasses.asdict(spec)], sort_keys=True,
     )  # fmt: skip
     cached = table_cache_dir() / f"{hashlib.sha256(key.encode()).hexdigest()[:24]}.nc"

@@ -158,8 +158,9 @@ def critical_speed(
         ``nonlinear_critical_speed_per_ramp``, ``ramp_rates`` [m s-2], ``threshold`` [m],
         ``ramp_agreement`` (relative difference between the two ramps) and ``ramp_findings``
         (per ramp, comma-separated: :data:`FOUND`; :data:`NO_LIMIT_CYCLE`, no amplitude
-        reached the threshold, so the critical speed lies above ``start_speed`` if there is
-        one; :data:`HUNTING_TO_THE_END`, still hunting at ``end_speed``, so it lies below).
+        reached the threshold, so the critical speed lies above ``start_speed``, if there is
+        one and the disturbance reaches its limit cycle; :data:`HUNTING_TO_THE_END`, still
+        hunting at ``end_speed``, so it lies below).
         The critical speed of a ramp that found none is NaN.
     """
     from .simulate import RAMP_INTEGRATOR, simulate

@@ -195,8 +195,8 @@ class ContactTable:
 
         The touching candidate of a node is its lowest gap. A candidate that does not touch
         does not count: on a measured wheel such a gap minimum can face the rail's near-vertical
-        side 7 mm away (88.6 degrees on the wheel of car 7216 against 70.8 for the touching
-        contacts), and Nadal's limit there would be 3.05 instead of 1.44.
+        side 7.7 mm away (88.6 degrees on the wheel of car 7216 on the default grid, against
+        70.7 for the touching contacts), and Nadal's limit at mu = 0.3 would be 3.05, not 1.38.
         """
         return self._flange_angles.copy()
 

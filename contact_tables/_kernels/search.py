@@ -894,17 +894,18 @@ def _before_is_active(
 
 @parallel_jit
 def scan_table(
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, solve_roll, fixed_roll, n_sides,
-    prominence, k_max, jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow, out_status,
-    out_jumps, out_njumps,
+    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, y_centred, solve_roll, fixed_roll,
+    n_sides, prominence, k_max, jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow,
+    out_status, out_jumps, out_njumps,
 ):  # fmt: skip
     """Solve every pose of a (y, psi) grid; detect and refine the jumps along y.
 
     ``prange`` runs over psi, so the result does not depend on the number of threads. Each
-    column is solved outwards from its node nearest y = 0, first towards +y, then from there
-    towards -y, each pose warm-started from the one before: where a pose has two rigid
-    solutions (roll and height) the column keeps the one reached from the centred wheelset,
-    and a symmetric pair gives a symmetric table. Without
+    column is solved outwards from its node nearest ``y_centred`` (the centred wheel's y [m]),
+    first towards +y, then from there towards -y, each pose warm-started from the last two
+    solved ones: where a pose has two rigid solutions (roll and height) the column keeps the
+    one reached from the centred wheelset, and on a grid symmetric about a node at the centre
+    a symmetric pair gives a symmetric table. Without
     ``solve_roll`` the roll is ``fixed_roll`` [rad]; ``n_sides`` (1 or 2) as in
     :func:`solve_pose` (with 1, the right side's outputs are left as they are).
 
@@ -912,7 +913,8 @@ def scan_table(
     ``out_pose`` (ny, npsi) roll, ``out_axle`` (ny, npsi, 2) axle heights, ``out_active``
     (ny, npsi, 2) touching label, ``out_overflow``/``out_status`` (ny, npsi), ``out_jumps``
     (npsi, 2, j_max, N_JUMP_FIELDS): the ``J_*`` fields; ``out_njumps`` (npsi, 2) the number
-    of jumps found (more than ``j_max`` are counted but not stored).
+    of jumps found (at most one per y-cell: ``j_max = ny - 1`` holds them all; more than
+    ``j_max`` would be counted but not stored).
     """
     ny, npsi = y_grid.size, psi_grid.size
     j_max = out_jumps.shape[2]
@@ -926,17 +928,17 @@ def scan_table(
         phi_prev = 0.0
         phi_prev2 = 0.0
         solved = 0  # poses solved so far on this pass: the warm start extrapolates from the last two
-        centre = int(np.argmin(np.abs(y_grid)))
+        centre = int(np.argmin(np.abs(y_grid - y_centred)))
         centre_t = np.zeros((2, k_max))
         centre_present = np.zeros((2, k_max), dtype=np.bool_)
         centre_phi, centre_solved = 0.0, 0
         for m in range(ny):
             if m < ny - centre:  # centre, centre + 1, ..., ny - 1
                 iy = centre + m
-                before = max(iy - 1, centre)
+                iy_from = max(iy - 1, centre)
             else:  # centre - 1, ..., 0: again from the centre's state
                 iy = ny - 1 - m
-                before = iy + 1
+                iy_from = iy + 1
                 if iy == centre - 1:
                     last_t[:, :] = centre_t
                     present[:, :] = centre_present
@@ -951,8 +953,9 @@ def scan_table(
             )  # fmt: skip
             # Where the roll itself jumps the extrapolated guess can be far off: then start again
             # from the last solved roll, and from a level wheelset.
-            for retry in (phi_prev, 0.0):
-                if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess:
+            for attempt in range(2):
+                retry = phi_prev if attempt == 0 else 0.0
+                if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess or (attempt == 1 and phi_prev == 0.0):
                     continue
                 phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
                     wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, retry, solve_roll,
@@ -969,7 +972,7 @@ def scan_table(
             for side in range(n_sides):
                 n = ncand[side]
                 _assign_labels(
-                    wheel, wcount, rail, rstart, rstep, rcount, psi, y_grid[before], out_pose[before, ip], y_grid[iy],
+                    wheel, wcount, rail, rstart, rstep, rcount, psi, y_grid[iy_from], out_pose[iy_from, ip], y_grid[iy],
                     phi, side, cand, n, last_t, present, labels, k_max, jump_tol,
                 )  # fmt: skip
                 out_active[iy, ip, side] = -1
@@ -989,7 +992,7 @@ def scan_table(
             if iy == centre:
                 centre_t[:, :] = last_t
                 centre_present[:, :] = present
-                centre_phi, centre_solved = phi_prev, min(solved, 1)
+                centre_phi, centre_solved = phi_prev, solved
         for side in range(n_sides):
             count = 0
             for iy in range(1, ny):
@@ -997,7 +1000,7 @@ def scan_table(
                 if a < 0 or b < 0 or a == b:
                     continue
                 if count >= j_max:
-                    count += 1  # counted, not stored: the caller reports the overflow
+                    count += 1  # counted, not stored (the caller gives room for one a y-cell)
                     continue
                 y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
                 phi_lo, phi_hi = out_pose[iy - 1, ip], out_pose[iy, ip]

@@ -44,11 +44,13 @@ def test_inspect_says_where_the_conicity_includes_flange_contact(table_path, tmp
 
 
 def test_inspect_plots_the_table_at_a_yaw_angle(table_path, tmp_path, capsys):
-    assert main(["inspect", str(table_path), "--plot", str(tmp_path / "table.png")]) == 0
+    assert main(["inspect", str(table_path), "--plot", str(tmp_path / "table.png"), "--psi", "10"]) == 0
     assert (tmp_path / "table.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert (tmp_path / "table.png").stat().st_size > 30_000
     assert main(["inspect", str(table_path), "--plot", str(tmp_path / "other.png"), "--psi", "3"]) == 2
     assert "--psi 3: " in capsys.readouterr().err and not (tmp_path / "other.png").exists()
+    assert main(["inspect", str(table_path), "--psi", "10"]) == 2  # a yaw angle without a plot
+    assert "give --plot PNG too" in capsys.readouterr().err
 
 
 def test_jumps_lists_both_sides(table_path, capsys):

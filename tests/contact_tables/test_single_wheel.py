@@ -136,6 +136,19 @@ def test_single_wheel_table_round_trip_and_refusals(tmp_path):
         ct.build_single_wheel_table(ASSEMBLY, [0.0], [0.0], [0.0], side="middle")
 
 
+def test_roll_layers_with_different_jump_counts_share_one_jump_dimension():
+    # The measured wheel of car 7216 (../shared/profiles) jumps a different number of times at
+    # each roll angle; the layers are padded to the most: labels -1 (int32), positions NaN.
+    assembly = ct.Assembly(wheel="measured-wheel-car7216", rail="60E1", inclination=1 / 40)
+    wheel = ct.build_single_wheel_table(assembly, psi=[0.0], phi=[-0.01, 0.0, 0.01], progress=False)
+    before = wheel["jump_candidate_before"]
+    counts = (before >= 0).sum("jump").values.ravel()
+    assert len(set(counts)) > 1 and wheel.sizes["jump"] == counts.max()
+    assert before.dtype == np.int32 and wheel["jump_branch_ends"].dtype == np.int32
+    padding = np.isnan(wheel["jump_y"].values)
+    assert padding.any() and (before.values[padding] == -1).all() and (before.values[~padding] >= 0).all()
+
+
 def test_cli_builds_and_inspects_a_single_wheel_table(tmp_path, capsys):
     path = tmp_path / "wheel.nc"
     code = main(["build", "--wheel", "S1002", "--rail", "60E1", "--single-wheel", "--y", "-8:8:0.5", "--psi", "0:0:1",

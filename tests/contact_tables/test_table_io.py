@@ -227,7 +227,7 @@ def test_a_roll_jump_is_solved_again_from_the_last_solved_roll():
     # flange and the roll jumps by 0.011 rad. The guess extrapolated across the jump finds no
     # contact at 1.9 mm; solved again from the last solved roll, every pose is solved, and each
     # is a solution that a search started from its roll returns. (A failed pose once also
-    # steered the next one's guess: scanned from y = -12 mm, 3104 of the 6025 poses of the
+    # steered the next one's guess: scanned from y = -12 mm, 3266 of the 6025 poses of the
     # default grid failed.)
     assembly = ct.Assembly(wheel="wear-simulation-wheel-288", rail="wear-simulation-rail-288", inclination=0)
     y = np.round(np.arange(-25, 26) * 1e-4, 12)

@@ -83,7 +83,8 @@ def test_critical_speed_command(config, tmp_path, capsys):
 
 
 def test_critical_speed_command_says_what_to_change_when_a_ramp_finds_none(config, capsys):
-    # From 45 to 40 m/s, below this bogie's nonlinear critical speed (51 m/s, docs/simulation.md).
+    # From 45 to 40 m/s, below this bogie's nonlinear critical speed (51.20 m/s on a 0.2 mm table:
+    # docs/simulation.md, "Table spacing and small motions").
     ramp_below = CONFIG.replace("start_speed = 60.0", "start_speed = 45.0").replace(
         "end_speed = 50.0", "end_speed = 40.0"
     )

@@ -98,8 +98,8 @@ def test_nadal_formula_matches_the_reference_table():
 def test_nadal_limit_takes_the_steepest_touching_contact():
     # The measured wheel of car 7216 (../shared/profiles) on 60E1 1:40: at psi = -17.5 mrad a
     # gap minimum that does not touch (7.7 mm away) faces the rail's near-vertical side at
-    # 88.6 degrees. The flange angle is that of the steepest touching contact, 70.7 degrees:
-    # Nadal's limit 1.38 at mu = 0.3, not 3.05.
+    # 88.6 degrees. The flange angle is that of the steepest touching contact, 69.1 degrees on
+    # these three psi columns: Nadal's limit 1.30 at mu = 0.3, not 3.05.
     assembly = ct.Assembly(wheel="measured-wheel-car7216", rail="60E1", inclination=1 / 40)
     dataset = ct.build_table(assembly, psi=[-0.0175, 0.0, 0.0175], progress=False)
     angle = dataset["contact_angle"].values  # (y, psi, side, candidate)
@@ -107,4 +107,5 @@ def test_nadal_limit_takes_the_steepest_touching_contact():
     flange_angles = ContactTable.from_dataset(dataset).flange_angles()
     np.testing.assert_array_equal(flange_angles, np.nanmax(touching, axis=(0, 1)))
     assert dataset.attrs["max_contact_angle"] == flange_angles.max()  # the table's headline says the same
-    assert math.degrees(np.nanmax(angle)) > 88.0 > 71.0 > math.degrees(flange_angles.max())
+    assert math.degrees(np.nanmax(angle)) > 88.5
+    assert math.degrees(flange_angles.max()) == pytest.approx(69.11, abs=0.01)
