@@ -1000,7 +1000,7 @@ def scan_table(
                 if a < 0 or b < 0 or a == b:
                     continue
                 if count >= j_max:
-                    count += 1  # counted, not stored (the caller gives room for one a y-cell)
+                    count += 1  # counted, not stored (the caller gives room for one per y-cell)
                     continue
                 y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
                 phi_lo, phi_hi = out_pose[iy - 1, ip], out_pose[iy, ip]

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
+import contact_tables
 from dynamics.cli import main
 from dynamics.config import load_config, simulate_options
 from dynamics.errors import ConfigError
@@ -73,6 +74,13 @@ def test_simulate_writes_a_result_and_a_plot(config, tmp_path, capsys):
     assert len(list((tmp_path / "cache").glob("*.nc"))) == 1  # the table was built once and cached
     load_config(config)  # a second load reuses it
     assert len(list((tmp_path / "cache").glob("*.nc"))) == 1
+
+
+def test_a_table_cached_by_other_building_code_is_built_again(config, tmp_path, monkeypatch):
+    load_config(config, progress=False)
+    monkeypatch.setattr(contact_tables, "builder_fingerprint", lambda: "code changed")
+    load_config(config, progress=False)
+    assert len(list((tmp_path / "cache").glob("*.nc"))) == 2
 
 
 def test_critical_speed_command(config, tmp_path, capsys):
