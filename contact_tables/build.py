@@ -357,10 +357,9 @@ def max_touching_angle(table: xr.Dataset) -> float:
     A candidate that does not touch does not count: it can face the rail's near-vertical side
     far away (88.6 degrees on the measured wheel of car 7216, 7.7 mm from touching).
     """
-    active = table["active"].values
-    angle = table["contact_angle"].transpose(*table["active"].dims, "candidate").values
-    touching = np.take_along_axis(angle, np.clip(active, 0, None)[..., None], axis=-1)[..., 0][active >= 0]
-    return float(np.nanmax(touching)) if np.isfinite(touching).any() else float("nan")
+    from .plots import touching
+
+    return float(touching(table, "contact_angle").max())  # NaN where no pose touches
 
 
 @functools.cache

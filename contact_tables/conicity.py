@@ -181,8 +181,7 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
     extra_y, extra_dr = [], []
     for y_jump, radius_of in _jump_events(column):
         for offset, half in ((-0.5e-6, 0), (0.5e-6, 1)):
-            at = {side: radius_of.get(side, (None, None))[half] for side in ("left", "right")}
-            left, right = (float(np.interp(y_jump, y, radii[side])) if at[side] is None else at[side]
+            left, right = (radius_of[side][half] if side in radius_of else float(np.interp(y_jump, y, radii[side]))
                            for side in ("left", "right"))  # fmt: skip
             extra_y.append(y_jump + offset)
             extra_dr.append(left - right)

@@ -207,8 +207,7 @@ class ContactTable:
         gaps = np.where(self.valid > 0, self.fields[..., FIELDS.index("gap")], np.inf)
         touching = np.argmin(gaps, axis=-1)[..., None]
         angles = np.take_along_axis(self.fields[..., FIELDS.index("contact_angle")], touching, axis=-1)[..., 0]
-        solved = np.isfinite(np.take_along_axis(gaps, touching, axis=-1)[..., 0])
-        return np.where(solved, angles, -np.inf).max(axis=(0, 1))
+        return np.where(np.isfinite(gaps.min(axis=-1)), angles, -np.inf).max(axis=(0, 1))
 
     def kernel_args(self) -> tuple:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""
