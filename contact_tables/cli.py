@@ -57,7 +57,8 @@ def _fraction(text: str) -> float | str:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number, a fraction like 1/40, or as-given") from None
 
 
-def _range(text: str, scale: float, label: str) -> np.ndarray:
+def parse_range(text: str, scale: float, label: str) -> np.ndarray:
+    """The grid of a ``MIN:MAX:STEP`` option ``--label`` (inclusive), times ``scale`` (to SI units)."""
     try:
         low, high, step = (float(part) for part in text.split(":"))
     except ValueError:
@@ -83,7 +84,7 @@ def _grid_from_table(entry, name: str) -> np.ndarray:
 def _axis(option: str | None, grid: dict, name: str, default: np.ndarray) -> np.ndarray:
     """A grid axis from its command-line option (mm or mrad), else the spec's ``[grid]``, else the default."""
     if option:
-        return _range(option, 1e-3, name)
+        return parse_range(option, 1e-3, name)
     return _grid_from_table(grid[name], name) if name in grid else default
 
 

@@ -4,11 +4,13 @@
 without ever crossing a contact jump; :func:`simulate` runs a wheelset or bogie model
 (:mod:`dynamics.vehicle`) on a :class:`Track`; :func:`linear_stability` gives eigenvalues
 against speed; :func:`sweep` runs an analysis over a grid of speeds, tables and parameters
-on dask. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
+on dask; :func:`quasi_static` holds a wheelset at a series of lateral displacements and
+gives its contact forces and Y/Q. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
 """
 
 from . import vehicle as presets
 from .errors import OutOfTableRangeError, TableMismatchError
+from .quasi_static import quasi_static
 from .simulate import simulate, write_result
 from .stability import critical_speed, jacobian, least_damping, limit_cycle_amplitudes, linear_stability
 from .sweep import sweep
@@ -22,6 +24,7 @@ __all__ = [
     "OutOfTableRangeError",
     "TableMismatchError",
     "simulate",
+    "quasi_static",
     "write_result",
     "jacobian",
     "least_damping",

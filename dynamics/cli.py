@@ -58,6 +58,18 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     critical.add_argument("--no-progress", action="store_true", help="no progress bars")
     critical.set_defaults(handler=_critical_speed, runner=_run_simulation)
 
+    quasi = subparsers.add_parser(
+        "quasi-static", help="a wheelset's contact forces and Y/Q against lateral displacement (config: TOML)"
+    )
+    quasi.add_argument("config", type=Path, help="run configuration (its vehicle, contact and [run] speed)")
+    quasi.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default: the table's range, 0.02 mm)")
+    quasi.add_argument("--yaw", type=float, default=0.0, help="yaw angle (angle of attack) in mrad (default 0)")
+    quasi.add_argument("--speed", type=float, help="forward speed in m/s (default: the config's [run] speed, or 20)")
+    quasi.add_argument("-o", "--output", type=Path, help="NetCDF of the results to write (atomically)")
+    quasi.add_argument("--plot", type=Path, metavar="PNG", help="plot normal forces and Y/Q against y")
+    quasi.add_argument("--no-progress", action="store_true", help="no progress bars")
+    quasi.set_defaults(handler=_quasi_static, runner=_run_simulation)
+
     sweep = subparsers.add_parser("sweep", help="an analysis over speeds x tables x parameters on dask (config: TOML)")
     sweep.add_argument("config", type=Path, help="a run configuration with a [sweep] section")
     sweep.add_argument("-o", "--output", type=Path, required=True, help="NetCDF of the results (atomically)")
@@ -118,6 +130,8 @@ def _simulate(args: argparse.Namespace) -> int:
     write_result(result, args.output)
     print(f"wrote {args.output}: {result.sizes['time']} rows, {float(result['time'][-1]):.2f} s simulated, "
           f"event: {result.attrs['event']}")  # fmt: skip
+    if result.attrs["event_detail"]:
+        print(f"left the contact table: {result.attrs['event_detail']}")
     for w in result["wheelset"].values:
         one = result.sel(wheelset=w)
         print(f"wheelset {w}: max |y| {float(np.abs(one['lateral_displacement']).max()) * 1e3:.2f} mm, "
@@ -126,6 +140,49 @@ def _simulate(args: argparse.Namespace) -> int:
               f"{float(one['dissipated_power'].sum('side').mean()) / 1e3:.2f} kW")  # fmt: skip
     if args.plot:
         _save_figure(plots.simulation_figure(result), args.plot)
+    return 0
+
+
+def _quasi_static(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from . import plots
+    from .config import load_config
+    from .quasi_static import quasi_static
+    from .simulate import write_result
+
+    config = load_config(args.config, progress=not args.no_progress)
+    table = config.vehicle.table
+    if args.y is None:
+        ys = np.arange(table.y[0], table.y[-1] + 1e-9, 2e-5)
+    else:
+        ys = tables_cli.parse_range(args.y, 1e-3, "y")
+    speed = args.speed if args.speed is not None else float(config.run.get("speed", 20.0))
+    result = quasi_static(config.vehicle, ys, args.yaw * 1e-3, speed=speed, creep=config.creep,
+                          friction=config.friction)  # fmt: skip
+    result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail quasi-static')} ({args.config})"
+    print(f"quasi-static contact of the first wheelset at yaw {args.yaw:g} mrad, {speed:g} m/s, "
+          f"y from {ys[0] * 1e3:g} to {ys[-1] * 1e3:g} mm ({ys.size} poses)")  # fmt: skip
+    for side, into_its_rail in (("left", args.yaw > 0), ("right", args.yaw < 0)):
+        one = result.sel(side=side)
+        ratio = one["y_over_q"].values
+        peak = int(np.nanargmax(ratio))
+        summary = f"{side} wheel: max Y/Q {ratio[peak]:.3f} at y = {ys[peak] * 1e3:.2f} mm; "
+        flanging = np.flatnonzero(one["flange_contact"].values)
+        if flanging.size == 0:
+            print(summary + "no flange contact in this range")
+            continue
+        summary += (f"flange contact from y = {ys[flanging[0]] * 1e3:.2f} to {ys[flanging[-1]] * 1e3:.2f} mm, "
+                    f"Nadal's limit {float(np.nanmax(one['nadal_limit'])):.3f}")  # fmt: skip
+        if args.yaw != 0 and not into_its_rail:
+            summary += (" (yawed away from its rail: the creep force pushes the flange down, so a Y/Q above the "
+                        "limit is no climb)")  # fmt: skip
+        print(summary)
+    if args.output:
+        write_result(result, args.output)
+        print(f"wrote {args.output}")
+    if args.plot:
+        _save_figure(plots.quasi_static_figure(result), args.plot)
     return 0
 
 

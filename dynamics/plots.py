@@ -20,6 +20,7 @@ __all__ = [
     "critical_speed_figure",
     "comparison_figures",
     "sweep_figure",
+    "quasi_static_figure",
 ]
 
 
@@ -219,5 +220,37 @@ def sweep_figure(sweep: xr.Dataset):
         ax.set_xlabel(sweep.attrs["parameter"])
         ax.grid(alpha=0.3)
     figure.suptitle(f"articulated bogie at {sweep.attrs['speed']:g} m/s: straight-track behaviour")
+    figure.tight_layout()
+    return figure
+
+
+def quasi_static_figure(result: xr.Dataset):
+    """A figure of :func:`dynamics.quasi_static.quasi_static`: each contact's normal force, and Y/Q with Nadal's limit.
+
+    Against the wheelset's lateral displacement: the upper panel shows how each wheel's load
+    passes between its contacts (tread, flange root, flange), the lower one each wheel's Y/Q
+    and, while it flanges, Nadal's limit.
+    """
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
+    y = result["y"] * 1e3
+    for side, style in (("left", "-"), ("right", "--")):
+        one = result.sel(side=side)
+        for k in result["candidate"].values:
+            normal = one["normal_force"].sel(candidate=k)
+            if float(normal.max()) > 0.0:
+                axes[0].plot(y, normal / 1e3, style, label=f"{side}, candidate {k}")
+        line = axes[1].plot(y, one["y_over_q"], style, label=f"Y/Q {side}")
+        axes[1].plot(y, one["nadal_limit"], ":", color=line[0].get_color(), label=f"Nadal's limit {side}")
+    axes[0].set_ylabel("normal force [kN]")
+    axes[1].set_ylabel("Y/Q [1]")
+    axes[1].set_xlabel("lateral displacement of the wheelset [mm]")
+    for ax in axes:
+        ax.legend(loc="upper left", fontsize="small")
+        ax.grid(alpha=0.3)
+    attrs = result.attrs
+    figure.suptitle(f"{attrs['vehicle']}, {attrs['table']}: yaw {attrs['yaw_angle'] * 1e3:g} mrad, "
+                    f"{attrs['speed']:g} m/s, {attrs['creep_law']} creep, mu = {attrs['friction']:g}")  # fmt: skip
     figure.tight_layout()
     return figure

@@ -91,7 +91,8 @@ _RATE_SCALE = 30.0
 #: its error unit (0.1 um, 0.1 urad, 3 um s-1 ...): far below the table's 0.1 mm cells. [1]
 _JACOBIAN_PERTURBATION = 1e-7
 
-_UNITS = {
+#: Units and long names of the per-candidate and per-wheel variables a run records.
+RECORD_UNITS = {
     "normal_force": ("N", "normal force"),
     "creep_force_x": ("N", "longitudinal creep force"),
     "creep_force_y": ("N", "lateral creep force (contact plane)"),
@@ -199,22 +200,34 @@ def substep_map(vehicle: Vehicle, speed: float, dt: float, creep: str = "polach"
     return substeps, float(vehicle.table.y[0]), _SUBSTEP_BIN
 
 
+def quasi_static_rows(
+    vehicle: Vehicle, ys: np.ndarray, yaw: float = 0.0, speed: float = 50.0, creep: str = "polach",
+    friction: float = 0.3,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:  # fmt: skip
+    """The first wheelset's contact at rest at each lateral displacement ``ys`` [m], yaw ``yaw`` [rad].
+
+    The wheelset at rest relative to the frame moving at ``speed`` [m s-1] on straight track,
+    its wheels spinning at rolling speed (:func:`dynamics._kernels.models.quasi_static_sweep`).
+    Returns the lookup statuses (n,), the lateral contact force (n,) [N], and the candidates'
+    (n, 2, K, len(CANDIDATE_FIELDS)) and wheels' (n, 2, len(WHEEL_FIELDS)) records; NaN rows
+    where a pose is outside the table.
+    """
+    model = kernel_inputs(vehicle, Track(), creep, friction, 100.0)
+    ys = np.ascontiguousarray(ys, dtype=np.float64)
+    status = np.zeros(ys.size, dtype=np.int64)
+    force = np.empty(ys.size)
+    candidates = np.zeros((ys.size, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
+    wheels = np.zeros((ys.size, 2, len(WHEEL_FIELDS)))
+    models.quasi_static_sweep(model, ys, float(yaw), float(speed), status, force, candidates, wheels)
+    return status, force, candidates, wheels
+
+
 def lateral_contact_force(
     vehicle: Vehicle, ys: np.ndarray, yaw: float = 0.0, speed: float = 50.0, creep: str = "polach",
     friction: float = 0.3,
 ) -> np.ndarray:  # fmt: skip
-    """Quasi-static lateral contact force on the first wheelset at each lateral displacement ``ys`` [m].
-
-    The wheelset at rest relative to the moving frame at yaw ``yaw`` [rad] and ``speed``
-    [m s-1] on straight track, the spin at rolling; [N], NaN where a pose is outside the table.
-    """
-    model = kernel_inputs(vehicle, Track(), creep, friction, 100.0)
-    ys = np.ascontiguousarray(ys, dtype=np.float64)
-    force = np.empty(ys.size)
-    candidates = np.zeros((vehicle.wheelsets, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
-    wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
-    models.lateral_force_sweep(model, ys, float(yaw), float(speed), force, candidates, wheels)
-    return force
+    """Quasi-static lateral contact force on the first wheelset at each ``ys`` [m] (:func:`quasi_static_rows`). [N]"""
+    return quasi_static_rows(vehicle, ys, yaw, speed, creep, friction)[1]
 
 
 @functools.lru_cache(maxsize=64)
@@ -294,7 +307,9 @@ def simulate(
     xarray.Dataset
         Over ``time``: see the variables' ``long_name`` and ``units``; attrs ``event`` (what
         ended the run: ``"none"``, ``"left_table"``, ``"diverged"`` or ``"nadal_exceeded"``
-        with ``stop_at_nadal``), ``event_time``, ``event_distance`` and
+        with ``stop_at_nadal``), ``event_time``, ``event_distance``, ``event_detail`` (for
+        ``"left_table"``: which wheelset, the coordinate outside the table, its value and the
+        table's range; else "") and
         ``nadal_exceeded_time`` (first output row with a Y/Q above Nadal's limit, NaN if none);
         and the integration's ``integrator``, ``time_step`` (adaptive: the mean step),
         ``max_substeps``, ``evaluations`` of the right-hand side, ``steps`` and
@@ -432,8 +447,20 @@ class _Run:
             "speed": self.speed, "acceleration": self.acceleration, "integrator": integrator, "time_step": time_step,
             "max_substeps": max_substeps, "evaluations": int(self.counts[0]), "steps": int(self.counts[1]),
             "rejected_steps": int(self.counts[2]), "event": self.event, "event_time": self.event_time,
-            "nadal_exceeded_time": self.nadal_time[0],
+            "event_detail": self._event_detail(), "nadal_exceeded_time": self.nadal_time[0],
         }  # fmt: skip
+
+    def _event_detail(self) -> str:
+        """Which wheelset left its table, where and how far, from the failed lookup its scratch kept; else ""."""
+        if self.event != models.EVENT_LEFT_TABLE:
+            return ""
+        unit = "wheel pair" if self.vehicle.model == "articulated" else "wheelset"
+        for w, scratch in enumerate(self.inputs[2]):
+            y, psi, status = scratch[-1]
+            if math.isfinite(status):
+                problem = self.vehicle.table.query_problem(int(status), y, psi)
+                return f"{unit} {w} at t = {self.event_time:.3f} s: {problem}"
+        return ""
 
     def recorded(self):
         """The rows written: time, state, candidates, wheels."""
@@ -484,32 +511,19 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track)
             unit = "m s-1" if "velocity" in name else unit
             data[name] = ("time", state[:, names.index(name)], {"units": unit})
     for n, name in enumerate(CANDIDATE_FIELDS):
-        unit, long_name = _UNITS[name]
+        unit, long_name = RECORD_UNITS[name]
         data[name] = (("time", "wheelset", "side", "candidate"), candidates[..., n],
                       {"units": unit, "long_name": long_name})  # fmt: skip
     for n, name in enumerate(WHEEL_FIELDS):
-        unit, long_name = _UNITS[name]
+        unit, long_name = RECORD_UNITS[name]
         data[name] = (("time", "wheelset", "side"), wheels[..., n], {"units": unit, "long_name": long_name})
     # The derived per-wheel quantities, in NumPy (one Dataset built at the end is much faster).
-    lateral, vertical = (
-        wheels[..., WHEEL_FIELDS.index("lateral_force")],
-        wheels[..., WHEEL_FIELDS.index("vertical_force")],
-    )
-    with np.errstate(invalid="ignore", divide="ignore"):
-        ratio = np.where(vertical > 0, lateral / np.where(vertical > 0, vertical, 1.0), np.nan)
-    flanging = wheels[..., WHEEL_FIELDS.index("flange_angle")] > vehicle.flange_angle
     per_wheel = ("time", "wheelset", "side")
-    data["y_over_q"] = (per_wheel, ratio, {"units": "1", "long_name": "Y/Q"})
-    data["y_over_q_2m"] = (per_wheel, _sliding_mean(ratio, distance, 2.0),
+    checks = wheel_checks(vehicle, wheels, nadal_limits, per_wheel)
+    data["y_over_q"] = checks.pop("y_over_q")
+    data["y_over_q_2m"] = (per_wheel, _sliding_mean(data["y_over_q"][1], distance, 2.0),
                            {"units": "1", "long_name": "Y/Q, sliding mean over 2 m of track"})  # fmt: skip
-    data["nadal_limit"] = (per_wheel, np.where(flanging, np.asarray(nadal_limits)[None, None, :], np.nan), {
-        "units": "1",
-        "long_name": "Nadal's Y/Q limit at the wheel's flange angle while it flanges (NaN without flange contact)",
-    })  # fmt: skip
-    data["flange_contact"] = (per_wheel, flanging,
-                              {"long_name": f"a loaded contact steeper than {vehicle.flange_angle} rad"})  # fmt: skip
-    shift = {"units": "N", "long_name": "track-shift force sum Y, + pushes to the left"}
-    data["track_shift_force"] = (("time", "wheelset"), lateral[..., 0] - lateral[..., 1], shift)
+    data.update(checks)
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
         model=vehicle.model,
@@ -525,11 +539,37 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track)
         event=EVENTS[run["event"]],
         event_time=event_time,
         event_distance=speed * event_time + 0.5 * acceleration * event_time**2,
+        event_detail=run["event_detail"],
         nadal_exceeded_time=run["nadal_exceeded_time"],
         table=vehicle.table.attrs.get("title", ""),
         conventions="docs/conventions.md (track frame, signs)",
     )
     return ds
+
+
+def wheel_checks(vehicle: Vehicle, wheels: np.ndarray, nadal_limits, dims: tuple[str, ...]) -> dict:
+    """Y/Q, Nadal's limit while flanging, flange contact and the track-shift force of wheel records.
+
+    ``wheels`` (..., 2, len(WHEEL_FIELDS)) over ``dims`` (its leading dimensions, ending in
+    ``"side"``); ``nadal_limits`` per side. Returns xarray variable tuples by name.
+    """
+    lateral, vertical = (
+        wheels[..., WHEEL_FIELDS.index("lateral_force")],
+        wheels[..., WHEEL_FIELDS.index("vertical_force")],
+    )
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(vertical > 0, lateral / np.where(vertical > 0, vertical, 1.0), np.nan)
+    flanging = wheels[..., WHEEL_FIELDS.index("flange_angle")] > vehicle.flange_angle
+    shift = {"units": "N", "long_name": "track-shift force sum Y, + pushes to the left"}
+    return {
+        "y_over_q": (dims, ratio, {"units": "1", "long_name": "Y/Q"}),
+        "nadal_limit": (dims, np.where(flanging, np.asarray(nadal_limits), np.nan), {
+            "units": "1",
+            "long_name": "Nadal's Y/Q limit at the wheel's flange angle while it flanges (NaN without flange contact)",
+        }),
+        "flange_contact": (dims, flanging, {"long_name": f"a loaded contact steeper than {vehicle.flange_angle} rad"}),
+        "track_shift_force": (dims[:-1], lateral[..., 0] - lateral[..., 1], shift),
+    }  # fmt: skip
 
 
 def _sliding_mean(values: np.ndarray, distance: np.ndarray, window: float) -> np.ndarray:

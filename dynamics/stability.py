@@ -175,13 +175,16 @@ def critical_speed(
                            initial={"lateral_displacement": disturbance}, integrator=integrator,
                            progress=False)  # fmt: skip
         if settled.attrs["event"] != "none":
-            raise RuntimeError(f"the run at {start_speed} m/s ended with {settled.attrs['event']}: start lower")
+            raise RuntimeError(
+                f"the run at {start_speed} m/s ended with {settled.attrs['event']}{_detail(settled)}: start lower"
+            )
         state = _final_state(vehicle, settled.isel(time=-1))
         ramp = simulate(vehicle, speed=start_speed, duration=(start_speed - end_speed) / rate, creep=creep,
                         friction=friction, acceleration=-rate, initial=state, integrator=integrator,
                         progress=progress)  # fmt: skip
         if ramp.attrs["event"] != "none":
-            raise RuntimeError(f"the speed ramp ended with {ramp.attrs['event']} at t = {ramp.attrs['event_time']} s")
+            event, time = ramp.attrs["event"], ramp.attrs["event_time"]
+            raise RuntimeError(f"the speed ramp ended with {event} at t = {time:.3f} s{_detail(ramp)}")
         speeds, amplitudes = limit_cycle_amplitudes(ramp)
         above = np.flatnonzero(amplitudes >= threshold)
         if above.size == 0:
@@ -229,3 +232,9 @@ def _final_state(vehicle: Vehicle, row: xr.Dataset) -> dict:
         elif base in row.data_vars:  # the bogie's wheelsets: name_0, name_1
             state[name] = float(row[base].isel(wheelset=int(index)))
     return state
+
+
+def _detail(result: xr.Dataset) -> str:
+    """``" (detail)"`` of the event that ended a run (which wheelset left its table, where), or ""."""
+    detail = result.attrs.get("event_detail", "")
+    return f" ({detail})" if detail else ""

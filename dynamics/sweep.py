@@ -8,7 +8,8 @@ part on straight track, > 0 grows), ``"critical_speed"`` (the nonlinear critical
 speed ramp over the speeds' range and the linear one, per table and parameters) and
 ``"simulate"`` (a run over the given track: the
 leading wheelset's largest lateral displacement, the largest Y/Q, the mean dissipated power,
-the time share flanging and the event that ended it).
+the time share flanging, the event that ended it and, for ``"left_table"``, which wheelset
+left by which coordinate).
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from .vehicle import Vehicle
 
 __all__ = ["sweep", "ANALYSES"]
 
-#: Analyses and the results each gives per grid point, with units.
+#: Analyses and the results each gives per grid point, with units ("": a text, no unit).
 ANALYSES = {
     "least_damping": {"least_damping": "s-1"},
     "critical_speed": {"nonlinear_critical_speed": "m s-1", "linear_critical_speed": "m s-1"},
@@ -38,6 +39,7 @@ ANALYSES = {
         "mean_dissipated_power": "W",
         "flange_time_fraction": "1",
         "event": "",
+        "event_detail": "",
     },  # fmt: skip
 }
 
@@ -64,6 +66,7 @@ def _point(vehicle: Vehicle, track: Track | None, speed: float, analysis: str, o
         "mean_dissipated_power": float(result["dissipated_power"].sum(("wheelset", "side")).mean()),
         "flange_time_fraction": float(result["flange_contact"].any(("wheelset", "side")).mean()),
         "event": str(result.attrs["event"]),
+        "event_detail": str(result.attrs["event_detail"]),
     }
 
 
@@ -159,7 +162,7 @@ def sweep(
     data = {}
     dims = ("speed", "table", *names) if per_speed else ("table", *names)
     for name, units in ANALYSES[analysis].items():
-        values = np.empty(shape, dtype=object if name == "event" else float)
+        values = np.empty(shape, dtype=object if name.startswith("event") else float)
         for index, result in results.items():
             values[index] = result[name]
         data[name] = (dims, values if per_speed else values[0], {"units": units} if units else {})

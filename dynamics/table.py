@@ -213,28 +213,36 @@ class ContactTable:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""
         return self.y, self.psi, self.fields, self.valid, self.pose, self.jumps, self.njumps, self.flags
 
-    def _raise(self, status: int, y: float, psi: float) -> None:
+    def query_problem(self, status: int, y: float, psi: float) -> str:
+        """Why a lookup at ``(y [m], psi [rad])`` returned ``status`` (not ``OK``), and what to do, in words."""
         if status == interp.NOT_FINITE:
-            raise OutOfTableRangeError(f"contact table query y={y!r} m, psi={psi!r} rad is not finite")
+            return f"contact table query y={y!r} m, psi={psi!r} rad is not finite"
         if status in _STATUS_TEXT:
             name = _STATUS_TEXT[status]
             grid = self.y if name == "y" else self.psi
             value = y if name == "y" else psi
-            unit, scale = ("mm", 1e3) if name == "y" else ("mrad", 1e3)
+            unit, small_unit = ("mm", "um") if name == "y" else ("mrad", "urad")
+            excess = grid[0] - value if value < grid[0] else value - grid[-1]
             cause = (
                 "the wheel has climbed the flange, or the table is too narrow"
                 if name == "y"
                 else "the wheelset yaws more than the table covers"
             )
-            raise OutOfTableRangeError(
-                f"{name} = {value * scale:.4f} {unit} is outside the contact table's range "
-                f"[{grid[0] * scale:.4f}, {grid[-1] * scale:.4f}] {unit}: {cause}; rebuild it with a wider --{name}"
+            return (
+                f"{name} = {value * 1e3:.4f} {unit} is {excess * 1e6:.4g} {small_unit} outside the contact table's "
+                f"range [{grid[0] * 1e3:.4f}, {grid[-1] * 1e3:.4f}] {unit}: {cause}; rebuild it with a wider --{name} "
+                f"(in a simulation config: [contact.grid] {name})"
             )
         if status == interp.NO_BRANCH:
-            raise OutOfTableRangeError(
+            return (
                 f"no contact candidate on one side at y = {y * 1e3:.4f} mm, psi = {psi * 1e3:.4f} mrad "
                 "(the table has no contact there)"
             )
+        raise ValueError(f"lookup status {status!r} is not a failure")
+
+    def _raise(self, status: int, y: float, psi: float) -> None:
+        if status != interp.OK:
+            raise OutOfTableRangeError(self.query_problem(status, y, psi))
 
     def lookup(self, y: float, psi: float = 0.0) -> dict:
         """Interpolate every candidate of both sides at ``(y, psi)``.

@@ -53,7 +53,7 @@ from . import interp
 from ._jit import jit, jit_borrowing
 from .contact import axle_direction
 from .online import contact_at
-from .wheelset_forces import new_scratch, wheel_forces, wheelset_forces
+from .wheelset_forces import new_scratch, record_failed_query, wheel_forces, wheelset_forces
 
 GRAVITY = 9.80665  # [m s-2]
 
@@ -360,9 +360,10 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
                 track, track_start, track_step, s_w, speed, y_centre, relative_yaw + steer, vy_centre
             )
             work = scratch[w]
-            fields, valid, active, pose, lookup_work, per_candidate = work
+            fields, valid, active, pose, lookup_work, per_candidate, failed_query = work
             status = contact_at(sources[w], y_w, psi_w, fields, valid, active, pose, lookup_work)
             if status != interp.OK:
+                record_failed_query(failed_query, y_w, psi_w, status)
                 return EVENT_LEFT_TABLE
             n_pose = interp.N_POSE
             psi_rate = rate_f + steer_rate
@@ -574,10 +575,13 @@ def jacobian(model, x0, speed, step, out, out_candidates, out_wheels):
 
 
 @jit
-def lateral_force_sweep(model, ys, psi, speed, out, out_candidates, out_wheels):
-    """Lateral contact force on the first wheelset at each ``ys`` (yaw ``psi``), into ``out`` [N].
+def quasi_static_sweep(model, ys, psi, speed, out_status, out_lateral, out_candidates, out_wheels):
+    """The first wheelset's contact at each lateral displacement ``ys`` [m], yaw ``psi`` [rad].
 
-    NaN where the pose is outside the table.
+    The wheelset at rest relative to the frame moving at ``speed`` [m s-1] on straight track,
+    its wheels spinning at rolling speed. Row ``q`` of ``out_status`` (the lookup's status),
+    ``out_lateral`` (the lateral contact force [N]), ``out_candidates`` (n, 2, K, NC) and
+    ``out_wheels`` (n, 2, NW), as a simulation records them; NaN where the status is not OK.
     """
     p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
     x = np.zeros(N_WHEELSET)
@@ -585,9 +589,13 @@ def lateral_force_sweep(model, ys, psi, speed, out, out_candidates, out_wheels):
         x[WS_Y], x[WS_PSI] = ys[q], psi
         status, lateral, _, _, _, _, _ = wheelset_contact(
             p, sources[0], scratch[0], law, track, track_start, track_step, x, 0, 50.0, speed, 0.0, 0.0,
-            out_candidates[0], out_wheels[0],
+            out_candidates[q], out_wheels[q],
         )  # fmt: skip
-        out[q] = lateral if status == interp.OK else np.nan
+        out_status[q] = status
+        out_lateral[q] = lateral if status == interp.OK else np.nan
+        if status != interp.OK:
+            out_candidates[q] = np.nan
+            out_wheels[q] = np.nan
 
 
-__all__ = ["ModelParameters", "right_hand_side", "jacobian", "lateral_force_sweep", "new_scratch", "state_names"]
+__all__ = ["ModelParameters", "right_hand_side", "jacobian", "quasi_static_sweep", "new_scratch", "state_names"]

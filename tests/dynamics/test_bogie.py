@@ -6,6 +6,8 @@ reported in the issue note; the tests check what must hold whatever the figures 
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -91,6 +93,13 @@ def test_leaving_the_table_stops_the_run_and_keeps_the_results(bogie, tmp_path):
     assert result.attrs["event"] == "left_table"
     assert 0.0 <= result.attrs["event_time"] < 2.0
     assert result.sizes["time"] >= 1 and np.isfinite(result["lateral_displacement"]).all()
+    # It says which wheelset left by which coordinate, how far, and the table's range.
+    detail = result.attrs["event_detail"]
+    top = bogie.table.y[-1] * 1e3
+    assert detail.startswith(f"wheelset 0 at t = {result.attrs['event_time']:.3f} s: y = ")
+    assert f"outside the contact table's range [{-top:.4f}, {top:.4f}] mm" in detail
+    value, excess = re.search(r"y = (-?[\d.]+) mm is ([\d.]+) um outside", detail).groups()
+    assert float(value) >= top and float(excess) > 0.0
     path = dynamics.write_result(result, tmp_path / "run.nc")
     assert path.exists() and not list(tmp_path.glob(".*.tmp"))
 

@@ -97,7 +97,7 @@ def test_the_linearised_wheelset_has_the_gyroscopic_couplings(table):
     vy, vpsi = names.index("lateral_velocity"), names.index("yaw_rate")
     p = vehicles[0].kernel_parameters(0.3)
     extra = parameters.wheelset_spin_inertia * SPEED / p.rolling_radius
-    _, _, (fields, _, active, pose, _, _), _ = _forces(table, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+    _, _, (fields, _, active, pose, _, _, _), _ = _forces(table, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     angle = fields[0, active[0], interp.FIELDS.index("contact_angle")]
     change = matrices[1] - matrices[0]
     assert change[vpsi, vy] == pytest.approx(-extra * pose[interp.N_POSE] / p.wheelset_yaw_inertia, rel=1e-4)

@@ -168,7 +168,7 @@ def test_the_tread_branch_agrees_with_the_direct_search():
 
 
 def test_out_of_range_and_nan_raise_with_the_range(table):
-    with pytest.raises(OutOfTableRangeError, match=r"y = 12.0000 mm is outside .* \[-9.0000, 9.0000\] mm"):
+    with pytest.raises(OutOfTableRangeError, match=r"y = 12.0000 mm is 3000 um outside .* \[-9.0000, 9.0000\] mm"):
         table.lookup(0.012, 0.0)
     with pytest.raises(OutOfTableRangeError, match=r"psi = -20.0000 mrad"):
         table.touching(0.0, -0.02)

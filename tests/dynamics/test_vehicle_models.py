@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -125,6 +126,11 @@ def test_independent_wheels_show_no_kinematic_oscillation(cone_table):
     y = runs[1]["lateral_displacement"].values[:, 0]
     assert np.all(np.diff(y) <= 0.0)  # no return: not a single extremum
     assert runs[1].attrs["event"] == "left_table"
+    # It says where: by the bottom of the table's y range, some way below it.
+    detail = re.search(r"^wheelset 0 at t = .*: y = (-?[\d.]+) mm is ([\d.]+) um outside .*\[(-?[\d.]+), ",
+                       runs[1].attrs["event_detail"])  # fmt: skip
+    assert float(detail[3]) == pytest.approx(independent.table.y[0] * 1e3, abs=1e-9)
+    assert float(detail[1]) <= float(detail[3]) and float(detail[2]) > 0.0
 
 
 def test_independent_wheels_in_a_curve_roll_at_their_own_speeds(cone_table):
