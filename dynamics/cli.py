@@ -339,9 +339,24 @@ def main(argv: list[str] | None = None) -> int:
     args.command_line = " ".join(["wheelrail", *argv])
     try:
         return args.runner(args)
-    except BrokenPipeError:  # the output piped into a reader that stopped (``| head``): not an error
+    except BrokenPipeError:
+        if not _stdout_reader_gone():
+            raise  # a broken pipe elsewhere (a socket, a worker): a real error
+        # the output piped into a reader that stopped (``| head``): not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         return 0
+
+
+def _stdout_reader_gone() -> bool:
+    """True if standard output is a pipe whose reading end has closed (poll reports an error on it)."""
+    import select
+
+    try:
+        poller = select.poll()
+        poller.register(sys.stdout.fileno(), select.POLLOUT)
+        return any(events & select.POLLERR for _, events in poller.poll(0))
+    except (AttributeError, OSError, ValueError):  # no poll (Windows), or stdout is no file
+        return False
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import sys
 import textwrap
 
 import numpy as np
@@ -10,7 +12,7 @@ import pytest
 import xarray as xr
 
 import contact_tables
-from dynamics.cli import main
+from dynamics.cli import _stdout_reader_gone, main
 from dynamics.config import load_config, simulate_options
 from dynamics.errors import ConfigError
 
@@ -204,3 +206,22 @@ def test_the_integrator_and_tolerance_reach_the_run(config):
     config.write_text(CONFIG.replace("[run]\n", '[run]\nintegrator = "rk23"\ntolerance = 1e-6\n'))
     options = simulate_options(load_config(config, progress=False))
     assert options["integrator"] == "rk23" and options["tolerance"] == 1e-6
+
+
+def test_output_into_a_reader_that_stopped_ends_quietly(monkeypatch):
+    # `wheelrail profiles list | head -1`: the reader closes the pipe; that is no error.
+    read, write = os.pipe()
+    os.close(read)
+    monkeypatch.setattr(sys, "stdout", os.fdopen(write, "w", buffering=1))
+    assert main(["profiles", "list"]) == 0
+
+
+def test_only_a_broken_standard_output_counts_as_a_stopped_reader(monkeypatch):
+    # A broken pipe from anything else (a socket, a worker) stays an error: the check looks
+    # at standard output itself.
+    read, write = os.pipe()
+    with os.fdopen(read, "r") as reader, os.fdopen(write, "w") as writer:
+        monkeypatch.setattr(sys, "stdout", writer)
+        assert not _stdout_reader_gone()
+        reader.close()
+        assert _stdout_reader_gone()
