@@ -27,6 +27,7 @@ demo: $(STAMP)
 	$(BIN)/wheelrail inspect demo/car7216_60e1.nc --plot demo/car7216_60e1.png
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail simulate examples/bogie_curve.toml -o demo/bogie_curve.nc --plot demo/bogie_curve.png
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail quasi-static examples/bogie_curve.toml --yaw 10 -o demo/quasi_static.nc --plot demo/quasi_static.png
+	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail creep-curves examples/bogie_curve.toml --plot demo/creep_curves.png
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail critical-speed examples/critical_speed.toml -o demo/critical_speed.nc --plot demo/critical_speed.png
 	$(BIN)/wheelrail build --wheel S1002 --rail 60E1 --inclination 1/40 --single-wheel --psi -80:80:10 --phi -20:20:5 -o demo/s1002_60e1_single_wheel.nc
 	$(BIN)/wheelrail inspect demo/s1002_60e1_single_wheel.nc

@@ -70,6 +70,14 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     quasi.add_argument("--no-progress", action="store_true", help="no progress bars")
     quasi.set_defaults(handler=_quasi_static, runner=_run_simulation)
 
+    curves = subparsers.add_parser("creep-curves", help="every creep law's force against creepage (config: TOML)")
+    curves.add_argument("config", type=Path, help="run configuration (its table's centred contact, wheel load, mu)")
+    curves.add_argument("--laws", help="comma-separated creep laws (default all)")
+    curves.add_argument("-o", "--output", type=Path, help="NetCDF of the curves to write (atomically)")
+    curves.add_argument("--plot", type=Path, metavar="PNG", help="plot the curves")
+    curves.add_argument("--no-progress", action="store_true", help="no progress bars")
+    curves.set_defaults(handler=_creep_curves, runner=_run_simulation)
+
     sweep = subparsers.add_parser("sweep", help="an analysis over speeds x tables x parameters on dask (config: TOML)")
     sweep.add_argument("config", type=Path, help="a run configuration with a [sweep] section")
     sweep.add_argument("-o", "--output", type=Path, required=True, help="NetCDF of the results (atomically)")
@@ -183,6 +191,36 @@ def _quasi_static(args: argparse.Namespace) -> int:
         print(f"wrote {args.output}")
     if args.plot:
         _save_figure(plots.quasi_static_figure(result), args.plot)
+    return 0
+
+
+def _creep_curves(args: argparse.Namespace) -> int:
+    from . import plots
+    from .config import load_config
+    from .creep.curves import creep_curves
+    from .simulate import write_result
+
+    config = load_config(args.config, progress=not args.no_progress)
+    laws = args.laws.split(",") if args.laws else None
+    load = config.vehicle.kernel_parameters(config.friction).wheel_load
+    curves = creep_curves(config.vehicle.table, load, friction=config.friction, laws=laws)
+    attrs = curves.attrs
+    print(f"centred contact of {attrs['table']}: N = {load / 1e3:.1f} kN, mu = {config.friction:g}, "
+          f"a = {attrs['semi_axis_a'] * 1e3:.2f} mm, b = {attrs['semi_axis_b'] * 1e3:.2f} mm; "
+          "-F / (mu N) at 1 and 3 saturation creepages:")  # fmt: skip
+    mu_n = config.friction * load
+    for law in curves["law"].values:
+        figures = []
+        for direction in curves["direction"].values:
+            name = "creep_force_x" if direction == "longitudinal" else "creep_force_y"
+            at = curves[name].sel(law=law, direction=direction).interp(saturation=[1.0, 3.0])
+            figures.append(f"{direction} {-float(at[0]) / mu_n:.3f} / {-float(at[1]) / mu_n:.3f}")
+        print(f"  {law:20s} " + ", ".join(figures))
+    if args.output:
+        write_result(curves, args.output)
+        print(f"wrote {args.output}")
+    if args.plot:
+        _save_figure(plots.creep_curves_figure(curves), args.plot)
     return 0
 
 

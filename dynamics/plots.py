@@ -21,6 +21,7 @@ __all__ = [
     "comparison_figures",
     "sweep_figure",
     "quasi_static_figure",
+    "creep_curves_figure",
 ]
 
 
@@ -252,5 +253,36 @@ def quasi_static_figure(result: xr.Dataset):
     attrs = result.attrs
     figure.suptitle(f"{attrs['vehicle']}, {attrs['table']}: yaw {attrs['yaw_angle'] * 1e3:g} mrad, "
                     f"{attrs['speed']:g} m/s, {attrs['creep_law']} creep, mu = {attrs['friction']:g}")  # fmt: skip
+    figure.tight_layout()
+    return figure
+
+
+def creep_curves_figure(curves: xr.Dataset):
+    """A figure of :func:`dynamics.creep.curves.creep_curves`: each law's force against each creepage.
+
+    Forces over mu N (with the sign that makes them positive: they oppose the creepages)
+    against the creepage in saturation creepages, one panel per direction: longitudinal
+    force against longitudinal creepage, lateral against lateral, lateral against spin.
+    """
+    import matplotlib.pyplot as plt
+
+    figure, axes = plt.subplots(1, 3, figsize=(13, 4.5), sharey=True)
+    mu_n = curves.attrs["friction"] * curves.attrs["normal_load"]
+    titles = {"longitudinal": ("longitudinal force", "xi_x"), "lateral": ("lateral force", "xi_y"),
+              "spin": ("lateral force from spin", "spin")}  # fmt: skip
+    for ax, direction in zip(axes, curves["direction"].values, strict=True):
+        name = "creep_force_x" if direction == "longitudinal" else "creep_force_y"
+        for law in curves["law"].values:
+            ax.plot(curves["saturation"], -curves[name].sel(law=law, direction=direction) / mu_n, label=law)
+        title, symbol = titles[str(direction)]
+        ax.set_title(title)
+        ax.set_xlabel(f"{symbol} / its saturation creepage [1]")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("-F / (mu N) [1]")
+    axes[0].set_ylim(0.0, 1.3)
+    axes[0].legend(loc="lower right", fontsize="small")
+    attrs = curves.attrs
+    figure.suptitle(f"{attrs['table']}: N = {attrs['normal_load'] / 1e3:.1f} kN, mu = {attrs['friction']:g}, "
+                    f"a = {attrs['semi_axis_a'] * 1e3:.2f} mm, b = {attrs['semi_axis_b'] * 1e3:.2f} mm")  # fmt: skip
     figure.tight_layout()
     return figure
