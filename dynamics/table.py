@@ -7,7 +7,6 @@ that :mod:`dynamics._kernels.interp` takes directly. Interpolation rules: see th
 
 from __future__ import annotations
 
-import functools
 import itertools
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +15,7 @@ import numpy as np
 import xarray as xr
 
 import contact_tables
+from contact_tables.plots import touching
 from contact_tables.schema import validate
 
 from ._kernels import interp
@@ -55,6 +55,8 @@ class ContactTable:
     flags : ndarray of shape (ny, npsi), int
         Which nodes have a contact and which y-cells hold a jump
         (:func:`dynamics._kernels.interp.node_flags`).
+    touching_angle_max : ndarray of shape (2,)
+        The largest contact angle of a touching contact per side (:meth:`flange_angles`). [rad]
     attrs : dict
         The table's global attributes (provenance, assembly JSON, headline numbers).
     """
@@ -67,6 +69,7 @@ class ContactTable:
     jumps: np.ndarray
     njumps: np.ndarray
     flags: np.ndarray
+    touching_angle_max: np.ndarray
     attrs: dict
 
     @classmethod
@@ -177,6 +180,7 @@ class ContactTable:
             jumps=jumps,
             njumps=njumps,
             flags=interp.node_flags(y_grid, valid, jumps, njumps),
+            touching_angle_max=touching(table, "contact_angle").max(("y", "psi")).sel(side=["left", "right"]).values,
             attrs=dict(table.attrs),
         )
 
@@ -193,21 +197,13 @@ class ContactTable:
     def flange_angles(self) -> np.ndarray:
         """The largest contact angle of a touching contact in the table, per side (the flange angle). [rad]
 
-        The touching candidate of a node is its lowest gap. A candidate that does not touch
-        does not count: on a measured wheel such a gap minimum can face the rail's near-vertical
-        side 7.7 mm away (88.6 degrees on the wheel of car 7216 on the default grid, against
-        70.7 for the touching contacts), and Nadal's limit at mu = 0.3 would be 3.05, not 1.38.
+        The touching candidate of a pose is the table's ``active`` one. A candidate that does
+        not touch does not count: on a measured wheel such a gap minimum can face the rail's
+        near-vertical side 7.7 mm away (88.6 degrees on the wheel of car 7216 on the default
+        grid, against 70.7 for the touching contacts), and Nadal's limit at mu = 0.3 would be
+        3.05, not 1.38. The table's ``max_contact_angle`` headline is the larger of the two.
         """
-        return self._flange_angles.copy()
-
-    @functools.cached_property
-    def _flange_angles(self) -> np.ndarray:
-        # found once per table: the search over every node took 3 ms, a third of a short
-        # simulate call's fixed cost (measured on the default table)
-        gaps = np.where(self.valid > 0, self.fields[..., FIELDS.index("gap")], np.inf)
-        touching = np.argmin(gaps, axis=-1)[..., None]
-        angles = np.take_along_axis(self.fields[..., FIELDS.index("contact_angle")], touching, axis=-1)[..., 0]
-        return np.where(np.isfinite(gaps.min(axis=-1)), angles, -np.inf).max(axis=(0, 1))
+        return self.touching_angle_max.copy()
 
     def kernel_args(self) -> tuple:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""
