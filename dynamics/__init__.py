@@ -9,7 +9,7 @@ gives its contact forces and Y/Q. The ``wheelrail`` command line lives in :mod:`
 """
 
 from . import vehicle as presets
-from .creep.curves import creep_curves
+from .creep_curves import creep_curves
 from .errors import OutOfTableRangeError, TableMismatchError
 from .quasi_static import quasi_static
 from .simulate import simulate, write_result

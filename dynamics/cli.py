@@ -197,7 +197,7 @@ def _quasi_static(args: argparse.Namespace) -> int:
 def _creep_curves(args: argparse.Namespace) -> int:
     from . import plots
     from .config import load_config
-    from .creep.curves import creep_curves
+    from .creep_curves import creep_curves
     from .simulate import write_result
 
     config = load_config(args.config, progress=not args.no_progress)

@@ -226,7 +226,7 @@ def sweep_figure(sweep: xr.Dataset):
 
 
 def quasi_static_figure(result: xr.Dataset):
-    """A figure of :func:`dynamics.quasi_static.quasi_static`: each contact's normal force, and Y/Q with Nadal's limit.
+    """A figure of :func:`dynamics.quasi_static`: each contact's normal force, and Y/Q with Nadal's limit.
 
     Against the wheelset's lateral displacement: the upper panel shows how each wheel's load
     passes between its contacts (tread, flange root, flange), the lower one each wheel's Y/Q
@@ -258,7 +258,7 @@ def quasi_static_figure(result: xr.Dataset):
 
 
 def creep_curves_figure(curves: xr.Dataset):
-    """A figure of :func:`dynamics.creep.curves.creep_curves`: each law's force against each creepage.
+    """A figure of :func:`dynamics.creep_curves`: each law's force against each creepage.
 
     Forces over mu N (with the sign that makes them positive: they oppose the creepages)
     against the creepage in saturation creepages, one panel per direction: longitudinal

@@ -17,7 +17,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from . import CREEP_MODELS, evaluate_batch
+from .creep import CREEP_MODELS, evaluate_batch
 
 __all__ = ["creep_curves", "DIRECTIONS"]
 
