@@ -5,7 +5,8 @@ without ever crossing a contact jump; :func:`simulate` runs a wheelset or bogie 
 (:mod:`dynamics.vehicle`) on a :class:`Track`; :func:`linear_stability` gives eigenvalues
 against speed; :func:`sweep` runs an analysis over a grid of speeds, tables and parameters
 on dask; :func:`quasi_static` holds a wheelset at a series of lateral displacements and
-gives its contact forces and Y/Q. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
+gives its contact forces and Y/Q; :func:`creep_curves` puts every creep law through each
+creepage at a table's contact. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
 """
 
 from . import vehicle as presets

@@ -2,8 +2,8 @@
 
 Run ``wheelrail --help`` for the list. ``profiles_db`` and ``contact_tables`` add their own
 command groups; this module assembles them (the top layer of the one-way import order) and
-adds the simulation commands ``simulate``, ``critical-speed``, ``compare-bogies`` and ``sweep``
-(config schema: :mod:`dynamics.config`).
+adds the simulation commands ``simulate``, ``critical-speed``, ``quasi-static``,
+``creep-curves``, ``compare-bogies`` and ``sweep`` (config schema: :mod:`dynamics.config`).
 """
 
 from __future__ import annotations
@@ -100,7 +100,7 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_simulation(args: argparse.Namespace) -> int:
-    """Run ``simulate`` / ``critical-speed``; bad input becomes a one-line message, exit code 2."""
+    """Run a simulation command (any config-driven one); bad input becomes a one-line message, exit code 2."""
     from profiles_db import ProfileError, UnknownProfileError
 
     from .errors import OutOfTableRangeError, TableMismatchError
@@ -174,6 +174,9 @@ def _quasi_static(args: argparse.Namespace) -> int:
     for side, into_its_rail in (("left", args.yaw > 0), ("right", args.yaw < 0)):
         one = result.sel(side=side)
         ratio = one["y_over_q"].values
+        if not np.isfinite(ratio).any():
+            print(f"{side} wheel: carries no load in this range")
+            continue
         peak = int(np.nanargmax(ratio))
         summary = f"{side} wheel: max Y/Q {ratio[peak]:.3f} at y = {ys[peak] * 1e3:.2f} mm; "
         flanging = np.flatnonzero(one["flange_contact"].values)

@@ -40,8 +40,10 @@ def quasi_static(
         Yaw angle (angle of attack), + nose to the left. [rad]
     speed : float
         Forward speed. [m s-1]
-    creep, friction : str, float
-        Creep law (:data:`dynamics.creep.CREEP_MODELS`) and friction coefficient.
+    creep : str
+        Creep law (:data:`dynamics.creep.CREEP_MODELS`).
+    friction : float
+        Friction coefficient. [1]
 
     Returns
     -------

@@ -126,7 +126,8 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
         sources = tuple(
             online_source(vehicle.online, pose_slopes=vehicle.online_pose_slopes) for _ in range(vehicle.wheelsets)
         )
-    scratch = tuple(new_scratch(vehicle.table.candidates) for _ in range(vehicle.wheelsets))
+    failed_query = np.full(4, np.nan)  # shared: the run's last failed lookup
+    scratch = tuple(new_scratch(vehicle.table.candidates, failed_query) for _ in range(vehicle.wheelsets))
     samples, start, step = track.sampled(end=end)
     bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
     bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
@@ -451,16 +452,13 @@ class _Run:
         }  # fmt: skip
 
     def _event_detail(self) -> str:
-        """Which wheelset left its table, where and how far, from the failed lookup its scratch kept; else ""."""
-        if self.event != models.EVENT_LEFT_TABLE:
+        """Which wheelset left its table, where and how far (the run's last failed lookup); else ""."""
+        wheelset, y, psi, status = self.inputs[2][0][-1]  # shared by the wheelsets' scratch
+        if self.event != models.EVENT_LEFT_TABLE or not math.isfinite(status):
             return ""
         unit = "wheel pair" if self.vehicle.model == "articulated" else "wheelset"
-        for w, scratch in enumerate(self.inputs[2]):
-            y, psi, status = scratch[-1]
-            if math.isfinite(status):
-                problem = self.vehicle.table.query_problem(int(status), y, psi)
-                return f"{unit} {w} at t = {self.event_time:.3f} s: {problem}"
-        return ""
+        problem = self.vehicle.table.query_problem(int(status), y, psi)
+        return f"{unit} {int(wheelset)} at t = {self.event_time:.3f} s: {problem}"
 
     def recorded(self):
         """The rows written: time, state, candidates, wheels."""
@@ -551,7 +549,7 @@ def wheel_checks(vehicle: Vehicle, wheels: np.ndarray, nadal_limits, dims: tuple
     """Y/Q, Nadal's limit while flanging, flange contact and the track-shift force of wheel records.
 
     ``wheels`` (..., 2, len(WHEEL_FIELDS)) over ``dims`` (its leading dimensions, ending in
-    ``"side"``); ``nadal_limits`` per side. Returns xarray variable tuples by name.
+    ``"side"``); ``nadal_limits`` (2,) per side [1]. Returns xarray variable tuples by name.
     """
     lateral, vertical = (
         wheels[..., WHEEL_FIELDS.index("lateral_force")],

@@ -56,7 +56,8 @@ class ContactTable:
         Which nodes have a contact and which y-cells hold a jump
         (:func:`dynamics._kernels.interp.node_flags`).
     touching_angle_max : ndarray of shape (2,)
-        The largest contact angle of a touching contact per side (:meth:`flange_angles`). [rad]
+        The largest contact angle of a touching contact per side (:meth:`flange_angles`; NaN
+        for a side that touches nowhere). [rad]
     attrs : dict
         The table's global attributes (provenance, assembly JSON, headline numbers).
     """
@@ -219,13 +220,14 @@ class ContactTable:
             value = y if name == "y" else psi
             unit, small_unit = ("mm", "um") if name == "y" else ("mrad", "urad")
             excess = grid[0] - value if value < grid[0] else value - grid[-1]
+            beyond = np.format_float_positional(excess * 1e6, precision=4, fractional=False, trim="-")  # no exponent
             cause = (
                 "the wheel has climbed the flange, or the table is too narrow"
                 if name == "y"
                 else "the wheelset yaws more than the table covers"
             )
             return (
-                f"{name} = {value * 1e3:.4f} {unit} is {excess * 1e6:.4g} {small_unit} outside the contact table's "
+                f"{name} = {value * 1e3:.4f} {unit} is {beyond} {small_unit} outside the contact table's "
                 f"range [{grid[0] * 1e3:.4f}, {grid[-1] * 1e3:.4f}] {unit}: {cause}; rebuild it with a wider --{name} "
                 f"(in a simulation config: [contact.grid] {name})"
             )

@@ -15,9 +15,19 @@ owns: it must not allocate or return an array (numba refuses to compile one that
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numba
 
+import contact_tables._kernels
+from contact_tables._kernels._jit import drop_stale_compiled_code
+
 __all__ = ["jit", "jit_borrowing", "jit_borrowing_inline"]
+
+_HERE = Path(__file__).parent
+_CREEP = _HERE.parent / "creep"
+# The online stage's kernels call each other, the creep laws and the contact search's kernels.
+drop_stale_compiled_code([_HERE, _CREEP], [_HERE, _CREEP, Path(contact_tables._kernels.__file__).parent])
 
 _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 

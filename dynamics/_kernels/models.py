@@ -251,6 +251,8 @@ def wheelset_contact(
         p.wheel_load - transfer, p.primary_roll_stiffness, p.primary_roll_damping, support_roll, support_roll_rate,
         p.contact_half_distance, out_candidates, out_wheels,
     )  # fmt: skip
+    if status != interp.OK:
+        record_failed_query(scratch[-1], offset // N_WHEELSET, y, psi, status)
     return status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration
 
 
@@ -363,7 +365,7 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
             fields, valid, active, pose, lookup_work, per_candidate, failed_query = work
             status = contact_at(sources[w], y_w, psi_w, fields, valid, active, pose, lookup_work)
             if status != interp.OK:
-                record_failed_query(failed_query, y_w, psi_w, status)
+                record_failed_query(failed_query, w, y_w, psi_w, status)
                 return EVENT_LEFT_TABLE
             n_pose = interp.N_POSE
             psi_rate = rate_f + steer_rate

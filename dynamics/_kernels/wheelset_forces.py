@@ -62,8 +62,12 @@ LOADED_SHARE = 0.01
 
 
 @jit
-def new_scratch(candidates):
-    """Work arrays for :func:`wheelset_forces` with ``candidates`` per side."""
+def new_scratch(candidates, failed_query):
+    """Work arrays for :func:`wheelset_forces` with ``candidates`` per side.
+
+    ``failed_query`` (4,), one array shared by all wheelsets of a run: the models write the
+    last lookup that failed into it (:func:`record_failed_query`).
+    """
     return (
         np.zeros((2, candidates, interp.N_FIELDS)),  # interpolated fields
         np.zeros((2, candidates)),  # valid
@@ -72,18 +76,19 @@ def new_scratch(candidates):
         np.zeros((3, interp.N_FIELDS)),  # lookup work
         np.zeros((7, candidates)),  # gap, cos and sin of the contact angle, stiffness, vertical per normal, N,
         # and N of the first share
-        np.full(3, np.nan),  # the last lookup that failed: y [m], psi [rad], status (record_failed_query)
+        failed_query,
     )
 
 
 @jit_borrowing
-def record_failed_query(failed_query, y, psi, status):
-    """Keep a failed lookup's pose ``y`` [m], ``psi`` [rad] and status in ``failed_query`` (3,).
+def record_failed_query(failed_query, wheelset, y, psi, status):
+    """Keep a failed lookup in ``failed_query`` (4,): wheelset index, ``y`` [m], ``psi`` [rad], status.
 
-    A run ends at the first one; Python reads it from the scratch arrays to say which
-    wheelset left its table, by which coordinate and how far.
+    Each failure overwrites the one before: a step that fails is tried again shorter, and the
+    run ends at the failure that comes last, so the record holds the one that ended it, from
+    which Python says which wheelset left its table, by which coordinate and how far.
     """
-    failed_query[0], failed_query[1], failed_query[2] = y, psi, status
+    failed_query[0], failed_query[1], failed_query[2], failed_query[3] = wheelset, y, psi, status
 
 
 @jit_borrowing
@@ -312,10 +317,9 @@ def wheelset_forces(
     suspension's ``M``: ``load_l - (M + H psi_dot) / (2 b)`` and ``load_r + (M + H psi_dot) /
     (2 b)``. In a left-hand curve (``psi_dot = V kappa > 0``) the outer, right wheel gains.
     """
-    fields, valid, active, pose, work, per_candidate, failed_query = scratch
+    fields, valid, active, pose, work, per_candidate, _ = scratch
     status = contact_at(source, y, psi, fields, valid, active, pose, work)
     if status != interp.OK:
-        record_failed_query(failed_query, y, psi, status)
         return status, 0.0, 0.0, 0.0, 0.0, 0.0
     roll = pose[0]
     n_pose = interp.N_POSE

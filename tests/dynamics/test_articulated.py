@@ -139,14 +139,16 @@ def test_a_linkage_that_keeps_the_wheel_pairs_parallel_restabilises_it(wheel_tab
 
 
 def test_a_wheel_pair_that_leaves_its_table_is_named(wheel_table):
-    # Thrown sideways at 2 m/s from 8 mm, the leading pair's wheels climb out of the +-12 mm
-    # table at once; the run stops and says which pair left by which coordinate and how far.
+    # Thrown sideways at 2 m/s from 8 mm, the wheel pairs climb out of the +-12 mm table
+    # within 3 ms; the run stops and says which pair's lookup ended it (the run's last failed
+    # one), by which coordinate and how far.
     vehicle = dynamics.presets.articulated(load_preset("tram-bogie"), wheel_table)
     thrown = {"lateral_displacement": 0.008, "lateral_velocity": 2.0}
     result = dynamics.simulate(vehicle, speed=8.0, duration=0.5, initial=thrown, progress=False)
     assert result.attrs["event"] == "left_table"
     detail = result.attrs["event_detail"]
-    assert detail.startswith(f"wheel pair 0 at t = {result.attrs['event_time']:.3f} s: y = ")
+    pair, rest = detail.removeprefix("wheel pair ").split(" at t = ", 1)
+    assert pair in ("0", "1") and rest.startswith(f"{result.attrs['event_time']:.3f} s: y = ")
     assert "range [-12.0000, 12.0000] mm" in detail and "[contact.grid] y" in detail
     value, excess = detail.split("y = ")[1].split(" um outside")[0].split(" mm is ")
     assert float(value) >= 12.0 and float(excess) > 0.0

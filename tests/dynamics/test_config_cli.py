@@ -208,12 +208,13 @@ def test_the_integrator_and_tolerance_reach_the_run(config):
     assert options["integrator"] == "rk23" and options["tolerance"] == 1e-6
 
 
-def test_output_into_a_reader_that_stopped_ends_quietly(monkeypatch):
+def test_output_into_a_reader_that_stopped_ends_quietly(monkeypatch, capsys):
     # `wheelrail profiles list | head -1`: the reader closes the pipe; that is no error.
     read, write = os.pipe()
     os.close(read)
     monkeypatch.setattr(sys, "stdout", os.fdopen(write, "w", buffering=1))
     assert main(["profiles", "list"]) == 0
+    assert capsys.readouterr().err == ""
 
 
 def test_only_a_broken_standard_output_counts_as_a_stopped_reader(monkeypatch):

@@ -45,15 +45,23 @@ def test_the_curves_are_drawn_in_saturation_creepages_of_kalkers_linear_theory(t
 
 
 def test_the_saturating_laws_stay_within_mu_n_and_reach_it(table):
+    # At 5 saturation creepages the laws have nearly reached mu N; the slowest is Polach's
+    # (1999) 2/pi (eps / (1 + eps^2) + atan eps) with eps = pi/4 * 5 (his gradient at Kalker's
+    # slope): 0.9938. Shen-Hedrick-Elkins and FASTSIM's closed form reach 1 at 3.
     load = 60e3
     curves = dynamics.creep_curves(table, load, friction=FRICTION)
     mu_n = FRICTION * load
+    gradient = np.pi / 4 * 5.0
+    polach_at_5 = 2 / np.pi * (gradient / (1 + gradient**2) + np.arctan(gradient))
     for law in set(CREEP_MODELS) - {"kalker_linear"}:
         one = curves.sel(law=law)
         resultant = np.hypot(one["creep_force_x"], one["creep_force_y"])
         assert float(resultant.max()) <= mu_n * (1 + 1e-9), law
         for direction, name in (("longitudinal", "creep_force_x"), ("lateral", "creep_force_y")):
-            assert -float(one[name].sel(direction=direction).isel(saturation=-1)) > 0.98 * mu_n, (law, direction)
+            at_5 = -float(one[name].sel(direction=direction).isel(saturation=-1)) / mu_n
+            assert at_5 >= polach_at_5 - 1e-9, (law, direction)
+    polach = curves.sel(law="polach", direction="longitudinal").isel(saturation=-1)
+    assert -float(polach["creep_force_x"]) / mu_n == pytest.approx(polach_at_5, rel=1e-9)
 
 
 def test_unknown_laws_and_bad_loads_are_refused(table):

@@ -41,7 +41,7 @@ def table():
 def _forces(table, spin_momentum, y, psi, y_dot, psi_dot, yaw_rate, track_roll_rate):
     """``wheelset_forces`` of the Manchester wheelset: its outputs, the wheels, the lookup (scratch), parameters."""
     p = dynamics.presets.wheelset("manchester-1", table).kernel_parameters(0.3)
-    scratch = new_scratch(table.candidates)
+    scratch = new_scratch(table.candidates, np.full(4, np.nan))
     candidates = np.zeros((2, table.candidates, len(CANDIDATE_FIELDS)))
     wheels = np.zeros((2, len(WHEEL_FIELDS)))
     spin = SPEED / p.rolling_radius
