@@ -200,7 +200,7 @@ def _quasi_static(args: argparse.Namespace) -> int:
 def _creep_curves(args: argparse.Namespace) -> int:
     from . import plots
     from .config import load_config
-    from .creep_curves import creep_curves
+    from .creep_curves import DIRECTIONS, creep_curves
     from .simulate import write_result
 
     config = load_config(args.config, progress=not args.no_progress)
@@ -214,8 +214,7 @@ def _creep_curves(args: argparse.Namespace) -> int:
     mu_n = config.friction * load
     for law in curves["law"].values:
         figures = []
-        for direction in curves["direction"].values:
-            name = "creep_force_x" if direction == "longitudinal" else "creep_force_y"
+        for direction, name in DIRECTIONS.items():
             at = curves[name].sel(law=law, direction=direction).interp(saturation=[1.0, 3.0])
             figures.append(f"{direction} {-float(at[0]) / mu_n:.3f} / {-float(at[1]) / mu_n:.3f}")
         print(f"  {law:20s} " + ", ".join(figures))

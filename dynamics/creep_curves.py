@@ -18,14 +18,15 @@ import numpy as np
 import xarray as xr
 
 from .creep import CREEP_MODELS, evaluate_batch
+from .table import ContactTable
 
 __all__ = ["creep_curves", "DIRECTIONS"]
 
-#: The three sweeps: creepage component (column of the law's input) and the force it drives.
-DIRECTIONS = {"longitudinal": (0, "creep_force_x"), "lateral": (1, "creep_force_y"), "spin": (2, "creep_force_y")}
+#: The three sweeps, in the order of the creep laws' creepage arguments, and the force each drives.
+DIRECTIONS = {"longitudinal": "creep_force_x", "lateral": "creep_force_y", "spin": "creep_force_y"}
 
 
-def creep_curves(table, normal_load: float, *, friction: float = 0.3, laws=None, points: int = 121,
+def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0.3, laws=None, points: int = 121,
                  up_to: float = 5.0) -> xr.Dataset:  # fmt: skip
     """Every law's creep forces against pure longitudinal, lateral and spin creepage.
 

@@ -270,11 +270,12 @@ def creep_curves_figure(curves: xr.Dataset):
     mu_n = curves.attrs["friction"] * curves.attrs["normal_load"]
     titles = {"longitudinal": ("longitudinal force", "xi_x"), "lateral": ("lateral force", "xi_y"),
               "spin": ("lateral force from spin", "spin")}  # fmt: skip
-    for ax, direction in zip(axes, curves["direction"].values, strict=True):
-        name = "creep_force_x" if direction == "longitudinal" else "creep_force_y"
+    from .creep_curves import DIRECTIONS
+
+    for ax, (direction, name) in zip(axes, DIRECTIONS.items(), strict=True):
         for law in curves["law"].values:
             ax.plot(curves["saturation"], -curves[name].sel(law=law, direction=direction) / mu_n, label=law)
-        title, symbol = titles[str(direction)]
+        title, symbol = titles[direction]
         ax.set_title(title)
         ax.set_xlabel(f"{symbol} / its saturation creepage [1]")
         ax.grid(alpha=0.3)

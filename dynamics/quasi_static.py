@@ -32,8 +32,8 @@ def quasi_static(
     Parameters
     ----------
     vehicle : Vehicle
-        Its first wheelset, its table, wheel load and creep settings are used; the rest of
-        the vehicle is held at rest (the wheel loads are the static ones).
+        Its first wheelset's parameters, its table and its static wheel load are used; the
+        rest of the vehicle is held at rest.
     y : array_like
         Lateral displacements of the wheelset relative to the track. [m]
     yaw : float
