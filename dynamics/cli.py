@@ -113,6 +113,17 @@ def _run_simulation(args: argparse.Namespace) -> int:
         return 2
 
 
+def _write_outputs(args: argparse.Namespace, result, figure) -> None:
+    """Write ``result`` to ``--output`` (NetCDF, atomically) and ``figure()`` to ``--plot``, where given."""
+    from .simulate import write_result
+
+    if args.output:
+        write_result(result, args.output)
+        print(f"wrote {args.output}")
+    if args.plot:
+        _save_figure(figure(), args.plot)
+
+
 def _save_figure(figure, path: Path) -> None:
     import matplotlib.pyplot as plt
 
@@ -157,7 +168,6 @@ def _quasi_static(args: argparse.Namespace) -> int:
     from . import plots
     from .config import load_config
     from .quasi_static import quasi_static
-    from .simulate import write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     table = config.vehicle.table
@@ -189,11 +199,7 @@ def _quasi_static(args: argparse.Namespace) -> int:
             summary += (" (yawed away from its rail: the creep force pushes the flange down, so a Y/Q above the "
                         "limit is no climb)")  # fmt: skip
         print(summary)
-    if args.output:
-        write_result(result, args.output)
-        print(f"wrote {args.output}")
-    if args.plot:
-        _save_figure(plots.quasi_static_figure(result), args.plot)
+    _write_outputs(args, result, lambda: plots.quasi_static_figure(result))
     return 0
 
 
@@ -201,7 +207,6 @@ def _creep_curves(args: argparse.Namespace) -> int:
     from . import plots
     from .config import load_config
     from .creep_curves import DIRECTIONS, creep_curves
-    from .simulate import write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     laws = args.laws.split(",") if args.laws else None
@@ -218,18 +223,13 @@ def _creep_curves(args: argparse.Namespace) -> int:
             at = curves[name].sel(law=law, direction=direction).interp(saturation=[1.0, 3.0])
             figures.append(f"{direction} {-float(at[0]) / mu_n:.3f} / {-float(at[1]) / mu_n:.3f}")
         print(f"  {law:20s} " + ", ".join(figures))
-    if args.output:
-        write_result(curves, args.output)
-        print(f"wrote {args.output}")
-    if args.plot:
-        _save_figure(plots.creep_curves_figure(curves), args.plot)
+    _write_outputs(args, curves, lambda: plots.creep_curves_figure(curves))
     return 0
 
 
 def _critical_speed(args: argparse.Namespace) -> int:
     from . import plots
     from .config import critical_speed_options, load_config
-    from .simulate import write_result
     from .stability import critical_speed, linear_stability
 
     config = load_config(args.config, progress=not args.no_progress)
@@ -243,11 +243,7 @@ def _critical_speed(args: argparse.Namespace) -> int:
     if stability is not None:
         result.attrs["linear_critical_speed"] = stability.attrs["linear_critical_speed"]
     _print_nonlinear_critical_speed(result.attrs, options["start_speed"], options["end_speed"])
-    if args.output:
-        write_result(result, args.output)
-        print(f"wrote {args.output}")
-    if args.plot:
-        _save_figure(plots.critical_speed_figure(result, stability), args.plot)
+    _write_outputs(args, result, lambda: plots.critical_speed_figure(result, stability))
     return 0
 
 
