@@ -73,7 +73,7 @@ RAMP_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk
 #: docs/simulation.md "Integration", which also gives the 10 s figures. [1]
 ADAPTIVE_TOLERANCE = {
     "rk23": {"wheelset": 3e-7, "bogie": 7e-7, "articulated": 3e-6},
-    "rosenbrock": {"wheelset": 1e-7, "bogie": 5e-7, "articulated": 1e-6},
+    "rosenbrock": {"wheelset": 1e-7, "bogie": 3e-7, "articulated": 1e-6},
 }
 #: Adaptive integrators: first and smallest step, and the largest. A step up to one output
 #: step long ends on the next output row it reaches; a longer one (the Rosenbrock method's,

@@ -36,6 +36,25 @@ def axle_direction(cos_psi, sin_psi, phi):
 
 
 @jit_borrowing
+def lever_arm(side, sin_delta, cos_delta, py, pz, ax, ay, az):
+    """Track-x lever arm ``px`` [m] of a contact point from a point on the axle.
+
+    ``py, pz`` [m]: the contact point's track y and z from that point; ``sin_delta,
+    cos_delta`` of its contact angle; ``(ax, ay, az)`` the axle direction
+    (:func:`axle_direction`). The wheel is a surface of revolution, so at every point its
+    normal lies in the plane through the axle and the point; the contact normal ``n`` lies in
+    the track y-z plane (the contact is on the locus of contact points). ``p = (px, py, pz)``
+    is the one point over ``(py, pz)`` in the plane of ``n`` and the axle, ``p . (n x e) =
+    0``: then the wheel's spin about its axle moves it along the contact plane, with no
+    velocity along ``n``, at every pose the table interpolates, not only at its nodes. At a
+    node it is the table's ``contact_x`` plus the track-x offset of its wheel circle's
+    centre, ``-sin(psi) cos(phi) (b + s_wheel)`` for the left wheel (docs/contact_tables.md).
+    """
+    ny, nz = _NORMAL_Y[side] * sin_delta, cos_delta
+    return ax * (py * nz - pz * ny) / (nz * ay - ny * az)
+
+
+@jit_borrowing
 def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, phi_dot, spin):
     """Longitudinal, lateral and spin creepage at a contact point.
 

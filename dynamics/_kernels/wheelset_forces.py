@@ -10,8 +10,9 @@ Frames and signs: ``docs/conventions.md`` and :mod:`dynamics._kernels.contact`.
 
 The wheelset's roll and height follow the table (quasi-static vertical equilibrium); their
 rates, from the table's slopes and the lateral and yaw rates, enter the creepages (the
-``r0 phi_dot`` of the textbook lateral creepage). The yaw-shift of the contact point comes
-from the table's contact position.
+``r0 phi_dot`` of the textbook lateral creepage). Lever arms are taken from the reference point on the axle
+(:func:`contact_point`), so that a wheel spinning at a held pose has no velocity along its
+contact normals.
 """
 
 from __future__ import annotations
@@ -23,7 +24,15 @@ import numpy as np
 from ..creep.laws import creep_forces
 from . import interp
 from ._jit import jit, jit_borrowing
-from .contact import _NORMAL_Y, axle_direction, creepages_of, dissipated_power, share_normal_load, wear_number
+from .contact import (
+    _NORMAL_Y,
+    axle_direction,
+    creepages_of,
+    dissipated_power,
+    lever_arm,
+    share_normal_load,
+    wear_number,
+)
 from .online import contact_at
 
 #: Per-candidate results, last axis of the candidate record.
@@ -47,7 +56,8 @@ WHEEL_FIELDS = ("lateral_force", "vertical_force", "flange_angle", "wear_number"
 N_WHEEL_FIELDS = len(WHEEL_FIELDS)
 W_LATERAL, W_VERTICAL, W_FLANGE_ANGLE, W_WEAR, W_POWER = range(N_WHEEL_FIELDS)
 
-_F_CONTACT = tuple(interp.FIELDS.index(name) for name in ("contact_x", "contact_y", "contact_z"))
+_F_CONTACT_Y = interp.FIELDS.index("contact_y")
+_F_CONTACT_Z = interp.FIELDS.index("contact_z")
 _F_RADIUS = interp.FIELDS.index("rolling_radius")
 _F_ANGLE = interp.FIELDS.index("contact_angle")
 _F_S_WHEEL = interp.FIELDS.index("s_wheel")
@@ -92,6 +102,20 @@ def record_failed_query(failed_query, wheelset, y, psi, status):
 
 
 @jit_borrowing
+def contact_point(f, side, sd, cd, y_ref, axle_height, ax, ay, az):
+    """The wheel's material point at a candidate, from the reference point on the axle, track axes. [m]
+
+    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle; the
+    reference point at track lateral position ``y_ref`` and height ``axle_height``; ``(ax, ay,
+    az)`` the axle direction. The wheel's point lies a vertical ``gap`` above the rail's
+    (``contact_y``, ``contact_z``); its track-x lever arm is :func:`dynamics._kernels.contact.lever_arm`.
+    """
+    py = f[_F_CONTACT_Y] - y_ref
+    pz = f[_F_CONTACT_Z] + f[interp.F_GAP] - axle_height
+    return lever_arm(side, sd, cd, py, pz, ax, ay, az), py, pz
+
+
+@jit_borrowing
 def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll_rate, spin_rate, speed, cos_psi,
                    sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load, with_spin,
                    out):  # fmt: skip
@@ -104,7 +128,7 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
         for n in range(N_CANDIDATE_FIELDS):
             out[n] = 0.0
         return
-    px, py, pz = f[_F_CONTACT[0]], f[_F_CONTACT[1]] - y, f[_F_CONTACT[2]] - axle_height
+    px, py, pz = contact_point(f, side, sd, cd, y, axle_height, ax, ay, az)
     xi_x, xi_y, spin = creepages_of(
         side, sd, cd, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, yaw_rate, roll_rate, spin_rate, ax, ay, az
     )
@@ -203,7 +227,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
         force_x = out[C_FX]
         force_y = normal[k] * sign * sd + out[C_FY] * cd
         force_z = normal[k] * cd - out[C_FY] * sign * sd
-        px, py, pz = f[_F_CONTACT[0]], f[_F_CONTACT[1]] - y_ref, f[_F_CONTACT[2]] - axle_height
+        px, py, pz = contact_point(f, side, sd, cd, y_ref, axle_height, ax, ay, az)
         # moment of the force about the reference point plus the spin moment about the normal
         mx = py * force_z - pz * force_y
         my = pz * force_x - px * force_z + out[C_MZ] * sign * sd

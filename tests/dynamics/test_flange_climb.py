@@ -7,7 +7,8 @@ import pytest
 
 import contact_tables as ct
 from dynamics import FIELDS, ContactTable
-from dynamics._kernels.contact import creepages, share_normal_load
+from dynamics._kernels.contact import axle_direction, creepages, share_normal_load
+from dynamics._kernels.wheelset_forces import contact_point
 from dynamics.creep import shen_hedrick_elkins
 
 SHEAR_MODULUS = 8.0e10  # steel [Pa]
@@ -36,8 +37,10 @@ def _flange_forces(table, assembly, y, friction):
     f = dict(zip(FIELDS, fields[result["active"][0]], strict=True))
     delta = f["contact_angle"]
     axle_height = assembly.radius("left") + result["vertical_displacement"][0]
-    point = (f["contact_x"], f["contact_y"] - y, f["contact_z"] - axle_height)
     roll = result["roll_angle"]
+    # the wheel's point at the contact, from the wheelset centre (the simulator's lever arm)
+    axle = axle_direction(math.cos(YAW), math.sin(YAW), roll)
+    point = contact_point(fields[result["active"][0]], 0, math.sin(delta), math.cos(delta), y, axle_height, *axle)
 
     def creep(spin_rate):
         return creepages(0, delta, *point, SPEED, 0.0, 0.0, YAW, 0.0, roll, 0.0, spin_rate)

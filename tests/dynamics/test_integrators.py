@@ -146,11 +146,11 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # "auto" takes the Rosenbrock method for the bogie, at 5e-7: the loosest tolerance that
-    # stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s (1e-6 does not at
-    # 30 m/s: 0.62 against 0.26 um). Over the transient's first 2 s at 50 m/s it takes more
-    # evaluations than RK4 (5 888 against 4 000 per second); over these 10 s, as the motion
-    # settles, 1 330 against 4 000, 0.24 against 1.52 um. What must hold is why "auto" picks it.
+    # "auto" takes the Rosenbrock method for the bogie, at 3e-7: the loosest tolerance tried
+    # that stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s (5e-7 does not
+    # at 50 m/s: 0.69 against 0.51 um). Over these 10 s at 50 m/s, as the motion settles, it
+    # takes 11 791 evaluations against RK4's 40 001, 0.30 against 0.51 um. What must hold is
+    # why "auto" picks it.
     bogie = dynamics.presets.bogie("manchester-1", table)
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=10.0)
     assert adaptive_error <= fixed_error

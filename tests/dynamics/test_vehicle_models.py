@@ -77,42 +77,47 @@ def test_kinematic_oscillation_has_klingels_wavelength_with_klingels_assumptions
     np.testing.assert_allclose(wavelengths, klingel, rtol=0.02)
 
 
+def _pure_rolling_wavelength(table):
+    """The wavelength of a wheelset that rolls without creep as it shifts and rolls, from the table's geometry. [m]
+
+    With the lever arms from the axle, the wheel points have no velocity along their normals,
+    so a wheel rolls without lateral creep when its point's track-y velocity vanishes:
+    ``y' + r0 phi' - V psi = 0`` with ``phi = sigma y`` (the roll's coefficient); and without
+    longitudinal creep when ``psi' = -V lambda y / (r0 b)``. Together ``(1 + sigma r0) y'' =
+    -V^2 lambda y / (r0 b)``: the wavelength ``2 pi sqrt(r0 b (1 + sigma r0) / lambda)``,
+    Klingel's with the roll's lateral motion of the contact points (dynamics-parameters.md (c)).
+    """
+    r0, b, conicity, _ = _centred_geometry(table)
+    h = 1e-4
+    sigma = (table.lookup(h, 0.0)["roll_angle"] - table.lookup(-h, 0.0)["roll_angle"]) / (2 * h)
+    return 2 * math.pi * math.sqrt(r0 * b * (1 + sigma * r0) / conicity)
+
+
 @pytest.mark.parametrize("creep", ["kalker_linear", "polach", "fastsim:grid=10x10"])
-def test_kinematic_oscillation_of_the_full_model_includes_the_tilted_contact_plane(cone_table, creep):
-    # With the contact angle delta, a yawed spinning wheel's contact point moves vertically,
-    # v_z = -Omega psi (b + r0 tan delta) on the left (mirrored on the right), and the lateral
-    # creepage takes its component along the tilted contact plane; the wheelset also rolls
-    # with y (phi = sigma y, sigma from the table), and the roll rate moves the contact point
-    # by phi' (r0 + b tan delta) along that plane. Rolling without lateral creep then needs
-    # y' (1 + sigma (r0 + b tan delta)) = psi (1 + b tan(delta) / r0 + tan^2 delta) instead of
-    # Klingel's y' = psi, and the wavelength is Klingel's times the square root of
-    # (1 + sigma (r0 + b tan delta)) / (1 + b tan(delta) / r0 + tan^2 delta): 0.972 here (the
-    # "significant error" of Klingel's formula that Antali, Stepan & Hogan point out,
-    # dynamics-parameters.md (c)). 0.2 % allowed.
-    r0, b, _, delta = _centred_geometry(cone_table)
-    sigma = cone_table.lookup(1e-4, 0.0)["roll_angle"] / 1e-4  # roll per lateral displacement [rad m-1]
-    tangent = math.tan(delta)
-    factor = (1 + sigma * (r0 + b * tangent)) / (1 + b * tangent / r0 + tangent**2)
-    expected = _klingel(cone_table) * math.sqrt(factor)
+def test_kinematic_oscillation_of_the_full_model_has_the_pure_rolling_wavelength(cone_table, creep):
+    # The full model (contact angles, roll, spin) on the 1:20 cone, free of its suspension,
+    # at 5 m/s, where the creep forces that the inertia needs are small: within 0.3 % of the
+    # pure-rolling wavelength (4 % longer than Klingel's here, by the roll's sigma r0).
+    expected = _pure_rolling_wavelength(cone_table)
     result = dynamics.simulate(_free_wheelset(cone_table), speed=5.0, duration=3.2 * expected / 5.0,
                                initial={"lateral_displacement": 1e-3}, creep=creep, output_step=0.002)  # fmt: skip
-    np.testing.assert_allclose(_wavelengths(result), expected, rtol=2e-3)
+    np.testing.assert_allclose(_wavelengths(result), expected, rtol=3e-3)
 
 
 def test_independent_wheels_show_no_kinematic_oscillation(cone_table):
     # The same free wheelset, its wheels on their own bearings (an IRW pair on an axle
     # bridge): without longitudinal creep nothing turns a lateral offset into a yaw moment,
     # so the kinematic mode is gone. Linearised at 5 m/s the rigid wheelset has an
-    # oscillatory pair at Klingel's frequency (with the tilted-plane factor of the test
-    # above), the IRW pair only real eigenvalues; simulated, the rigid wheelset oscillates
+    # oscillatory pair at the pure-rolling frequency of the test above, the IRW pair only
+    # real eigenvalues; simulated, the rigid wheelset oscillates
     # while the IRW pair's lateral displacement runs one way until it leaves the table (it
     # has no guidance: the seed paper's "poor centring"; a positive real eigenvalue).
     speed = 5.0
     rigid, independent = _free_wheelset(cone_table), _free_wheelset(cone_table, independent_wheels=True)
-    klingel_rate = 2 * math.pi * speed / _klingel(cone_table)
+    rolling_rate = 2 * math.pi * speed / _pure_rolling_wavelength(cone_table)
     rigid_values = np.linalg.eigvals(dynamics.jacobian(rigid, speed, creep="kalker_linear"))
     oscillating = rigid_values[np.abs(rigid_values.imag) > 1e-6]
-    assert oscillating.size == 2 and np.abs(oscillating.imag) == pytest.approx(klingel_rate, rel=0.05)
+    assert oscillating.size == 2 and np.abs(oscillating.imag) == pytest.approx(rolling_rate, rel=0.01)
     independent_values = np.linalg.eigvals(dynamics.jacobian(independent, speed, creep="kalker_linear"))
     assert np.all(np.abs(independent_values.imag) < 1e-6 * np.abs(independent_values).max())
     assert independent_values.real.max() > 1.0  # the yaw divergence [s-1]
