@@ -117,6 +117,7 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         # The kernel finds at most one jump per y-cell: room for every one a column can hold.
         "jumps": np.full((npsi, 2, max(ny - 1, 1), search.N_JUMP_FIELDS), np.nan),
         "njumps": np.zeros((npsi, 2), dtype=np.int64),
+        "ends": np.full((ny, npsi, 2, k, search.N_END_FIELDS), np.nan),
     }
     chunk = chunk or 2 * thread_count()  # columns per kernel call: every thread busy, the bar still moves
     bar = _progress(npsi, progress)
@@ -132,7 +133,7 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
             packed.rail_count, y, np.ascontiguousarray(psi[part]), y_centred, assembly.solve_roll, fixed_roll, sides,
             spec.prominence, k,
             spec.jump_tolerance, pieces["cand"], pieces["valid"], pieces["roll"], pieces["axle"], pieces["active"],
-            pieces["overflow"], pieces["status"], jumps, njumps,
+            pieces["overflow"], pieces["status"], jumps, njumps, pieces["ends"],
         )  # fmt: skip
         for key, value in pieces.items():
             out[key][:, part] = value
@@ -198,7 +199,7 @@ def build_table(
     Returns
     -------
     xarray.Dataset
-        The table in schema version 1 (``contact_tables.schema``), validated.
+        The table in the current schema version (``contact_tables.schema``), validated.
 
     Raises
     ------
@@ -316,6 +317,11 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
     ):
         data[name] = np.nan_to_num(jumps[..., index], nan=-1.0).astype(np.int32)  # -1: no jump
     data["jump_branch_ends"] = np.nan_to_num(jumps[..., search.J_ENDS], nan=-1.0).astype(np.int32)
+    for name, index in (
+        ("branch_end_y", search.E_Y), ("branch_end_gap", search.E_GAP),
+        ("branch_end_sharing_weight", search.E_WEIGHT),
+    ):  # fmt: skip
+        data[name] = raw["ends"][..., index]
     coords = {
         "y": ("y", y, _coord_attrs("y")),
         "psi": ("psi", psi, _coord_attrs("psi")),

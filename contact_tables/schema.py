@@ -1,4 +1,4 @@
-"""The NetCDF schema of contact tables (version 2): names, dimensions, units, validation.
+"""The NetCDF schema of contact tables (version 3): names, dimensions, units, validation.
 
 See DESIGN.md section 5 and ``docs/contact_tables.md``. Every variable carries ``units``
 (UDUNITS), ``long_name`` and ``symbol``; :func:`validate` runs on write and on open.
@@ -21,7 +21,7 @@ __all__ = [
     "variable_attrs",
 ]
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3
 
 _POSE = ("y", "psi")
 _SIDE = ("y", "psi", "side")
@@ -60,6 +60,9 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str, str]] = {
     "climb": (_CAND, "m", "climb from the gap minimum to a lower gap along the profile (inf: the lowest)", "c"),
     "sharing_weight": (_CAND, "1", "share of its Hertz stiffness the candidate carries (1: a distinct minimum)", "w"),
     "candidate_flag": (_CAND, "1", "candidate flags (bit flags)", "flag"),
+    "branch_end_y": (_CAND, "m", "where between this node and the next in y the candidate begins or ends", "y_end"),
+    "branch_end_gap": (_CAND, "m", "the candidate's gap where it begins or ends", "g_end"),
+    "branch_end_sharing_weight": (_CAND, "1", "the candidate's sharing weight where it begins or ends", "w_end"),
     "jump_y": (_JUMP, "m", "lateral displacement at which the contact jumps", "y_jump"),
     "jump_s_wheel_before": (_JUMP, "m", "wheel contact position before the jump", "s_w-"),
     "jump_s_wheel_after": (_JUMP, "m", "wheel contact position after the jump", "s_w+"),

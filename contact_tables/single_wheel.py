@@ -161,6 +161,7 @@ def _single_layer(layer: xr.Dataset, y: np.ndarray, centre: float) -> xr.Dataset
     """One roll angle's wheelset-shaped scan reduced to its left side, y from the wheel's nominal place."""
     left = layer.sel(side="left", drop=True).assign_coords(y=y)
     left["jump_y"] = left["jump_y"] - centre
+    left["branch_end_y"] = left["branch_end_y"] - centre
     return left
 
 

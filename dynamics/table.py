@@ -51,6 +51,10 @@ class ContactTable:
         branches end there (see :mod:`dynamics._kernels.interp`).
     njumps : ndarray of shape (npsi, 2)
         Jumps per column and side.
+    ends : ndarray of shape (ny, npsi, 2, K, 3)
+        At node i, for a branch that begins or ends between nodes i and i + 1: where, and
+        its gap and sharing weight there (:data:`dynamics._kernels.interp.END_FIELDS`); NaN
+        elsewhere.
     touching_fields : ndarray of shape (ny, npsi, 2, NF)
         Each node's touching candidate's fields per side
         (:func:`dynamics._kernels.interp.node_touching`).
@@ -68,6 +72,7 @@ class ContactTable:
     pose: np.ndarray
     jumps: np.ndarray
     njumps: np.ndarray
+    ends: np.ndarray
     touching_fields: np.ndarray
     flags: np.ndarray
     attrs: dict
@@ -113,6 +118,11 @@ class ContactTable:
         mirrored = layer.isel(y=slice(None, None, -1), psi=slice(None, None, -1)).assign_coords(y=y, psi=psi)
         mirrored["contact_y"] = -mirrored["contact_y"]
         mirrored["jump_y"] = -mirrored["jump_y"]
+        # A branch end sits at the node below its cell: reversed, the cell from node i to i + 1
+        # is the one from ny - 2 - i to ny - 1 - i, so the ends move down one node.
+        for name in interp.END_FIELDS:
+            mirrored[name] = mirrored[name].shift(y=-1)
+        mirrored["branch_end_y"] = -mirrored["branch_end_y"]
         for name in [name for name in layer.data_vars if name.startswith("jump_") and name.endswith("_before")]:
             after = name.removesuffix("_before") + "_after"
             mirrored[name], mirrored[after] = mirrored[after].copy(), mirrored[name].copy()
@@ -142,6 +152,8 @@ class ContactTable:
             )
         fields = np.where((valid > 0)[..., None], fields, 0.0)
         renaming = _branch_renaming(fields[..., FIELDS.index("s_wheel")], valid > 0)
+        ends = _renamed_ends(np.stack([table[name].transpose(*order).values for name in interp.END_FIELDS], axis=-1),
+                             valid > 0, renaming)  # fmt: skip
         fields = _renamed(fields, renaming)
         valid = np.ascontiguousarray(_renamed(valid, renaming))
         pose = np.stack(
@@ -180,8 +192,9 @@ class ContactTable:
             pose=np.ascontiguousarray(np.nan_to_num(pose), dtype=np.float64),  # failed poses have no candidate: unused
             jumps=jumps,
             njumps=njumps,
+            ends=ends,
             touching_fields=interp.node_touching(fields, valid),
-            flags=interp.node_flags(y_grid, fields, valid, jumps, njumps),
+            flags=interp.node_flags(y_grid, fields, valid, jumps, njumps, ends),
             attrs=dict(table.attrs),
         )
 
@@ -211,11 +224,12 @@ class ContactTable:
 
     def kernel_args(self) -> tuple:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""
-        return self.y, self.psi, self.fields, self.valid, self.pose, self.jumps, self.njumps, self.flags
+        return self.y, self.psi, self.fields, self.valid, self.pose, self.jumps, self.njumps, self.flags, self.ends
 
     def active_kernel_args(self) -> tuple:
         """Arrays in the order :func:`dynamics._kernels.interp.lookup_active` takes them."""
-        return self.y, self.psi, self.fields, self.valid, self.touching_fields, self.jumps, self.njumps, self.flags
+        return (self.y, self.psi, self.fields, self.valid, self.touching_fields, self.jumps, self.njumps, self.flags,
+                self.ends)  # fmt: skip
 
     def query_problem(self, status: int, y: float, psi: float) -> str:
         """Why a lookup at ``(y [m], psi [rad])`` returned ``status`` (not ``OK``), and what to do, in words."""
@@ -373,6 +387,20 @@ def _branch_renaming(s_wheel: np.ndarray, valid: np.ndarray) -> np.ndarray:
                 previous = int(np.argmin(np.where(kept, total, np.inf)))
                 renaming[start:stop, column, side] = permutations[previous]
     return renaming
+
+
+def _renamed_ends(ends: np.ndarray, valid: np.ndarray, renaming: np.ndarray) -> np.ndarray:
+    """Branch ends (ny, npsi, 2, K, 3) under the new candidate numbers, as a C-contiguous array.
+
+    An end stored at node i lies in the cell from node i to i + 1; its branch is a candidate
+    at one of the two nodes and takes its new number there (the renaming may differ between
+    nodes of a column where other branches start).
+    """
+    out = np.full(ends.shape, np.nan)
+    for i, column, side, old in zip(*np.nonzero(np.isfinite(ends[..., 0])), strict=True):
+        node = i if valid[i, column, side, old] else i + 1
+        out[i, column, side, renaming[node, column, side, old]] = ends[i, column, side, old]
+    return np.ascontiguousarray(out)
 
 
 def _renamed(values: np.ndarray, renaming: np.ndarray) -> np.ndarray:

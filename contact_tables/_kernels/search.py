@@ -62,6 +62,11 @@ STEEP_SLOPE = 10.0
  J_Z_BEFORE, J_Z_AFTER, J_LABEL_BEFORE, J_LABEL_AFTER, J_ROLL_BEFORE, J_ROLL_AFTER, J_AXLE_BEFORE,
  J_AXLE_AFTER, J_ENDS) = range(18)  # fmt: skip
 N_JUMP_FIELDS = 18
+#: Fields of a branch-end record (``out_ends`` of :func:`scan_table`): where in its y-cell a
+#: branch that is a candidate at one node of the cell and not at the other begins or ends,
+#: and its gap [m] and sharing weight [1] there (on the side where it exists).
+E_Y, E_GAP, E_WEIGHT = range(3)
+N_END_FIELDS = 3
 #: Jump-end bits (schema.JUMP_END_FLAGS; neither set: a crossing, both branches touch there).
 JUMP_BEFORE_ENDS = 1
 JUMP_AFTER_ENDS = 2
@@ -892,13 +897,65 @@ def _before_is_active(
     return gap_before <= gap_after and ok_before, phi, t_before, t_after
 
 
+@jit
+def _branch_end(
+    wheel, wcount, woffset, rail, rstart, rstep, rcount, psi, solve_roll, fixed_roll, n_sides, prominence, gaps, cand,
+    side, y_present, phi_present, t_present, gap_present, weight_present, y_absent, phi_absent, jump_tol,
+):  # fmt: skip
+    """Where a branch, a candidate at ``y_present`` and not at ``y_absent``, begins or ends between them.
+
+    Bisection to ``jump_tol``, as for a jump: at each midpoint the pose is solved and the
+    branch followed by continuation from where it is a candidate (``t_present``, roll
+    ``phi_present``); it is a candidate there if the minimum it reaches is one of the pose's
+    candidates (as :func:`_assign_labels` matches them). Returns ``(y, gap, weight)``: the last
+    y at which it is a candidate, with its gap [m] and sharing weight [1] there (those at
+    ``y_present`` if no midpoint has it). ``gaps`` and ``cand`` are scratch space.
+    """
+    width = 2.0 * station_spacing(wheel, side, wcount[side])
+    gap_end, weight_end = gap_present, weight_present
+    while abs(y_absent - y_present) > jump_tol:
+        y_mid = 0.5 * (y_present + y_absent)
+        guess = 0.5 * (phi_present + phi_absent) if solve_roll else fixed_roll
+        phi, _, _, ncand, _, status = solve_pose(
+            wheel, wcount, woffset, rail, rstart, rstep, rcount, y_mid, psi, guess, solve_roll, prominence, gaps,
+            cand, n_sides,
+        )  # fmt: skip
+        found = -1
+        t_mid = t_present
+        if (status & _UNSOLVED) == 0:
+            t_mid, ok = _follow_branch(
+                wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_present, phi_present, t_present, y_mid, phi,
+                jump_tol,
+            )  # fmt: skip
+            if ok:
+                for c in range(ncand[side]):
+                    if abs(cand[side, c, C_T] - t_mid) < 0.5 * width:
+                        found = c
+                        break
+        if found >= 0:
+            y_present, phi_present, t_present = y_mid, phi, t_mid
+            gap_end, weight_end = cand[side, found, C_GAP], cand[side, found, C_WEIGHT]
+        else:
+            y_absent, phi_absent = y_mid, phi
+    return y_present, gap_end, weight_end
+
+
+@jit
+def _in_jump(jumps, njumps, label, y_lo, y_hi):
+    """Whether branch ``label`` is one of the two branches of a jump of this column side in ``(y_lo, y_hi)``."""
+    for k in range(njumps):
+        if y_lo < jumps[k, J_Y] < y_hi and (jumps[k, J_LABEL_BEFORE] == label or jumps[k, J_LABEL_AFTER] == label):
+            return True
+    return False
+
+
 @parallel_jit
 def scan_table(
     wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, y_centred, solve_roll, fixed_roll,
     n_sides, prominence, k_max, jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow,
-    out_status, out_jumps, out_njumps,
+    out_status, out_jumps, out_njumps, out_ends,
 ):  # fmt: skip
-    """Solve every pose of a (y, psi) grid; detect and refine the jumps along y.
+    """Solve every pose of a (y, psi) grid; detect and refine the jumps and the branch ends along y.
 
     ``prange`` runs over psi, so the result does not depend on the number of threads. Each
     column is solved outwards from its node nearest ``y_centred`` (the centred wheel's y [m]),
@@ -914,7 +971,11 @@ def scan_table(
     (ny, npsi, 2) touching label, ``out_overflow``/``out_status`` (ny, npsi), ``out_jumps``
     (npsi, 2, j_max, N_JUMP_FIELDS): the ``J_*`` fields; ``out_njumps`` (npsi, 2) the number
     of jumps found (at most one per y-cell: ``j_max = ny - 1`` holds them all; more than
-    ``j_max`` would be counted but not stored).
+    ``j_max`` would be counted but not stored); ``out_ends`` (ny, npsi, 2, k_max,
+    N_END_FIELDS), NaN on entry: at node ``iy``, for each branch that is a candidate at only
+    one of the nodes ``iy`` and ``iy + 1``, where between them it begins or ends
+    (:func:`_branch_end`; the ``E_*`` fields). The two branches of a jump in the cell are left
+    out: the jump record describes them.
     """
     ny, npsi = y_grid.size, psi_grid.size
     j_max = out_jumps.shape[2]
@@ -1047,3 +1108,19 @@ def scan_table(
                 jump[J_ENDS] = ends
                 count += 1
             out_njumps[ip, side] = count
+            for iy in range(1, ny):
+                y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
+                for label in range(k_max):
+                    here, there = out_valid[iy - 1, ip, side, label], out_valid[iy, ip, side, label]
+                    if here == there or _in_jump(out_jumps[ip, side], min(count, j_max), label, y_lo, y_hi):
+                        continue
+                    present, absent = (iy - 1, iy) if here else (iy, iy - 1)
+                    row = out_cand[present, ip, side, label]
+                    end = _branch_end(
+                        wheel, wcount, woffset, rail, rstart, rstep, rcount, psi, solve_roll, fixed_roll, n_sides,
+                        prominence, gaps, cand, side, y_grid[present], out_pose[present, ip], row[C_T], row[C_GAP],
+                        row[C_WEIGHT], y_grid[absent], out_pose[absent, ip], jump_tol,
+                    )  # fmt: skip
+                    out_ends[iy - 1, ip, side, label, E_Y] = end[0]
+                    out_ends[iy - 1, ip, side, label, E_GAP] = end[1]
+                    out_ends[iy - 1, ip, side, label, E_WEIGHT] = end[2]

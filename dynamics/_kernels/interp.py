@@ -9,12 +9,16 @@ label_after)``, then the values of :data:`JUMP_VALUES` just before and just afte
 ``flags`` (ny, npsi) int, from :func:`node_flags`: which nodes have a contact
 (:data:`SOLVED`), which y-cells hold a jump of either side (:data:`JUMP_LEFT` shifted by
 the side), looked up once instead of searching the jump list at every query, and which
-cells have one touching branch everywhere inside (:data:`SOLE_SHIFT`); ``touching_fields``
-(ny, npsi, 2, NF), from :func:`node_touching`: each node's touching candidate's fields,
-which :func:`lookup_active` reads in such cells.
+cells have one touching branch everywhere inside (:data:`SOLE_SHIFT`); ``ends`` (ny,
+npsi, 2, K, 3): at node i, where a branch valid at only one of nodes i and i + 1 begins or
+ends between them, and its gap and sharing weight there (:data:`END_FIELDS`; NaN
+elsewhere); ``touching_fields`` (ny, npsi, 2, NF), from :func:`node_touching`: each node's
+touching candidate's fields, which :func:`lookup_active` reads in such cells.
 
 Rules (DESIGN.md section 6): each branch is interpolated bilinearly in (y, psi) from its own
-valid nodes only (weights renormalised over them); the touching branch is the one with the
+valid nodes only (weights renormalised over them), and a branch that begins or ends inside
+a y-cell exists only on its side of where the table records that (``ends``,
+:func:`_branch_with_ends`); the touching branch is the one with the
 lowest interpolated gap, except in a y-cell that contains a jump of that side, where it is
 the branch before the jump for y below the jump position (interpolated in psi between the
 two columns) and the branch after it above, so the switch falls where the table says. In
@@ -62,7 +66,12 @@ FIELDS = (
     "sharing_weight",
 )
 F_GAP = FIELDS.index("gap")
+F_WEIGHT = FIELDS.index("sharing_weight")
 N_FIELDS = len(FIELDS)
+#: The table variables of a branch's end inside a y-cell, in the order of the last axis of
+#: ``ends`` (ny, npsi, 2, K, 3): where it begins or ends, its gap and sharing weight there.
+END_FIELDS = ("branch_end_y", "branch_end_gap", "branch_end_sharing_weight")
+E_Y, E_GAP, E_WEIGHT = range(len(END_FIELDS))
 POSE_FIELDS = ("roll_angle", "vertical_displacement_left", "vertical_displacement_right")
 #: Fields whose values at a jump the table records (the gap is 0 there).
 JUMP_FIELDS = ("s_wheel", "s_rail", "contact_angle", "rolling_radius")
@@ -161,7 +170,7 @@ def _cell_weights(y_grid, psi_grid, y, psi):
     """The cell of ``(y, psi)`` (:func:`_cell`) with its four bilinear corner weights."""
     i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
     w00, w10, w01, w11 = _bilinear_weights(u, v)
-    return i, i1, j, j1, v, w00, w10, w01, w11, status
+    return i, i1, u, j, j1, v, w00, w10, w01, w11, status
 
 
 @jit_borrowing
@@ -346,8 +355,8 @@ def _blend_all(fields, i, i1, j, j1, side, k, a, b, c, d, out):
 
 @jit_borrowing_inline
 def lookup(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, y, psi, out_fields, out_valid, out_active, out_pose,
-    work,
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, psi, out_fields, out_valid, out_active,
+    out_pose, work,
 ):  # fmt: skip
     """Interpolate a packed table at pose ``(y, psi)``.
 
@@ -355,26 +364,26 @@ def lookup(
     ``out_pose`` (3,); ``work`` (3, NF) is scratch space. Returns a status (``OK``,
     ``Y_BELOW`` ... ``NO_BRANCH``).
 
-    ``out_valid`` is 0 for an absent candidate and otherwise the share of the cell's
-    bilinear weight on the candidate's valid corners (1 where it is valid at all four, and
-    for the branch a jump record completes): a branch that starts or ends inside the cell
-    has less, and the load sharing fades it in by that share, so that forces stay
-    continuous where a non-touching branch appears (its start within the cell is not
-    tabulated).
+    ``out_valid`` is 0 for an absent candidate and otherwise its share: 1 where it is valid
+    at all four corners of the cell (and for the branch a jump record completes); less for a
+    branch that begins or ends inside the cell, from 0 where it does (:func:`_branch_with_ends`;
+    without a recorded end, the cell's bilinear weight on its valid corners). The load sharing
+    fades a candidate in by that share, so that forces stay continuous where a non-touching
+    branch appears.
     """
     i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
     if status != OK:
         return status
     return _lookup_in_cell(
-        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, y, i, i1, u, j, j1, v, out_fields, out_valid,
-        out_active, out_pose, work,
+        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields,
+        out_valid, out_active, out_pose, work,
     )  # fmt: skip
 
 
 @jit_borrowing
 def lookup_with_slopes(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, y, psi, out_fields, out_valid, out_active, out_pose,
-    work,
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, psi, out_fields, out_valid, out_active,
+    out_pose, work,
 ):  # fmt: skip
     """:func:`lookup`, and the pose values' slopes by y and psi (:func:`_slopes_in_cell`).
 
@@ -384,8 +393,8 @@ def lookup_with_slopes(
     if status != OK:
         return status
     status = _lookup_in_cell(
-        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, y, i, i1, u, j, j1, v, out_fields, out_valid,
-        out_active, out_pose[:N_POSE], work,
+        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields,
+        out_valid, out_active, out_pose[:N_POSE], work,
     )  # fmt: skip
     if status == OK:
         _slopes_in_cell(y_grid, psi_grid, flags, pose, i, i1, u, j, j1, v, out_pose[N_POSE:].reshape(2, N_POSE))
@@ -394,7 +403,7 @@ def lookup_with_slopes(
 
 @jit_borrowing_inline
 def _lookup_in_cell(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, y, i, i1, u, j, j1, v, out_fields, out_valid,
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields, out_valid,
     out_active, out_pose, work,
 ):  # fmt: skip
     """:func:`lookup` in the cell ``(i, i1, u, j, j1, v)`` of :func:`_cell`."""
@@ -403,8 +412,8 @@ def _lookup_in_cell(
     jump_side, jump_y, jump_roll, jump_height = -1, np.nan, np.nan, np.nan
     for side in range(2):
         best, at_jump, y_jump, roll_at_jump, height_at_jump = _side_in_cell(
-            y_grid, psi_grid, fields, valid, jumps, njumps, flags[i, j], y, i, i1, j, j1, v, w00, w10, w01, w11,
-            side, out_fields[side], out_valid[side], work,
+            y_grid, psi_grid, fields, valid, jumps, njumps, ends, flags[i, j], y, i, i1, u, j, j1, v, w00, w10, w01,
+            w11, side, out_fields[side], out_valid[side], work,
         )  # fmt: skip
         if at_jump and jump_side < 0:  # the pose follows the first jump of the cell
             jump_side, jump_y, jump_roll, jump_height = side, y_jump, roll_at_jump, height_at_jump
@@ -438,22 +447,28 @@ def _lookup_in_cell(
 
 @jit_borrowing_inline
 def _side_in_cell(
-    y_grid, psi_grid, fields, valid, jumps, njumps, cell_flags, y, i, i1, j, j1, v, w00, w10, w01, w11, side,
+    y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11, side,
     out_fields, out_valid, work,
 ):  # fmt: skip
     """One side of :func:`lookup` in a cell: every candidate into ``out_fields`` (K, NF) and ``out_valid`` (K,).
 
     Returns ``(branch, at_jump, y_jump, roll, height)``: the touching branch (-1: none), and
     whether the cell holds a jump of this side, with :func:`_jump_in_cell`'s position and pose
-    values there.
+    values there. A branch missing at some corners whose end the table records in the cell
+    takes :func:`_branch_with_ends`.
     """
     best, best_gap = -1, 1e300
+    everywhere = w00 + w10 + w01 + w11
     for k in range(valid.shape[3]):
         a, b, c, d, total = _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11)
-        if total > 0.0:
+        if total < everywhere and i1 > i and _ends_in_cell(ends, i, j, j1, side, k):
+            total = _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, k, out_fields[k])
+            out_valid[k] = total
+        elif total > 0.0:
             out_valid[k] = total
             for n in range(N_FIELDS):
                 out_fields[k, n] = _blend(fields, i, i1, j, j1, side, k, n, a, b, c, d)
+        if total > 0.0:
             if out_fields[k, F_GAP] < best_gap:
                 best, best_gap = k, out_fields[k, F_GAP]
         else:
@@ -469,6 +484,64 @@ def _side_in_cell(
                 best = chosen
             return best, True, y_jump, roll_at_jump, height_at_jump
     return best, False, np.nan, np.nan, np.nan
+
+
+@jit_borrowing_inline
+def _ends_in_cell(ends, i, j, j1, side, k):
+    """Whether the table records where branch ``k`` begins or ends in y-cell ``i``, in psi column ``j`` or ``j1``."""
+    return math.isfinite(ends[i, j, side, k, E_Y]) or math.isfinite(ends[i, j1, side, k, E_Y])
+
+
+@jit_borrowing
+def _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, k, out):
+    """A branch that begins or ends inside y-cell ``i``, where the table records it: ``out`` (NF,); its share.
+
+    Each psi column (weight ``1 - v`` for ``j``, ``v`` for ``j1``) contributes its y
+    interpolation: between its two nodes where the branch is at both; where it is at one
+    only and the column records its end ``y_end`` (``ends``: :data:`END_FIELDS`), the node's
+    values on that node's side of ``y_end``, with the gap and the sharing weight interpolated
+    linearly from the node to their values at ``y_end``, and a weight falling linearly from
+    the column's at the node to 0 at ``y_end``; nothing beyond. So a branch born inside the
+    cell carries no load before it exists and fades in from there (its sharing weight, about 0
+    where a candidate appears, mostly does that already); without a recorded end, the node's
+    bilinear weight alone (the fade over the whole cell). Returns the columns' total weight:
+    the branch's share (:func:`lookup`'s ``out_valid``, which the load sharing smooths); 0
+    where it is nowhere.
+    """
+    weights = (1.0 - v, v) if j1 > j else (1.0, 0.0)
+    total = gap = weight = 0.0
+    for n in range(N_FIELDS):
+        out[n] = 0.0
+    for column in range(2):
+        b, w_column = (j, weights[0]) if column == 0 else (j1, weights[1])
+        if w_column == 0.0:
+            continue
+        here, there = valid[i, b, side, k] > 0.0, valid[i1, b, side, k] > 0.0
+        for row, w_row, present in ((i, 1.0 - u, here), (i1, u, there)):
+            if not present:
+                continue
+            w, to_end = w_column * w_row, 0.0
+            y_end = ends[i, b, side, k, E_Y]
+            if here != there and math.isfinite(y_end):
+                y_row = y_grid[row]
+                if (row == i and y > y_end) or (row == i1 and y < y_end):
+                    continue  # beyond the branch's end
+                to_end = (y - y_row) / (y_end - y_row) if y_end != y_row else 1.0
+                w = w_column * (1.0 - to_end)
+            total += w
+            for n in range(N_FIELDS):
+                out[n] += w * fields[row, b, side, k, n]
+            row_gap, row_weight = fields[row, b, side, k, F_GAP], fields[row, b, side, k, F_WEIGHT]
+            if to_end > 0.0:
+                row_gap += to_end * (ends[i, b, side, k, E_GAP] - row_gap)
+                row_weight += to_end * (ends[i, b, side, k, E_WEIGHT] - row_weight)
+            gap += w * row_gap
+            weight += w * row_weight
+    if total > 0.0:
+        for n in range(N_FIELDS):
+            out[n] /= total
+        out[F_GAP], out[F_WEIGHT] = gap / total, weight / total
+    return total
 
 
 @jit_borrowing
@@ -539,7 +612,7 @@ def _slopes_in_cell(y_grid, psi_grid, flags, pose, i, i1, u, j, j1, v, out):
 
 @jit_borrowing_inline
 def lookup_active(
-    y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, y, psi, out_fields, out_active, work
+    y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi, out_fields, out_active, work
 ):  # fmt: skip
     """Interpolate only the touching candidate's fields of both sides (``out_fields`` (2, NF)).
 
@@ -550,7 +623,7 @@ def lookup_active(
     sides' records side by side. Other cells take :func:`_touching_in_cell`. ``work``
     (4 + K, NF) is scratch space.
     """
-    i, i1, j, j1, v, w00, w10, w01, w11, status = _cell_weights(y_grid, psi_grid, y, psi)
+    i, i1, u, j, j1, v, w00, w10, w01, w11, status = _cell_weights(y_grid, psi_grid, y, psi)
     if status != OK:
         return status
     result = OK
@@ -567,8 +640,8 @@ def lookup_active(
             out_active[side] = sole
         else:
             out_active[side] = _touching_in_cell(
-                y_grid, psi_grid, fields, valid, jumps, njumps, cell_flags, y, i, i1, j, j1, v, w00, w10, w01, w11,
-                side, out_fields[side], work,
+                y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10,
+                w01, w11, side, out_fields[side], work,
             )  # fmt: skip
             if out_active[side] < 0:
                 result = NO_BRANCH
@@ -577,8 +650,8 @@ def lookup_active(
 
 @jit_borrowing
 def _touching_in_cell(
-    y_grid, psi_grid, fields, valid, jumps, njumps, cell_flags, y, i, i1, j, j1, v, w00, w10, w01, w11, side, out,
-    work,
+    y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11, side,
+    out, work,
 ):  # fmt: skip
     """:func:`lookup_active` for one side in a cell without a sole touching branch: the branch (-1: none).
 
@@ -591,8 +664,8 @@ def _touching_in_cell(
     k_max = valid.shape[3]
     side_fields, side_valid = work[3 : 3 + k_max], work[3 + k_max]
     best = _side_in_cell(
-        y_grid, psi_grid, fields, valid, jumps, njumps, cell_flags, y, i, i1, j, j1, v, w00, w10, w01, w11, side,
-        side_fields, side_valid[:k_max], work,
+        y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11,
+        side, side_fields, side_valid[:k_max], work,
     )[0]  # fmt: skip
     if best >= 0:
         _copy(side_fields[best], out)
@@ -600,15 +673,15 @@ def _touching_in_cell(
 
 
 @jit_borrowing
-def _sole_branch(fields, valid, i, i1, j, j1, side):
+def _sole_branch(fields, valid, ends, i, i1, j, j1, side):
     """The branch of ``side`` with the lowest interpolated gap everywhere in a cell, or -1.
 
     The cell has corners (i, j), (i1, j), (i, j1), (i1, j1). Such a branch is valid at all
     four, and every other branch's gap exceeds its gap by more than :data:`SOLE_MARGIN`
     everywhere inside: for a branch also valid at all four, because its gap does so at each
     corner (both are interpolated with the same weights); for one valid at some corners,
-    because its least gap at them does so over this branch's largest (an interpolant stays
-    between its nodes' values).
+    because its least gap at them, and where it begins or ends in the cell, does so over this
+    branch's largest (an interpolant stays between its nodes' values and those at its ends).
     """
     k_max = valid.shape[3]
     corners = ((i, j), (i1, j), (i, j1), (i1, j1))
@@ -629,6 +702,8 @@ def _sole_branch(fields, valid, i, i1, j, j1, side):
                     count += 1
                     lowest = min(lowest, fields[a, b, side, other, F_GAP])
                     closest = min(closest, fields[a, b, side, other, F_GAP] - fields[a, b, side, k, F_GAP])
+                if a == i and i1 > i and math.isfinite(ends[i, b, side, other, E_Y]):
+                    lowest = min(lowest, ends[i, b, side, other, E_GAP])
             if count == 4 and closest <= SOLE_MARGIN or 0 < count < 4 and lowest <= highest + SOLE_MARGIN:
                 sole = False
         if sole:
@@ -637,7 +712,7 @@ def _sole_branch(fields, valid, i, i1, j, j1, side):
 
 
 @jit
-def node_flags(y_grid, fields, valid, jumps, njumps):
+def node_flags(y_grid, fields, valid, jumps, njumps, ends):
     """``flags`` (ny, npsi) of a packed table: :data:`SOLVED`, :data:`JUMP_LEFT` and :data:`SOLE_SHIFT` bits."""
     ny, npsi = valid.shape[0], valid.shape[1]
     if valid.shape[3] >= (1 << SOLE_BITS) - 1:
@@ -650,7 +725,7 @@ def node_flags(y_grid, fields, valid, jumps, njumps):
                 if i < ny - 1 and _cell_has_jump(y_grid, jumps, njumps, i, j, side, npsi):
                     flags[i, j] |= JUMP_LEFT << side
                 else:
-                    sole = _sole_branch(fields, valid, i, min(i + 1, ny - 1), j, min(j + 1, npsi - 1), side)
+                    sole = _sole_branch(fields, valid, ends, i, min(i + 1, ny - 1), j, min(j + 1, npsi - 1), side)
                     flags[i, j] |= (sole + 1) << (SOLE_SHIFT + SOLE_BITS * side)
     return flags
 
@@ -676,15 +751,15 @@ def node_touching(fields, valid):
 
 
 @jit
-def lookup_batch(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ys, psis, out_fields, out_active,
+def lookup_batch(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
                  out_pose, out_status):  # fmt: skip
     """:func:`lookup` at many poses, keeping every candidate: ``out_fields`` (n, 2, K, NF)."""
-    _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ys, psis, out_fields, out_active,
+    _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
                  out_pose, out_status, np.empty((2, valid.shape[3])), np.empty((3, N_FIELDS)))  # fmt: skip
 
 
 @jit_borrowing
-def _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ys, psis, out_fields, out_active,
+def _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
                  out_pose, out_status, one_valid, work):  # fmt: skip
     """:func:`lookup_batch`'s loop, compiled without reference counting.
 
@@ -693,25 +768,25 @@ def _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ys
     """
     for q in range(ys.size):
         out_status[q] = lookup(
-            y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ys[q], psis[q], out_fields[q], one_valid,
-            out_active[q], out_pose[q], work,
+            y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys[q], psis[q], out_fields[q],
+            one_valid, out_active[q], out_pose[q], work,
         )  # fmt: skip
 
 
 @jit
-def lookup_active_batch(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ys, psis, out_fields,
-                        out_active, out_status):  # fmt: skip
+def lookup_active_batch(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
+                        out_fields, out_active, out_status):  # fmt: skip
     """:func:`lookup_active` at many poses: ``out_fields`` (n, 2, NF)."""
-    _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ys, psis, out_fields,
-                        out_active, out_status, np.empty((4 + valid.shape[3], N_FIELDS)))  # fmt: skip
+    _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
+                        out_fields, out_active, out_status, np.empty((4 + valid.shape[3], N_FIELDS)))  # fmt: skip
 
 
 @jit_borrowing
-def _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ys, psis, out_fields,
-                        out_active, out_status, work):  # fmt: skip
+def _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
+                        out_fields, out_active, out_status, work):  # fmt: skip
     """:func:`lookup_active_batch`'s loop, without reference counting (as :func:`_lookup_rows`)."""
     for q in range(ys.size):
         out_status[q] = lookup_active(
-            y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ys[q], psis[q], out_fields[q],
-            out_active[q], work,
+            y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys[q], psis[q],
+            out_fields[q], out_active[q], work,
         )  # fmt: skip

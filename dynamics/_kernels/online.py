@@ -124,7 +124,7 @@ def online_contact(source, y, psi, fields, valid, active, pose, work):
 
 
 #: Length of the online search's packed input (``dynamics.online.online_source``); a packed
-#: table (``ContactTable.kernel_args()``) has 8 entries.
+#: table (``ContactTable.kernel_args()``) has 9 entries.
 ONLINE_SOURCE_LENGTH = 14
 
 

@@ -65,7 +65,7 @@ def test_open_refuses_other_schema_versions(table, tmp_path):
     old.attrs["schema_version"] = 1  # before the candidates' climb and sharing weight
     path = tmp_path / "old.nc"
     old.to_netcdf(path)
-    with pytest.raises(ct.TableSchemaError, match="schema_version 1 is not 2; rebuild"):
+    with pytest.raises(ct.TableSchemaError, match="schema_version 1 is not 3; rebuild"):
         ct.open_table(path)
 
 

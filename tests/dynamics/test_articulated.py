@@ -19,6 +19,7 @@ import pytest
 
 import contact_tables as ct
 import dynamics
+from dynamics import FIELDS
 from dynamics.errors import TableMismatchError
 from dynamics.stability import least_damping
 from dynamics.track import Irregularities, rational_psd
@@ -64,6 +65,20 @@ def test_packed_single_wheel_table_is_a_pair_of_wheels_without_common_roll(wheel
     for y in (-0.0063, 0.0002, 0.0071):
         heights = wheel_table.lookup(y, 0.0)["vertical_displacement"]
         np.testing.assert_allclose(heights, translated.lookup(y, 0.0)["vertical_displacement"], atol=1e-12)
+    # The candidates that do not touch, branches beginning or ending between nodes included:
+    # each side's shares weighted by the sharing weights agree, away from the jumps' cells and
+    # from 2 um around where either table records a branch's end (each bisects it to 1 um).
+    ends = np.concatenate([t.ends[:, zero, :, :, 0].ravel() for t in (wheel_table, translated)])
+    ends = ends[np.isfinite(ends)]
+    assert ends.size > 0
+    weight = FIELDS.index("sharing_weight")
+    for y in queries:
+        if np.any(np.abs(y - ends) < 2e-6) or any(np.any(np.abs(y - j) < step) for j in jumps):
+            continue
+        got, want = wheel_table.lookup(y, 0.0), translated.lookup(y, 0.0)
+        for side in range(2):
+            shares = [float((r["valid"][side] * r["fields"][side, :, weight]).sum()) for r in (got, want)]
+            assert shares[0] == pytest.approx(shares[1], abs=1e-9), (y, side)
 
 
 def test_models_and_tables_must_match(wheel_table):

@@ -49,10 +49,17 @@ def _ends_in_cell(dataset, side, k, y_lo, y_hi):
 def test_interpolated_values_stay_between_the_valid_neighbours(dataset, table):
     # Bilinear weights renormalised over a branch's own valid nodes are a convex combination.
     # A branch that ends at a jump inside the cell is moved towards its values at the jump
-    # (the jump is its last node): those queries belong to the straddle test below.
+    # (the jump is its last node): those queries belong to the straddle test below. A branch
+    # that begins or ends inside the cell elsewhere has its gap and sharing weight moved
+    # towards their values there, and is absent beyond it.
     rng = np.random.default_rng(4)
-    values = np.stack([dataset[name].transpose("y", "psi", "side", "candidate").values for name in FIELDS], -1)
-    valid = dataset["valid"].transpose("y", "psi", "side", "candidate").values > 0
+    order = ("y", "psi", "side", "candidate")
+    values = np.stack([dataset[name].transpose(*order).values for name in FIELDS], -1)
+    valid = dataset["valid"].transpose(*order).values > 0
+    end_values = np.full(values.shape, np.nan)
+    end_values[..., FIELDS.index("gap")] = dataset["branch_end_gap"].transpose(*order).values
+    end_values[..., FIELDS.index("sharing_weight")] = dataset["branch_end_sharing_weight"].transpose(*order).values
+    has_end = np.isfinite(dataset["branch_end_y"].transpose(*order).values)
     for y, psi in zip(rng.uniform(Y[0], Y[-1], 300), rng.uniform(PSI[0], PSI[-1], 300), strict=True):
         result = table.lookup(y, psi)
         i = min(np.searchsorted(Y, y) - 1, Y.size - 2)
@@ -63,10 +70,14 @@ def test_interpolated_values_stay_between_the_valid_neighbours(dataset, table):
             for k in range(table.candidates):
                 if _ends_in_cell(dataset, ("left", "right")[side], k, Y[i], Y[i + 1]):
                     continue
+                ends = has_end[i, j : j + 2, side, k]
                 if not result["valid"][side, k]:
-                    assert not ok[:, side, k].any()
+                    assert ends.any() or not ok[:, side, k].any()
                     continue
                 own = corners[ok[:, side, k], side, k]
+                if ends.any():
+                    own = np.vstack([own, np.where(np.isnan(end_values[i, j : j + 2, side, k]), own[:1],
+                                                   end_values[i, j : j + 2, side, k])[ends]])  # fmt: skip
                 got = result["fields"][side, k]
                 slack = 4 * np.finfo(float).eps * np.abs(own).max(axis=0)  # rounding of the weighted sum
                 assert (got >= own.min(axis=0) - slack).all() and (got <= own.max(axis=0) + slack).all()
@@ -280,11 +291,13 @@ def test_the_touching_lookup_returns_the_full_lookups_touching_candidate(table):
         np.testing.assert_array_equal(touching[name][ok], expected)
 
 
-def _one_cell(gaps, valid):
+def _one_cell(gaps, valid, ends=None):
     """Packed arrays of a one-cell table (2 x 2 nodes, both sides alike) with these gaps [m] and valid flags.
 
     ``gaps`` and ``valid`` are (2, 2, K) over (y node, psi node, branch); the other fields are
-    the branch number plus 1, so that a blend shows which branch it came from.
+    the branch number plus 1, so that a blend shows which branch it came from. ``ends``
+    (2, K, 3), optional: per psi column and branch, where in the cell it begins or ends, its
+    gap and sharing weight there (NaN: nowhere).
     """
     from dynamics._kernels import interp
 
@@ -295,9 +308,12 @@ def _one_cell(gaps, valid):
     fields *= valid[..., None]
     y_grid, psi_grid = np.array([0.0, 1e-4]), np.array([0.0, 1e-3])
     jumps, njumps = np.zeros((2, 2, 1, interp.N_JUMP_COLUMNS)), np.zeros((2, 2), dtype=np.int64)
-    flags = interp.node_flags(y_grid, fields, valid, jumps, njumps)
+    packed_ends = np.full((2, 2, 2, k, len(interp.END_FIELDS)), np.nan)
+    if ends is not None:
+        packed_ends[0] = np.asarray(ends)[:, None]
+    flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, packed_ends)
     sole = ((flags[0, 0] >> (interp.SOLE_SHIFT + interp.SOLE_BITS * np.arange(2))) & 255) - 1
-    arrays = (y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags)
+    arrays = (y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags, packed_ends)
     return arrays, interp.node_touching(fields, valid), sole
 
 
@@ -325,7 +341,20 @@ def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_g
     valid = np.stack([np.ones((2, 2)), np.array(other_valid)], axis=-1) > 0
     arrays, touching_fields, found = _one_cell(gaps, valid)
     np.testing.assert_array_equal(found, [sole, sole])
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags = arrays
+    _check_touching_lookup(arrays, touching_fields, sole)
+    if sole < 0 and other_valid[1] == [0, 0]:
+        # the case that needs the conservative rule: branch 1 does touch near y = 0.1 mm
+        full_fields, full_valid, full_active = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2)), np.zeros(2, int)
+        interp.lookup(*arrays, 0.9e-4, 0.0, full_fields, full_valid, full_active, np.zeros(interp.N_POSE),
+                      np.zeros((6, len(FIELDS))))  # fmt: skip
+        np.testing.assert_array_equal(full_active, [1, 1])
+
+
+def _check_touching_lookup(arrays, touching_fields, sole):
+    """The touching lookup equals the full lookup's touching candidate all over the one cell; ``sole`` there if >= 0."""
+    from dynamics._kernels import interp
+
+    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends = arrays
     for y in np.linspace(0.0, 1e-4, 11):
         for psi in (0.0, 4e-4, 1e-3):
             full_fields, full_valid = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2))
@@ -334,7 +363,7 @@ def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_g
             interp.lookup(*arrays, y, psi, full_fields, full_valid, full_active, out_pose, work)
             out_fields, out_active = np.zeros((2, len(FIELDS))), np.zeros(2, dtype=np.int64)
             status = interp.lookup_active(
-                y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, y, psi, out_fields,
+                y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi, out_fields,
                 out_active, work,
             )  # fmt: skip
             assert status == interp.OK
@@ -342,10 +371,54 @@ def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_g
             np.testing.assert_array_equal(out_fields, full_fields[[0, 1], full_active])
             if sole >= 0:
                 np.testing.assert_array_equal(out_active, [sole, sole])
-    if sole < 0 and other_valid[1] == [0, 0]:
-        # the case that needs the conservative rule: branch 1 does touch near y = 0.1 mm
-        interp.lookup(*arrays, 0.9e-4, 0.0, full_fields, full_valid, full_active, out_pose, work)
-        np.testing.assert_array_equal(full_active, [1, 1])
+
+
+def test_a_branch_born_inside_a_cell_is_absent_before_its_recorded_start_and_fades_in_from_there():
+    # Branch 1 is a candidate at the y = 0.1 mm nodes only and begins at y = 0.06 mm (psi column
+    # 0) and 0.04 mm (column 1), its gap there 8 um and its sharing weight 0. Before its start
+    # it has no share; from there its share grows linearly to the column's weight at the node,
+    # and its gap and sharing weight run linearly from their values at the start to the node's.
+    from dynamics._kernels import interp
+
+    tread = np.zeros((2, 2))
+    gaps = np.stack([tread, np.full((2, 2), 6e-6)], axis=-1)
+    valid = np.stack([np.ones((2, 2)), np.array([[0, 0], [1, 1]])], axis=-1) > 0
+    ends = np.array([[[np.nan] * 3, [0.6e-4, 8e-6, 0.0]], [[np.nan] * 3, [0.4e-4, 8e-6, 0.0]]])
+    arrays, touching_fields, sole = _one_cell(gaps, valid, ends)  # branch 1's fields, its sharing weight too: 2
+    out_fields, out_valid, out_active = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2)), np.zeros(2, int)
+    for y, psi, share, gap, weight in [
+        (0.5e-4, 0.0, 0.0, None, None),  # before the start of column 0
+        (0.8e-4, 0.0, 0.5, 7e-6, 1.0),  # halfway from the start to the node
+        (1e-4, 0.0, 1.0, 6e-6, 2.0),  # at the node
+        # psi halfway: column 0 a quarter of its way from the start (share 0.125 of its 0.5, gap
+        # 7.5 um, weight 0.5), column 1 halfway (0.25 of 0.5, 7 um, 1.0)
+        (0.7e-4, 0.5e-3, 0.375, (0.125 * 7.5e-6 + 0.25 * 7e-6) / 0.375, (0.125 * 0.5 + 0.25 * 1.0) / 0.375),
+    ]:
+        interp.lookup(*arrays, y, psi, out_fields, out_valid, out_active, np.zeros(interp.N_POSE),
+                      np.zeros((6, len(FIELDS))))  # fmt: skip
+        assert out_valid[0, 1] == pytest.approx(share, abs=1e-12)
+        if share > 0.0:
+            assert out_fields[0, 1, interp.F_GAP] == pytest.approx(gap, rel=1e-12)
+            assert out_fields[0, 1, interp.F_WEIGHT] == pytest.approx(weight, rel=1e-12)
+            assert out_fields[0, 1, 2] == 2.0  # the other fields are the node's
+    np.testing.assert_array_equal(sole, [0, 0])  # branch 1 stays 6 um clear of branch 0 everywhere
+    _check_touching_lookup(arrays, touching_fields, 0)
+
+
+def test_a_cell_is_not_sole_where_a_branch_ends_below_the_touching_gap():
+    # Branch 1 is 1 mm clear at its nodes but reaches a gap of 0.1 mm where it ends inside the
+    # cell, below branch 0's 0.5 mm at y = 0.1 mm: the cell has no sole touching branch.
+    tread = np.array([[0.0, 0.0], [5e-4, 5e-4]])
+    gaps = np.stack([tread, np.array([[0.0, 0.0], [1e-3, 1e-3]])], axis=-1)
+    valid = np.stack([np.ones((2, 2)), np.array([[0, 0], [1, 1]])], axis=-1) > 0
+    ends = np.array([[[np.nan] * 3, [0.5e-4, 1e-4, 0.0]], [[np.nan] * 3, [0.5e-4, 1e-4, 0.0]]])
+    arrays, touching_fields, sole = _one_cell(gaps, valid, ends)
+    np.testing.assert_array_equal(sole, [-1, -1])
+    _check_touching_lookup(arrays, touching_fields, -1)
+    clear = np.array([[[np.nan] * 3, [0.5e-4, 2e-3, 0.0]], [[np.nan] * 3, [0.5e-4, 2e-3, 0.0]]])
+    arrays, touching_fields, sole = _one_cell(gaps, valid, clear)
+    np.testing.assert_array_equal(sole, [0, 0])
+    _check_touching_lookup(arrays, touching_fields, 0)
 
 
 def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_jump_branch_has_no_weight():
@@ -370,16 +443,47 @@ def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_ju
     jumps[1, :, 0, 3 : interp.J_ENDS] = 5.0  # the recorded values at the jump
     jumps[1, :, 0, interp.J_ENDS] = interp.BEFORE_ENDS
     njumps[1, :] = 1
-    flags = interp.node_flags(y_grid, fields, valid, jumps, njumps)
+    ends = np.full((2, 2, 2, k, len(interp.END_FIELDS)), np.nan)
+    flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, ends)
     touching_fields = interp.node_touching(fields, valid)
     work = np.zeros((4 + k, len(FIELDS)))
     for y in np.linspace(0.0, 1e-4, 21):
         for psi in (0.0, 5e-4):
             full_fields, full_valid, full_active = np.zeros((2, k, len(FIELDS))), np.zeros((2, k)), np.zeros(2, int)
-            interp.lookup(y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags, y,
-                          psi, full_fields, full_valid, full_active, np.zeros(interp.N_POSE), work)  # fmt: skip
+            interp.lookup(y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags,
+                          ends, y, psi, full_fields, full_valid, full_active, np.zeros(interp.N_POSE),
+                          work)  # fmt: skip
             out_fields, out_active = np.zeros((2, len(FIELDS))), np.zeros(2, int)
-            interp.lookup_active(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, y, psi,
+            interp.lookup_active(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi,
                                  out_fields, out_active, work)  # fmt: skip
             np.testing.assert_array_equal(out_active, full_active)
             np.testing.assert_array_equal(out_fields, full_fields[[0, 1], full_active])
+
+
+def test_a_branch_born_between_nodes_carries_nothing_before_the_direct_search_finds_it():
+    # S1002/60E1 1:40 at psi = 0 has a shallow second tread minimum on the left wheel that
+    # becomes a candidate between the nodes y = 0 and 0.1 mm of the default grid. The table
+    # records where (branch_end_y); the lookup gives it no share before that, where it used to
+    # fade it in from y = 0 (share 0.5 at 0.05 mm). The online search, warm-started along y as a
+    # simulation would be, first lists it within 2 um of the recorded place.
+    from dynamics._kernels.online import online_contact
+    from dynamics.online import online_source
+
+    y = np.round(np.arange(-20, 21) * 1e-4, 12)
+    dataset = ct.build_table(ASSEMBLY, y=y, psi=np.array([0.0]), progress=False)
+    table = ContactTable.from_dataset(dataset)
+    ends = dataset["branch_end_y"].sel(side="left", psi=0.0).values[20]  # the cell from y = 0 to 0.1 mm
+    born = float(ends[np.isfinite(ends)][0])
+    assert 0.0 < born < 1e-4
+    source = online_source(ASSEMBLY)
+    fields, valid = np.zeros((2, 3, len(FIELDS))), np.zeros((2, 3))
+    first_listed = None
+    for query in np.arange(0.0, 1e-4, 5e-7):
+        result = table.lookup(query, 0.0)
+        second = [k for k in range(table.candidates) if k != result["active"][0] and result["valid"][0, k]]
+        if query < born:
+            assert not second
+        online_contact(source, query, 0.0, fields, valid, np.zeros(2, int), np.zeros(9), np.zeros((3, len(FIELDS))))
+        if first_listed is None and valid[0].sum() > 1:
+            first_listed = query
+    assert first_listed == pytest.approx(born, abs=2e-6)
