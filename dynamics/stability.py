@@ -20,24 +20,27 @@ from .vehicle import Vehicle
 
 __all__ = ["jacobian", "least_damping", "linear_stability", "critical_speed", "limit_cycle_amplitudes"]
 
-#: Central-difference steps: positions [m, rad] and rates [m s-1, rad s-1].
-_STEP = 1e-7
+#: Default central-difference step of every state entry: positions [m, rad] and rates [m s-1, rad s-1].
+STEP = 1e-7
 
 
 def jacobian(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3,
-             state: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+             state: np.ndarray | None = None, step: float = STEP) -> np.ndarray:  # fmt: skip
     """d(dx/dt)/dx of ``vehicle`` at ``speed`` on straight track, by central differences.
 
-    ``state`` defaults to the centred equilibrium (all zero). Raises ``ValueError`` if the
-    perturbed states leave the contact table.
+    ``state`` defaults to the centred equilibrium (all zero); ``step`` is the perturbation of
+    each entry [m, rad, m s-1, rad s-1]. Raises ``ValueError`` if the perturbed states leave
+    the contact table.
     """
+    if not (np.isfinite(step) and step > 0.0):
+        raise ValueError(f"step = {step!r}: the central-difference step must be a positive number (SI units)")
     inputs = kernel_inputs(vehicle, Track([Straight(100.0)]), creep, friction, 100.0)
     names = vehicle.state_names
     x0 = np.zeros(len(names)) if state is None else np.asarray(state, dtype=float)
     candidates = np.zeros((vehicle.wheelsets, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
     wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
     matrix = np.zeros((x0.size, x0.size))
-    code, entry = models.jacobian(inputs, x0, float(speed), _STEP, matrix, candidates, wheels)
+    code, entry = models.jacobian(inputs, x0, float(speed), float(step), matrix, candidates, wheels)
     if code != models.EVENT_NONE:
         raise ValueError(f"the linearisation about {names[entry]} left the contact table")
     return matrix
@@ -48,17 +51,21 @@ def _least_damping(values: np.ndarray) -> float:
     return float(values[np.abs(values) > 1e-6].real.max())
 
 
-def least_damping(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3) -> float:
+def least_damping(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3,
+                  step: float = STEP) -> float:  # fmt: skip
     """The largest real part of the eigenvalues linearised on straight track at ``speed`` (> 0 grows). [s-1]"""
-    return _least_damping(_eigenvalues(vehicle, speed, creep, friction))
+    return _least_damping(_eigenvalues(vehicle, speed, creep, friction, step))
 
 
-def _eigenvalues(vehicle, speed, creep, friction) -> np.ndarray:
-    return np.linalg.eigvals(jacobian(vehicle, speed, creep=creep, friction=friction))
+def _eigenvalues(vehicle, speed, creep, friction, step) -> np.ndarray:
+    return np.linalg.eigvals(jacobian(vehicle, speed, creep=creep, friction=friction, step=step))
 
 
-def linear_stability(vehicle: Vehicle, speeds, *, creep: str = "polach", friction: float = 0.3) -> xr.Dataset:
+def linear_stability(vehicle: Vehicle, speeds, *, creep: str = "polach", friction: float = 0.3,
+                     step: float = STEP) -> xr.Dataset:  # fmt: skip
     """Eigenvalues of the linearised model against speed and the linear critical speed.
+
+    ``step``: the Jacobian's central-difference step (:func:`jacobian`).
 
     Returns
     -------
@@ -74,14 +81,14 @@ def linear_stability(vehicle: Vehicle, speeds, *, creep: str = "polach", frictio
     n = len(vehicle.state_names)
     eigen = np.zeros((speeds.size, n), dtype=complex)
     for i, v in enumerate(speeds):
-        values = _eigenvalues(vehicle, v, creep, friction)
+        values = _eigenvalues(vehicle, v, creep, friction, step)
         eigen[i] = values[np.argsort(-values.real)]
     growth = np.array([_least_damping(values) for values in eigen])
     critical = np.nan
     crossing = np.flatnonzero((growth[:-1] < 0) & (growth[1:] >= 0))
     if crossing.size:
         lo, hi = speeds[crossing[0]], speeds[crossing[0] + 1]
-        critical = brentq(lambda v: _least_damping(_eigenvalues(vehicle, v, creep, friction)), lo, hi, xtol=1e-3)
+        critical = brentq(lambda v: _least_damping(_eigenvalues(vehicle, v, creep, friction, step)), lo, hi, xtol=1e-3)
     magnitude = np.abs(eigen)
     ratio = np.where(magnitude > 0, -eigen.real / np.where(magnitude > 0, magnitude, 1.0), np.nan)
     return xr.Dataset(
