@@ -211,7 +211,8 @@ def _creep_curves(args: argparse.Namespace) -> int:
     config = load_config(args.config, progress=not args.no_progress)
     laws = args.laws.split(",") if args.laws else None
     load = config.vehicle.kernel_parameters(config.friction).wheel_load
-    curves = creep_curves(config.vehicle.table, load, friction=config.friction, laws=laws)
+    speed = float(config.run.get("speed", 20.0))
+    curves = creep_curves(config.vehicle.table, load, friction=config.friction, laws=laws, speed=speed)
     attrs = curves.attrs
     print(f"centred contact of {attrs['table']}: N = {load / 1e3:.1f} kN, mu = {config.friction:g}, "
           f"a = {attrs['semi_axis_a'] * 1e3:.2f} mm, b = {attrs['semi_axis_b'] * 1e3:.2f} mm; "

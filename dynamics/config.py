@@ -89,7 +89,7 @@ import contact_tables
 from contact_tables.schema import SCHEMA_VERSION
 from profiles_db.cli import resolve_profile
 
-from .creep import ACCEPTED_SPECS, CREEP_MODELS, creep_code
+from .creep import ACCEPTED_SPECS, CREEP_MODELS, creep_law
 from .errors import ConfigError
 from .simulate import ADAPTIVE_INTEGRATORS, INTEGRATORS
 from .table import ContactTable
@@ -326,8 +326,8 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     if str(creep).partition(":")[0] not in CREEP_MODELS:
         raise ConfigError(f"[contact] creep = {creep!r}; accepted: {ACCEPTED_SPECS}")
     try:
-        creep_code(creep)
-    except ValueError as error:  # a bad FASTSIM grid
+        creep_law(creep)
+    except ValueError as error:  # a bad option
         raise ConfigError(f"[contact] {error}") from None
     friction = _number("contact", contact, "friction", 0.3, positive=True)
     comparison = data.get("comparison", {})

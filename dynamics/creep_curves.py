@@ -17,7 +17,7 @@ import json
 import numpy as np
 import xarray as xr
 
-from .creep import CREEP_MODELS, creep_code, evaluate_batch
+from .creep import CREEP_MODELS, creep_law, evaluate_batch
 from .table import ContactTable
 
 __all__ = ["creep_curves", "DIRECTIONS"]
@@ -27,7 +27,7 @@ DIRECTIONS = {"longitudinal": "creep_force_x", "lateral": "creep_force_y", "spin
 
 
 def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0.3, laws=None, points: int = 121,
-                 up_to: float = 5.0) -> xr.Dataset:  # fmt: skip
+                 up_to: float = 5.0, speed: float = 20.0) -> xr.Dataset:  # fmt: skip
     """Every law's creep forces against pure longitudinal, lateral and spin creepage.
 
     Parameters
@@ -40,11 +40,14 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
         Friction coefficient mu. [1]
     laws : sequence of str, optional
         Creep law specs (names in :data:`dynamics.creep.CREEP_MODELS`, or
-        ``"fastsim:grid=20x30"``: :func:`dynamics.creep.creep_code`); default every law.
+        ``"fastsim:grid=20x30"``: :func:`dynamics.creep.creep_law`); default every law.
     points : int
         Creepages per sweep, from 0 to ``up_to`` saturation creepages.
     up_to : float
         The sweeps' end, in saturation creepages. [1]
+    speed : float
+        Rolling speed; the slip velocity is it times the creepage (only Polach's falling
+        friction depends on it). [m s-1]
 
     Returns
     -------
@@ -56,7 +59,7 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
         shear modulus, normal load, friction).
     """
     laws = list(CREEP_MODELS) if laws is None else list(laws)
-    codes = [creep_code(name) for name in laws]
+    codes = [creep_law(name) for name in laws]
     if not normal_load > 0.0 or not 0.0 < friction < 2.0:
         raise ValueError(f"need normal_load > 0 N and friction in (0, 2), got {normal_load!r} N, {friction!r}")
     assembly = json.loads(table.attrs["assembly"])
@@ -75,7 +78,7 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
         for column in range(len(DIRECTIONS)):
             inputs = np.zeros((points, 3))
             inputs[:, column] = creepage[column]
-            evaluate_batch(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal_load, inputs,
+            evaluate_batch(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal_load, float(speed), inputs,
                            forces[n, column])  # fmt: skip
     dims = ("law", "direction", "saturation")
     result = xr.Dataset(
@@ -91,5 +94,5 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
     )  # fmt: skip
     result.attrs.update(semi_axis_a=a, semi_axis_b=b, kalker_c11=c11, kalker_c22=c22, kalker_c23=c23,
                         kalker_c33=c33, shear_modulus=shear_modulus, normal_load=float(normal_load),
-                        friction=float(friction), table=table.attrs.get("title", ""))  # fmt: skip
+                        friction=float(friction), speed=float(speed), table=table.attrs.get("title", ""))  # fmt: skip
     return result

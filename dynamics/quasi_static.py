@@ -40,7 +40,7 @@ def quasi_static(
     speed : float
         Forward speed. [m s-1]
     creep : str
-        Creep law spec (:func:`dynamics.creep.creep_code`).
+        Creep law spec (:func:`dynamics.creep.creep_law`).
     friction : float
         Friction coefficient. [1]
 

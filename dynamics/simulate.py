@@ -22,7 +22,7 @@ from tqdm.auto import tqdm
 
 from ._kernels import integrate, models
 from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
-from .creep import creep_code
+from .creep import creep_law
 from .track import Track
 from .vehicle import Vehicle
 
@@ -113,7 +113,7 @@ RECORD_UNITS = {
 
 def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float):
     """The ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side` for a run."""
-    law = creep_code(creep)
+    law = creep_law(creep)
     if not 0.0 < friction < 2.0:
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction!r}")
     p = vehicle.kernel_parameters(friction)
@@ -274,8 +274,8 @@ def simulate(
         Initial state by name (``"lateral_displacement"`` [m], ``"yaw_angle"`` [rad], or any
         name of ``vehicle.state_names``); for the bogie, the first two displace the whole bogie.
     creep : str
-        Creep law: a name of :data:`dynamics.creep.CREEP_MODELS`, or ``"fastsim:grid=20x30"`` for
-        FASTSIM on another grid than 40 x 40 (:func:`dynamics.creep.creep_code`).
+        Creep law: a name of :data:`dynamics.creep.CREEP_MODELS`, with options if it has any
+        (``"fastsim:grid=20x30"``, ``"polach:ka=1,ks=0.4,a=0.4,b=0.6"``: :func:`dynamics.creep.creep_law`).
     friction : float
         Wheel/rail friction coefficient.
     acceleration : float

@@ -121,7 +121,7 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
                    out):  # fmt: skip
     """Creepages and creep forces of one candidate carrying ``normal`` into ``out``.
 
-    ``law``: the creep law's code (``dynamics.creep.creep_code`` of its spec); ``f``: the candidate's
+    ``law``: the creep law (``dynamics.creep.creep_law`` of its spec); ``f``: the candidate's
     fields; ``sd, cd``: sine and cosine of its contact angle.
     """
     if normal <= 0.0:
@@ -136,7 +136,7 @@ def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll
         spin = 0.0
     size = np.cbrt(normal / reference_load)  # Hertz: the semi-axes grow as N^(1/3)
     fx, fy, mz = creep_forces(law, f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2],
-                              f[_F_C11 + 3], shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip
+                              f[_F_C11 + 3], shear_modulus, friction, normal, xi_x, xi_y, spin, speed)  # fmt: skip
     out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = normal, fx, fy, mz
     out[C_XI_X], out[C_XI_Y], out[C_SPIN] = xi_x, xi_y, spin
     out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
@@ -265,8 +265,8 @@ def wheelset_forces(
         online search (:func:`dynamics._kernels.online.contact_at` picks by its type).
     scratch : tuple
         :func:`new_scratch`.
-    law : int
-        Creep law's code (``dynamics.creep.creep_code`` of its spec).
+    law : tuple
+        Creep law (``dynamics.creep.creep_law`` of its spec).
     shear_modulus, friction : float
         G [Pa] and the friction coefficient [1].
     reference_load : float

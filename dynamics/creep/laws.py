@@ -17,7 +17,7 @@ from .._kernels._jit import jit
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
 FASTSIM_ELEMENTS = 40
-#: The most strips (elements) a FASTSIM law code can carry (:func:`fastsim_code`).
+#: The most strips (elements) a FASTSIM grid may have.
 MAX_FASTSIM_GRID = 999
 
 
@@ -37,42 +37,131 @@ def kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_
 
 @jit
 def shen_hedrick_elkins(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
-    """Kalker's linear forces saturated after Shen, Hedrick and Elkins (1983).
+    """Kalker's linear forces saturated after Shen, Hedrick and Elkins (1983); the spin moment bounded.
 
     With ``u = |F_linear| / (mu N)`` the resultant becomes ``mu N (u - u^2/3 + u^3/27)`` for
-    ``u <= 3`` and ``mu N`` beyond; the forces and the spin moment are scaled alike.
+    ``u <= 3`` and ``mu N`` beyond, in the linear force's direction. The spin moment is
+    :func:`saturated_spin_moment` (scaling Kalker's linear moment by the force factor, as is
+    commonly done, leaves it unbounded: up to 5 times the full-slip moment).
     """
-    fx, fy, mz = kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
-    linear = math.sqrt(fx * fx + fy * fy)
+    fx, fy, _ = kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
     limit = friction * normal
     if limit <= 0.0:
         return 0.0, 0.0, 0.0
+    mz = saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    linear = math.sqrt(fx * fx + fy * fy)
     if linear == 0.0:  # no force to saturate (at most a spin moment)
         return fx, fy, mz
-    u = linear / limit
-    resultant = limit * (u - u * u / 3.0 + u * u * u / 27.0) if u <= 3.0 else limit
-    scale = resultant / linear
-    return fx * scale, fy * scale, mz * scale
+    scale = _cubic_saturation(linear / limit) * limit / linear
+    return fx * scale, fy * scale, mz
+
+
+@jit
+def _cubic_saturation(u):
+    """Shen-Hedrick-Elkins' saturated share of mu N at ``u`` times the saturation force: u - u^2/3 + u^3/27 up to 1."""
+    return u - u * u / 3.0 + u * u * u / 27.0 if u <= 3.0 else 1.0
+
+
+#: Exponent of the spin moment's saturation :func:`saturated_spin_moment` (fitted to Kalker's
+#: exact theory: pure spin on a circular contact) and weight of the spin's lateral creepage in
+#: it (fitted: long ellipses, a/b up to 10).
+SPIN_SATURATION_EXPONENT = 1.3
+SPIN_LATERAL_WEIGHT = 0.3
+
+
+@jit
+def full_slip_spin_moment(a, b, friction, normal):
+    """``mu int p r dA = 3 mu N P / 32``: a Hertzian contact's largest spin moment (pure spin, full slip). [N m]
+
+    ``P`` the ellipse's perimeter, by Ramanujan's second approximation (below the true one by
+    less than 1.2e-5 up to a/b = 10, 4e-4 at 1000); ``shared/reference/rolling-contact.md``
+    section 4.
+    """
+    h = ((a - b) / (a + b)) ** 2
+    perimeter = math.pi * (a + b) * (1.0 + 3.0 * h / (10.0 + math.sqrt(4.0 - 3.0 * h)))
+    return 3.0 * friction * normal * perimeter / 32.0
+
+
+@jit
+def saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """A spin moment about the contact normal that saturates as Kalker's exact theory does. [N m]
+
+    Two parts, each Kalker's linear one at small creepage:
+
+    - the lateral creepage's ``G c^3 C23 xi_y (1 - s)``, ``s`` the Shen-Hedrick-Elkins share
+      of ``mu N`` of the linear force: in full slip the traction of a translation has no moment;
+    - the spin's ``-G c^4 C33 spin`` saturated towards its full-slip value ``M_s``:
+      ``M_s h(u)``, ``h(u) = u / (1 + u^n)^(1/n)``, ``u = max(|G c^4 C33 spin| / M_s, w G c^3 C23
+      |spin| / (mu N))`` (:data:`SPIN_SATURATION_EXPONENT` n, :data:`SPIN_LATERAL_WEIGHT` w: on
+      long ellipses the spin's lateral traction saturates first). ``M_s`` is the full-slip
+      spin moment :func:`full_slip_spin_moment` ``M_0`` while the spin's pole ``v x e_z / spin``
+      (``v = (xi_x, xi_y)``) lies inside the contact, falling outside it to its limit ``mu N
+      |spin| (v_x^2 a^2 + v_y^2 b^2) / (5 |v|^3)`` (the first order in ``spin / |v|`` of ``-mu
+      int p (x w_y - y w_x) / |w| dA``): ``M_s = M_0 max(1 - e^2, k / sqrt(1 + k^2))``, ``e``
+      the pole's distance over the contact's semi-axis that way and ``k`` that limit over M_0.
+
+    The result has the sign of the exact theory and stays within ``M_0`` (checked against the
+    exact half-space solution of tests/dynamics/test_rolling_contact_oracle.py over a/b 0.1
+    to 10).
+    """
+    c = math.sqrt(a * b)
+    limit = friction * normal
+    if limit <= 0.0:
+        return 0.0
+    fx, fy, _ = kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    share = _cubic_saturation(math.sqrt(fx * fx + fy * fy) / limit)
+    moment = shear_modulus * c * c * c * c23 * xi_y * (1.0 - share)
+    bound = full_slip_spin_moment(a, b, friction, normal)
+    if spin != 0.0:
+        linear = -shear_modulus * c * c * c * c * c33 * spin
+        along = xi_x * xi_x + xi_y * xi_y
+        level = bound
+        if along > 0.0:
+            speed = math.sqrt(along)
+            k = limit * abs(spin) * (xi_x * xi_x * a * a + xi_y * xi_y * b * b) / (5.0 * speed * along * bound)
+            pole = along * along / (spin * spin * (xi_x * xi_x * b * b + xi_y * xi_y * a * a))  # e^2
+            level = bound * max(1.0 - pole, k / math.sqrt(1.0 + k * k))
+        u = max(abs(linear) / level, SPIN_LATERAL_WEIGHT * shear_modulus * c * c * c * c23 * abs(spin) / limit)
+        n = SPIN_SATURATION_EXPONENT
+        moment -= math.copysign(level * u / (1.0 + u**n) ** (1.0 / n), spin)
+    return min(max(moment, -bound), bound)
 
 
 @jit
 def polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
-    """Polach's (1999) closed-form creep forces with spin; no spin moment (``mz = 0``).
+    """Polach's (1999) creep forces with spin: :func:`polach_extended` with k_A = k_S = A = 1."""
+    return polach_extended(1.0, 1.0, 1.0, 0.0, 0.0, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x,
+                           xi_y, spin)  # fmt: skip
+
+
+@jit
+def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a, b, c11, c22, c23, c33,
+                    shear_modulus, friction, normal, xi_x, xi_y, spin):  # fmt: skip
+    """Polach's closed-form creep forces with spin (1999), with his 2005 extension for traction.
 
     The spin enlarges the lateral creepage where it adds to it, ``xi_yc = xi_y + a spin`` if
     ``|xi_y + a spin| > |xi_y|`` (else ``xi_y``), and ``s_c = hypot(xi_x, xi_yc)``. With the
     stress gradient ``eps = pi G a b C_jj s_c / (4 mu N)``, ``C_jj`` the Kalker coefficient
-    blended by the creepage direction, the resultant is ``2 mu N / pi (eps / (1 + eps^2) +
-    atan eps)``, shared out as ``xi_x / s_c`` and ``xi_y / s_c``. The spin's own lateral force is
-    ``9/16 a mu N k_s K_M spin / s_c`` with ``k_s = 1 + 6.3 (1 - exp(-a/b))``, ``eps_M = 8/3 G b
-    sqrt(ab) C23 |xi_yc| / (k_s mu N)``, ``d = (eps_M^2 - 1) / (eps_M^2 + 1)`` and ``K_M =
-    eps_M (d^2/2 - d^3/3 - 1/6) + (1 - d^2)^1.5 / 3``: ``2/3 eps_M`` for small spin, so at
-    small creepage the forces are Kalker's linear ones (exactly for pure longitudinal, pure
-    lateral and lateral-plus-spin creepage; with both ``xi_x`` and ``xi_y`` through ``C_jj``).
-    C33 is not used.
+    blended by the creepage direction, the resultant is ``2 mu N / pi (k_A eps / (1 + (k_A
+    eps)^2) + atan(k_S eps))``, shared out as ``xi_x / s_c`` and ``xi_y / s_c``. The spin's own
+    lateral force is ``9/16 a mu N k_s K_M spin / max(s_c, |a spin|)`` with ``k_s = 1 + 6.3 (1 -
+    exp(-a/b))``, ``eps_M = 8/3 G b sqrt(ab) C23 |xi_yc| / (k_s mu N)``, ``d = (eps_M^2 - 1) /
+    (eps_M^2 + 1)`` and ``K_M = eps_M (d^2/2 - d^3/3 - 1/6) + (1 - d^2)^1.5 / 3``: ``2/3 eps_M``
+    for small spin, so at small creepage the forces are Kalker's linear ones (exactly for pure
+    longitudinal, pure lateral and lateral-plus-spin creepage; with both ``xi_x`` and ``xi_y``
+    through ``C_jj``). Polach divides by ``s_c``; where a lateral creepage opposite to the spin
+    is reversed by it, ``s_c < |a spin|`` and the spin's force grew past its pure-spin value
+    (-0.78 mu N at a/b = 5, where the exact theory gives -0.12). Polach gives no spin moment:
+    it is :func:`saturated_spin_moment`.
+
+    The 2005 extension (Polach, "Creep forces in simulations of traction vehicles running on
+    adhesion limit", Wear 258 (2005) 992-1000): ``k_adhesion`` (k_A) and ``k_slip`` (k_S), 0 <
+    k_S <= k_A <= 1, lower the initial slope (k_A) and the slope in the slip area (k_S); the
+    friction falls with the slip velocity ``w = V hypot(xi_x, xi_y)`` [m s-1] as ``mu = mu0 ((1 -
+    A) exp(-B w) + A)``, ``friction_ratio`` A = mu_inf / mu0 and ``friction_decay`` B [s m-1].
+    k_A = k_S = A = 1 is the 1999 model (then ``speed`` [m s-1] does not matter).
     """
-    limit = friction * normal
-    if limit <= 0.0:
+    if normal <= 0.0 or friction <= 0.0:
         return 0.0, 0.0, 0.0
     with_spin = xi_y + a * spin
     lateral = with_spin if abs(with_spin) > abs(xi_y) else xi_y
@@ -82,12 +171,17 @@ def polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y
     if combined == 0.0:
         return 0.0, 0.0, 0.0
     translational = math.sqrt(xi_x * xi_x + xi_y * xi_y)
+    if friction_ratio != 1.0:
+        friction = friction * ((1.0 - friction_ratio) * math.exp(-friction_decay * speed * translational)
+                               + friction_ratio)  # fmt: skip
+    limit = friction * normal
     if translational > 0.0:
         coefficient = math.sqrt((c11 * xi_x) ** 2 + (c22 * xi_y) ** 2) / translational
     else:
         coefficient = c22  # pure spin: the translational forces below are zero anyway
     gradient = math.pi * shear_modulus * a * b * coefficient * combined / (4.0 * limit)
-    resultant = 2.0 * limit / math.pi * (gradient / (1.0 + gradient * gradient) + math.atan(gradient))
+    adhesion = k_adhesion * gradient
+    resultant = 2.0 * limit / math.pi * (adhesion / (1.0 + adhesion * adhesion) + math.atan(k_slip * gradient))
     fx = -resultant * xi_x / combined
     fy = -resultant * xi_y / combined
     if spin != 0.0:
@@ -96,8 +190,11 @@ def polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y
         d = (spin_gradient * spin_gradient - 1.0) / (spin_gradient * spin_gradient + 1.0)
         w = 1.0 - d * d
         moment_factor = spin_gradient * (d * d / 2.0 - d * d * d / 3.0 - 1.0 / 6.0) + w * math.sqrt(w) / 3.0
-        fy -= 9.0 / 16.0 * a * limit * spin_factor * moment_factor * spin / combined
-    return fx, fy, 0.0
+        # Where a lateral creepage opposite to the spin is reversed by it, s_c falls below |a spin|
+        # and the spin's force would outgrow its pure-spin value (to 1.4 mu N at a/b = 5): not past it.
+        fy -= 9.0 / 16.0 * a * limit * spin_factor * moment_factor * spin / max(combined, abs(a * spin))
+    mz = saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    return fx, fy, mz
 
 
 @jit
@@ -162,48 +259,47 @@ def fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, f
 
 
 @jit
-def evaluate_batch(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, creepages, out):
-    """The law of ``code`` (:func:`creep_forces`) at each creepage row ``(xi_x, xi_y, spin)``: ``out`` (n, 3)."""
+def evaluate_batch(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, speed, creepages, out):
+    """The ``law`` (:func:`creep_forces`) at each creepage row ``(xi_x, xi_y, spin)``: ``out`` (n, 3)."""
     for k in range(creepages.shape[0]):
         fx, fy, mz = creep_forces(
-            code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, creepages[k, 0], creepages[k, 1],
-            creepages[k, 2],
+            law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, creepages[k, 0], creepages[k, 1],
+            creepages[k, 2], speed,
         )  # fmt: skip
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = mz
 
 
-#: Integer codes of the laws, which the simulation kernels take in place of the functions
-#: (numba's on-disk cache cannot find a kernel again whose arguments hold a function). A
-#: FASTSIM code may also carry its grid (:func:`fastsim_code`).
+#: Integer codes of the laws. The simulation kernels take a law as ``(code, options)``
+#: (``dynamics.creep.CreepLaw``; numba's on-disk cache cannot find a kernel again whose
+#: arguments hold a function), ``options`` a float64 array of :data:`N_OPTIONS`: for Polach
+#: :data:`POLACH_OPTIONS`, for FASTSIM its grid (strips, elements).
 KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
-_LAWS = 4
-
-
-def fastsim_code(strips: int, elements: int) -> int:
-    """The law code of FASTSIM on ``strips`` by ``elements`` (each 1 to :data:`MAX_FASTSIM_GRID`)."""
-    if not (1 <= strips <= MAX_FASTSIM_GRID and 1 <= elements <= MAX_FASTSIM_GRID):
-        raise ValueError(
-            f"FASTSIM grid {strips} x {elements}: strips and elements must each be 1 to {MAX_FASTSIM_GRID}"
-        )
-    return FASTSIM + _LAWS * (strips * (MAX_FASTSIM_GRID + 1) + elements)
+N_OPTIONS = 4
+#: Polach's options, in the order of ``options``, and their defaults: the 1999 model.
+POLACH_OPTIONS = ("ka", "ks", "a", "b")
+POLACH_DEFAULTS = (1.0, 1.0, 1.0, 0.0)
 
 
 @jit
-def creep_forces(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
-    """The law of integer ``code`` (:data:`KALKER_LINEAR` ... :data:`FASTSIM`, :func:`fastsim_code`): (fx, fy, mz)."""
+def creep_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+    """The creep law ``law = (code, options)`` at creepages ``(xi_x, xi_y, spin)`` and rolling ``speed`` [m s-1].
+
+    Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports non-finite
+    forces instead of using none).
+    """
+    code, options = law
     if code == POLACH:
-        return polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+        return polach_extended(options[0], options[1], options[2], options[3], speed, a, b, c11, c22, c23, c33,
+                               shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip
     if code == SHEN_HEDRICK_ELKINS:
         return shen_hedrick_elkins(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
     if code == KALKER_LINEAR:
         return kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
     if code == FASTSIM:
-        return fastsim(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
-    grid = code // _LAWS  # FASTSIM on a grid of its own
-    strips, elements = grid // (MAX_FASTSIM_GRID + 1), grid % (MAX_FASTSIM_GRID + 1)
-    if code % _LAWS != FASTSIM or not (1 <= strips <= MAX_FASTSIM_GRID and 1 <= elements <= MAX_FASTSIM_GRID):
-        return np.nan, np.nan, np.nan  # no such law: the run reports non-finite forces instead of using none
-    return fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y,
-                           spin)  # fmt: skip
+        strips, elements = int(options[0]), int(options[1])
+        if 1 <= strips <= MAX_FASTSIM_GRID and 1 <= elements <= MAX_FASTSIM_GRID:
+            return fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x,
+                                   xi_y, spin)  # fmt: skip
+    return np.nan, np.nan, np.nan

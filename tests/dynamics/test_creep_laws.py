@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 
 import numba
@@ -9,11 +10,11 @@ import numpy as np
 import pytest
 
 from dynamics.creep import (
-    CREEP_CODES,
     CREEP_MODELS,
     MAX_FASTSIM_GRID,
-    creep_code,
+    CreepLaw,
     creep_forces,
+    creep_law,
     fastsim,
     fastsim_on_grid,
     kalker_linear,
@@ -43,20 +44,17 @@ def test_small_creepage_forces_equal_kalker_linear(name, creepage):
     # longitudinal and lateral creepage mix: then one blended coefficient C_jj serves both
     # directions (Polach 1999), which is his model, not an error: that case is left out here and
     # tested in test_polach_blends_kalker_coefficients_for_mixed_creepage.
-    # (FASTSIM's spin moment is the simplified theory's own, about 25 % below the linear one, and
-    # Polach has none: not compared.)
-    linear = np.array(kalker_linear(*CONTACT, *creepage)[:2])
-    got = np.array(CREEP_MODELS[name](*CONTACT, *creepage)[:2])
-    scale = np.abs(linear).max()
-    np.testing.assert_allclose(got, linear, rtol=0, atol=1e-3 * scale)
-
-
-def test_shen_hedrick_elkins_scales_the_spin_moment_like_the_forces():
-    creepage = (2e-4, 1e-4, 0.05)
-    linear = np.array(kalker_linear(*CONTACT, *creepage))
-    got = np.array(CREEP_MODELS["shen_hedrick_elkins"](*CONTACT, *creepage))
-    ratio = got / linear
-    np.testing.assert_allclose(ratio, ratio[0], rtol=1e-12)
+    # The spin moment of both is the saturated one (laws.saturated_spin_moment), Kalker's linear
+    # moment at small creepage (its departure: the saturated share, and u^1.3 / 1.3 for the
+    # spin's own part). FASTSIM's spin moment is the simplified theory's own, about 25 % below
+    # the linear one: not compared.
+    compared = 3 if name != "fastsim" else 2
+    linear = np.array(kalker_linear(*CONTACT, *creepage)[:compared])
+    got = np.array(CREEP_MODELS[name](*CONTACT, *creepage)[:compared])
+    scale = np.abs(linear[:2]).max()
+    np.testing.assert_allclose(got[:2], linear[:2], rtol=0, atol=1e-3 * scale)
+    if compared == 3:
+        assert got[2] == pytest.approx(linear[2], rel=1e-3, abs=1e-9)
 
 
 @pytest.mark.parametrize("name", NONLINEAR)
@@ -159,7 +157,8 @@ def test_polach_blends_kalker_coefficients_for_mixed_creepage():
     blended = np.hypot(c11 * xi_x / s, c22 * xi_y / s)
     fx, fy, mz = polach(*CONTACT, xi_x, xi_y, 0.0)
     np.testing.assert_allclose([fx, fy], -shear_modulus * a * b * blended * np.array([xi_x, xi_y]), rtol=1e-6)
-    assert mz == 0.0
+    c, c23 = np.sqrt(a * b), CONTACT[4]
+    assert mz == pytest.approx(shear_modulus * c**3 * c23 * xi_y, rel=1e-3)  # Kalker's linear coupling
 
 
 @pytest.mark.parametrize("direction", [0, 1])
@@ -180,11 +179,10 @@ def test_polach_stays_within_a_few_per_cent_of_fastsim(direction):
 
 @pytest.mark.parametrize("name", sorted(CREEP_MODELS))
 def test_each_code_runs_its_own_law(name):
-    # The simulation kernels call a law by its code (creep_forces): every code must give exactly
-    # the named law's forces, at a creepage where the four laws differ.
+    # The simulation kernels call a law by its code and options (creep_forces): every law's
+    # spec must give exactly the named law's forces, at a creepage where the four laws differ.
     creepage = (2e-3, -1.5e-3, 0.3)
-    assert CREEP_CODES.keys() == CREEP_MODELS.keys()
-    assert creep_forces(CREEP_CODES[name], *CONTACT, *creepage) == CREEP_MODELS[name](*CONTACT, *creepage)
+    assert creep_forces(creep_law(name), *CONTACT, *creepage, 30.0) == CREEP_MODELS[name](*CONTACT, *creepage)
 
 
 @pytest.mark.parametrize("saturation", [0.1, 0.5, 1.0, 2.0])
@@ -203,12 +201,11 @@ def test_fastsim_converges_to_the_simplified_theory_as_its_grid_is_refined(satur
 
 def test_a_creep_spec_can_give_fastsim_its_grid():
     creepage = (2e-3, -1.5e-3, 0.3)
-    assert creep_code("fastsim") == CREEP_CODES["fastsim"]
-    on_grid = creep_forces(creep_code("fastsim:grid=20x30"), *CONTACT, *creepage)
+    on_grid = creep_forces(creep_law("fastsim:grid=20x30"), *CONTACT, *creepage, 30.0)
     assert on_grid == fastsim_on_grid(20, 30, *CONTACT, *creepage)
     assert on_grid != fastsim(*CONTACT, *creepage)  # another grid, another discretisation
-    assert creep_forces(creep_code("fastsim:grid=40x40"), *CONTACT, *creepage) == fastsim(*CONTACT, *creepage)
-    assert creep_forces(creep_code(f"fastsim:grid={MAX_FASTSIM_GRID}x1"), *CONTACT, *creepage) == fastsim_on_grid(
+    assert creep_forces(creep_law("fastsim:grid=40x40"), *CONTACT, *creepage, 30.0) == fastsim(*CONTACT, *creepage)
+    assert creep_forces(creep_law(f"fastsim:grid={MAX_FASTSIM_GRID}x1"), *CONTACT, *creepage, 30.0) == fastsim_on_grid(
         MAX_FASTSIM_GRID, 1, *CONTACT, *creepage
     )
 
@@ -218,28 +215,81 @@ def test_a_creep_spec_can_give_fastsim_its_grid():
     [
         (
             "coulomb",
-            "unknown creep law 'coulomb'; accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, or fastsim:",
+            "unknown creep law 'coulomb'; accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, fastsim:",
         ),
-        ("polach:grid=20x20", "only fastsim takes an option, grid=STRIPSxELEMENTS"),
-        ("fastsim:strips=20", "only fastsim takes an option, grid=STRIPSxELEMENTS"),
-        ("fastsim:grid=20", "the grid is STRIPSxELEMENTS, two whole numbers"),
-        ("fastsim:grid=20xten", "the grid is STRIPSxELEMENTS, two whole numbers"),
+        ("polach:grid=20x20", "polach takes ka=NUMBER, ks=NUMBER, a=NUMBER, b=NUMBER, separated by commas"),
+        ("kalker_linear:grid=20x20", "kalker_linear takes no options"),
+        ("fastsim:strips=20", "fastsim takes grid=STRIPSxELEMENTS, two whole numbers"),
+        ("fastsim:grid=20", "fastsim takes grid=STRIPSxELEMENTS, two whole numbers"),
+        ("fastsim:grid=20xten", "fastsim takes grid=STRIPSxELEMENTS, two whole numbers"),
         ("fastsim:grid=0x20", "strips and elements must each be 1 to 999"),
-        ("polach:", "only fastsim takes an option"),
-        ("fastsim:grid= 10x20", "the grid is STRIPSxELEMENTS, two whole numbers"),
-        ("fastsim:grid=1_0x20", "the grid is STRIPSxELEMENTS, two whole numbers"),
+        ("polach:", "polach takes ka=NUMBER"),
+        ("fastsim:grid= 10x20", "fastsim takes grid=STRIPSxELEMENTS, two whole numbers"),
+        ("fastsim:grid=1_0x20", "fastsim takes grid=STRIPSxELEMENTS, two whole numbers"),
+        ("polach:ka=one", "ka='one' is not a number"),
+        ("polach:ka=0.5,ks=0.8", "needs 0 < ks <= ka <= 1 (Polach 2005), got ka=0.5, ks=0.8"),
+        ("polach:a=1.5", "needs 0 < a <= 1 and b >= 0 [s/m], got a=1.5, b=0.0"),
+        ("polach:b=-1", "needs 0 < a <= 1 and b >= 0 [s/m], got a=1.0, b=-1.0"),
+        ("polach:b=nan", "the options must be finite numbers"),
     ],
 )
 def test_a_bad_creep_spec_is_named_with_what_is_accepted(spec, message):
     with pytest.raises(ValueError, match=re.escape(message)):
-        creep_code(spec)
+        creep_law(spec)
 
 
 def test_a_law_code_of_no_law_gives_non_finite_forces():
-    # The kernels take raw codes: one that names no law must not pass for a law without forces.
-    from dynamics.creep import fastsim_code
+    # The kernels take raw codes: one that names no law, or FASTSIM without a grid, must not
+    # pass for a law without forces.
+    options = np.zeros(4)
+    for code in (4, 5, 7, -1):
+        assert all(np.isnan(creep_forces(CreepLaw(code, options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))
+    assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))
 
-    for code in (4, 5, 7, -1, fastsim_code(3, 3) + 1):
-        assert all(np.isnan(creep_forces(code, *CONTACT, 1e-3, 0.0, 0.0)))
-    with pytest.raises(ValueError, match="strips and elements must each be 1 to 999"):
-        fastsim_code(1, 1000)
+
+def _polach_2005(spec, creepage, speed=30.0):
+    return np.array(creep_forces(creep_law(spec), *CONTACT, *creepage, speed))
+
+
+@pytest.mark.parametrize("creepage", [(2e-3, 0.0, 0.0), (1e-3, -1.5e-3, 0.3), (0.0, 5e-4, -0.8), (0.02, 0.01, 0.0)])
+def test_polach_2005_with_no_reduction_and_constant_friction_is_the_1999_model(creepage):
+    # Polach (2005), Wear 258: k_A = k_S = 1 and A = mu_inf / mu0 = 1 give the 1999 formula
+    # exactly, whatever the decay B and the speed.
+    expected = np.array(polach(*CONTACT, *creepage))
+    for spec in ("polach", "polach:ka=1,ks=1,a=1,b=0", "polach:a=1,b=3.5"):
+        for speed in (5.0, 80.0):
+            np.testing.assert_array_equal(_polach_2005(spec, creepage, speed), expected)
+
+
+def test_polach_2005_reduction_factors_scale_the_initial_slope():
+    # Polach (2005): F = 2 mu N / pi (k_A eps / (1 + (k_A eps)^2) + atan(k_S eps)). At small eps
+    # that is 2 mu N / pi (k_A + k_S) eps against 1999's 2 mu N / pi 2 eps: (k_A + k_S) / 2 of the
+    # slope. At large eps it is mu N (1 + 2 / pi (1 / k_A - 1 / k_S) / eps) to first order in 1 / eps.
+    a, b, c11, _, _, _, shear_modulus, friction, normal = CONTACT
+    small, large = (1e-7, 0.0, 0.0), (5.0, 0.0, 0.0)
+    linear = polach(*CONTACT, *small)[0]
+    gradient = math.pi * shear_modulus * a * b * c11 * large[0] / (4 * friction * normal)
+    for k_adhesion, k_slip in ((1.0, 0.4), (0.6, 0.3), (0.8, 0.8)):
+        spec = f"polach:ka={k_adhesion},ks={k_slip}"
+        assert _polach_2005(spec, small)[0] == pytest.approx(0.5 * (k_adhesion + k_slip) * linear, rel=1e-6)
+        saturated = friction * normal * (1 + 2 / math.pi * (1 / k_adhesion - 1 / k_slip) / gradient)
+        assert -_polach_2005(spec, large)[0] == pytest.approx(saturated, rel=1e-6)
+
+
+def test_polach_2005_falling_friction_lowers_the_force_past_its_peak():
+    # mu = mu0 ((1 - A) exp(-B w) + A), w = V s the slip velocity: past the peak the force falls
+    # towards A mu0 N (Polach 2005, figure 4's shape), where the 1999 model keeps rising to mu0 N.
+    spec, speed, mu_n = "polach:ka=1,ks=0.4,a=0.4,b=0.6", 30.0, CONTACT[7] * CONTACT[8]
+    creepages = np.linspace(1e-4, 0.2, 400)
+    force = np.array([-_polach_2005(spec, (s, 0.0, 0.0), speed)[0] for s in creepages])
+    peak = int(np.argmax(force))
+    assert 0 < peak < creepages.size - 1
+    assert np.all(np.diff(force[peak:]) < 0.0)  # falls past the peak
+    assert force[peak] < mu_n
+    # at the end (w = 6 m/s) saturated at mu(w) N, less 2 / pi (1 / k_S - 1 / k_A) / eps of it
+    a, b, c11, _, _, _, shear_modulus, friction, normal = CONTACT
+    mu = friction * (0.6 * np.exp(-0.6 * speed * creepages[-1]) + 0.4)
+    gradient = math.pi * shear_modulus * a * b * c11 * creepages[-1] / (4 * mu * normal)
+    assert force[-1] == pytest.approx(mu * normal * (1 + 2 / math.pi * (1 - 1 / 0.4) / gradient), rel=1e-4)
+    rising = np.array([-polach(*CONTACT, s, 0.0, 0.0)[0] for s in creepages])
+    assert np.all(np.diff(rising) > 0.0)

@@ -25,7 +25,7 @@ from dynamics._kernels.wheelset_forces import (
     new_scratch,
     wheelset_forces,
 )
-from dynamics.creep import CREEP_CODES
+from dynamics.creep import creep_law
 from dynamics.vehicle import load_preset
 
 SPEED = 50.0  # m/s
@@ -46,7 +46,7 @@ def _forces(table, spin_momentum, y, psi, y_dot, psi_dot, yaw_rate, track_roll_r
     wheels = np.zeros((2, len(WHEEL_FIELDS)))
     spin = SPEED / p.rolling_radius
     result = wheelset_forces(
-        table.kernel_args(), scratch, CREEP_CODES["polach"], p.shear_modulus, p.friction,
+        table.kernel_args(), scratch, creep_law("polach"), p.shear_modulus, p.friction,
         p.reference_load, p.radius_l, p.radius_r, True, True, y, psi, y_dot, psi_dot, yaw_rate, spin, spin,
         spin_momentum, track_roll_rate, SPEED, p.wheel_load, p.wheel_load, 0.0, 0.0, 0.0, 0.0,
         p.contact_half_distance, candidates, wheels,
