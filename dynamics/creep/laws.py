@@ -144,15 +144,15 @@ def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a
     stress gradient ``eps = pi G a b C_jj s_c / (4 mu N)``, ``C_jj`` the Kalker coefficient
     blended by the creepage direction, the resultant is ``2 mu N / pi (k_A eps / (1 + (k_A
     eps)^2) + atan(k_S eps))``, shared out as ``xi_x / s_c`` and ``xi_y / s_c``. The spin's own
-    lateral force is ``9/16 a mu N k_s K_M spin / max(s_c, |a spin|)`` with ``k_s = 1 + 6.3 (1 -
-    exp(-a/b))``, ``eps_M = 8/3 G b sqrt(ab) C23 |xi_yc| / (k_s mu N)``, ``d = (eps_M^2 - 1) /
-    (eps_M^2 + 1)`` and ``K_M = eps_M (d^2/2 - d^3/3 - 1/6) + (1 - d^2)^1.5 / 3``: ``2/3 eps_M``
-    for small spin, so at small creepage the forces are Kalker's linear ones (exactly for pure
-    longitudinal, pure lateral and lateral-plus-spin creepage; with both ``xi_x`` and ``xi_y``
-    through ``C_jj``). Polach divides by ``s_c``; where a lateral creepage opposite to the spin
-    is reversed by it, ``s_c < |a spin|`` and the spin's force grew past its pure-spin value
-    (-0.78 mu N at a/b = 5, where the exact theory gives -0.12). Polach gives no spin moment:
-    it is :func:`saturated_spin_moment`.
+    lateral force is ``9/16 a mu N k_s K_M spin / s_c`` with ``k_s = 1 + 6.3 (1 - exp(-a/b))``,
+    ``eps_M = 8/3 G b sqrt(ab) C23 |xi_yc| / (k_s mu N)``, ``d = (eps_M^2 - 1) / (eps_M^2 + 1)``
+    and ``K_M = eps_M (d^2/2 - d^3/3 - 1/6) + (1 - d^2)^1.5 / 3``: ``2/3 eps_M`` for small spin,
+    so at small creepage the forces are Kalker's linear ones (exactly for pure longitudinal,
+    pure lateral and lateral-plus-spin creepage; with both ``xi_x`` and ``xi_y`` through
+    ``C_jj``). Where a lateral creepage opposite to the spin is reversed by it (``s_c <
+    |a spin|``) the spin's force grows up to twice its pure-spin value, and with strong spin the
+    lateral force departs from the exact theory's (docs/dynamics_report.md). Polach gives no
+    spin moment: it is :func:`saturated_spin_moment`.
 
     The 2005 extension (Polach, "Creep forces in simulations of traction vehicles running on
     adhesion limit", Wear 258 (2005) 992-1000): ``k_adhesion`` (k_A) and ``k_slip`` (k_S), 0 <
@@ -190,9 +190,7 @@ def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a
         d = (spin_gradient * spin_gradient - 1.0) / (spin_gradient * spin_gradient + 1.0)
         w = 1.0 - d * d
         moment_factor = spin_gradient * (d * d / 2.0 - d * d * d / 3.0 - 1.0 / 6.0) + w * math.sqrt(w) / 3.0
-        # Where a lateral creepage opposite to the spin is reversed by it, s_c falls below |a spin|
-        # and the spin's force would outgrow its pure-spin value (to 1.4 mu N at a/b = 5): not past it.
-        fy -= 9.0 / 16.0 * a * limit * spin_factor * moment_factor * spin / max(combined, abs(a * spin))
+        fy -= 9.0 / 16.0 * a * limit * spin_factor * moment_factor * spin / combined
     mz = saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
     return fx, fy, mz
 

@@ -132,7 +132,7 @@ def test_a_linkage_that_keeps_the_wheel_pairs_parallel_restabilises_it(wheel_tab
     # straight track and runs on its flanges; a gain of -1/2 turns the wheel pairs by
     # (1 + 2 g) alpha = 0 relative to each other (parallel, as on a rigid bogie) and the
     # treads keep it centred. Measured (200 m, 8 m/s, 1.7 mm rms alignment): least damping
-    # 4.2 and 0.36 s-1 (the linear motion still grows, slowly; FASTSIM gives 4.3 and 0.37);
+    # 4.1 and 0.40 s-1 (the linear motion still grows, slowly; FASTSIM gives 4.3 and 0.37);
     # flanging 83 % and none of the time.
     irregularities = Irregularities.from_psd(220.0, rational_psd(1.5e-7, 0.8246, 0.0206), seed=1)
     track = dynamics.Track([dynamics.Straight(200.0)], irregularities=irregularities)

@@ -146,11 +146,11 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # "auto" takes the Rosenbrock method for the bogie, at 3e-7: the loosest tolerance tried
-    # that stays as close to the reference as RK4 over 2 s at 30, 50 and 60 m/s (5e-7 does not
-    # at 50 m/s: 0.69 against 0.51 um). Over these 10 s at 50 m/s, as the motion settles, it
-    # takes 11 791 evaluations against RK4's 40 001, 0.30 against 0.51 um. What must hold is
-    # why "auto" picks it.
+    # "auto" takes the Rosenbrock method for the bogie, at 3e-7: it stays as close to the
+    # reference as RK4 over 2 s at 30, 50 and 60 m/s (0.093, 0.66, 1.69 um against 0.107, 1.19,
+    # 2.74; 4e-7 does too, by 2 % at 60 m/s; 5e-7 does not at 50 m/s: 1.67 um). Over these 10 s
+    # at 50 m/s, as the motion settles, it takes 16 374 evaluations against RK4's 40 001, 0.66
+    # against 1.19 um. What must hold is why "auto" picks it.
     bogie = dynamics.presets.bogie("manchester-1", table)
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=10.0)
     assert adaptive_error <= fixed_error
