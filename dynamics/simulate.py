@@ -64,16 +64,16 @@ ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
 #: curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
 AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rosenbrock", "articulated": "rk23"}
 #: The integrator of :func:`dynamics.critical_speed`'s runs, which hunt: there RK23 takes the
-#: fewer evaluations for a bogie (5 268 against 13 741 per second at 60 m/s).
+#: fewer evaluations for a bogie (docs/dynamics_report.md, "Integration").
 RAMP_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
 #: Default tolerance per adaptive integrator and model: over the first 2 s on straight track
 #: from 3 mm (the wheelset at 20 and 50 m/s, the bogie at 30, 50 and 60 m/s) its runs stay at
-#: least as close to RK4 at 0.25 ms as RK4 at its automatic step. The articulated bogie keeps
-#: the bogie's values from before the candidates' sharing weights. Measured:
-#: docs/simulation.md "Integration", which also gives the 10 s figures. [1]
+#: least as close to RK4 at 0.25 ms as RK4 at its automatic step (the bogie's with a margin:
+#: docs/simulation.md, "Integration"). The articulated bogie keeps the bogie's values from
+#: before the candidates' sharing weights. Measured: docs/dynamics_report.md. [1]
 ADAPTIVE_TOLERANCE = {
-    "rk23": {"wheelset": 3e-7, "bogie": 7e-7, "articulated": 3e-6},
-    "rosenbrock": {"wheelset": 1e-7, "bogie": 3e-7, "articulated": 1e-6},
+    "rk23": {"wheelset": 3e-7, "bogie": 4e-7, "articulated": 3e-6},
+    "rosenbrock": {"wheelset": 1e-7, "bogie": 2e-7, "articulated": 1e-6},
 }
 #: Adaptive integrators: first and smallest step, and the largest. A step up to one output
 #: step long ends on the next output row it reaches; a longer one (the Rosenbrock method's,

@@ -8,8 +8,9 @@ label_after)``, then the values of :data:`JUMP_VALUES` just before and just afte
 (pairs, in that order), then which of the two branches end there (:data:`J_ENDS`);
 ``flags`` (ny, npsi) int, from :func:`node_flags`: which nodes have a contact
 (:data:`SOLVED`), which y-cells hold a jump of either side (:data:`JUMP_LEFT` shifted by
-the side), looked up once instead of searching the jump list at every query, and which
-cells have one touching branch everywhere inside (:data:`SOLE_SHIFT`); ``ends`` (ny,
+the side), looked up once instead of searching the jump list at every query, which
+cells have one touching branch everywhere inside (:data:`SOLE_SHIFT`) and which hold a
+branch's end (:data:`ENDS_LEFT`); ``ends`` (ny,
 npsi, 2, K, 3): at node i, where a branch valid at only one of nodes i and i + 1 begins or
 ends between them, and its gap and sharing weight there (:data:`END_FIELDS`; NaN
 elsewhere); ``touching_fields`` (ny, npsi, 2, NF), from :func:`node_touching`: each node's
@@ -104,6 +105,10 @@ SOLE_BITS = 8
 #: How much larger than the touching branch's gap any other branch's must stay at a cell's
 #: corners for the cell to have a sole touching branch: far above rounding. [m]
 SOLE_MARGIN = 1e-9
+#: Bit of ``flags[i, j]`` (``<< side`` for the right side): the table records where a branch
+#: of the side begins or ends inside the cell from node (i, j) to (i + 1, j + 1) (``ends``),
+#: so that only such cells read ``ends``.
+ENDS_LEFT = 1 << (SOLE_SHIFT + 2 * SOLE_BITS)
 
 OK = 0
 Y_BELOW = 1
@@ -459,9 +464,10 @@ def _side_in_cell(
     """
     best, best_gap = -1, 1e300
     everywhere = w00 + w10 + w01 + w11
+    has_ends = cell_flags & (ENDS_LEFT << side)
     for k in range(valid.shape[3]):
         a, b, c, d, total = _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11)
-        if total < everywhere and i1 > i and _ends_in_cell(ends, i, j, j1, side, k):
+        if has_ends and 0.0 < total < everywhere and _ends_in_cell(ends, i, j, j1, side, k):
             total = _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, k, out_fields[k])
             out_valid[k] = total
         elif total > 0.0:
@@ -713,7 +719,7 @@ def _sole_branch(fields, valid, ends, i, i1, j, j1, side):
 
 @jit
 def node_flags(y_grid, fields, valid, jumps, njumps, ends):
-    """``flags`` (ny, npsi) of a packed table: :data:`SOLVED`, :data:`JUMP_LEFT` and :data:`SOLE_SHIFT` bits."""
+    """``flags`` (ny, npsi) of a packed table (the ``SOLVED``, ``JUMP_LEFT``, ``SOLE_SHIFT``, ``ENDS_LEFT`` bits)."""
     ny, npsi = valid.shape[0], valid.shape[1]
     if valid.shape[3] >= (1 << SOLE_BITS) - 1:
         raise ValueError("too many candidate slots per side for the flags' SOLE bits")
@@ -722,6 +728,9 @@ def node_flags(y_grid, fields, valid, jumps, njumps, ends):
         for j in range(npsi):
             flags[i, j] = SOLVED if _has_contact(valid, i, j) else 0
             for side in range(2):
+                for k in range(valid.shape[3]):
+                    if i < ny - 1 and _ends_in_cell(ends, i, j, min(j + 1, npsi - 1), side, k):
+                        flags[i, j] |= ENDS_LEFT << side
                 if i < ny - 1 and _cell_has_jump(y_grid, jumps, njumps, i, j, side, npsi):
                     flags[i, j] |= JUMP_LEFT << side
                 else:

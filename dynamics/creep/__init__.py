@@ -23,8 +23,6 @@ import math
 import re
 from typing import NamedTuple
 
-import numpy as np
-
 from .laws import (
     FASTSIM,
     FASTSIM_ELEMENTS,
@@ -85,10 +83,14 @@ __all__ = [
 
 
 class CreepLaw(NamedTuple):
-    """A creep law as the kernels take it: its code and its options (``dynamics.creep.laws``)."""
+    """A creep law as the kernels take it: its code and its :data:`N_OPTIONS` options (``dynamics.creep.laws``).
+
+    The options are a tuple of floats, not an array: the kernels take them by value, without
+    the reference counting an array would cost at every call.
+    """
 
     code: int
-    options: np.ndarray
+    options: tuple[float, float, float, float]
 
 
 def creep_law(spec: str) -> CreepLaw:
@@ -99,14 +101,14 @@ def creep_law(spec: str) -> CreepLaw:
     name, colon, text = str(spec).partition(":")
     if name not in CREEP_MODELS:
         raise ValueError(f"unknown creep law {spec!r}; accepted: {ACCEPTED_SPECS}")
-    options = np.zeros(N_OPTIONS)
+    options = ()
     if name == "fastsim":
-        options[:2] = _fastsim_grid(spec, text) if colon else (FASTSIM_STRIPS, FASTSIM_ELEMENTS)
+        options = _fastsim_grid(spec, text) if colon else (FASTSIM_STRIPS, FASTSIM_ELEMENTS)
     elif name == "polach":
-        options[: len(POLACH_OPTIONS)] = _polach_options(spec, text) if colon else POLACH_DEFAULTS
+        options = _polach_options(spec, text) if colon else POLACH_DEFAULTS
     elif colon:
         raise ValueError(f"creep law {spec!r}: {name} takes no options; accepted: {ACCEPTED_SPECS}")
-    return CreepLaw(CREEP_CODES[name], options)
+    return CreepLaw(CREEP_CODES[name], tuple(float(v) for v in options) + (0.0,) * (N_OPTIONS - len(options)))
 
 
 def _fastsim_grid(spec: str, text: str) -> tuple[int, int]:

@@ -62,10 +62,8 @@ def _cubic_saturation(u):
     return u - u * u / 3.0 + u * u * u / 27.0 if u <= 3.0 else 1.0
 
 
-#: Exponent of the spin moment's saturation :func:`saturated_spin_moment` (fitted to Kalker's
-#: exact theory: pure spin on a circular contact) and weight of the spin's lateral creepage in
-#: it (fitted: long ellipses, a/b up to 10).
-SPIN_SATURATION_EXPONENT = 1.3
+#: Weight of the spin's lateral creepage in :func:`saturated_spin_moment`'s saturation (fitted
+#: to Kalker's exact theory: long ellipses, a/b up to 10).
 SPIN_LATERAL_WEIGHT = 0.3
 
 
@@ -91,39 +89,42 @@ def saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, nor
     - the lateral creepage's ``G c^3 C23 xi_y (1 - s)``, ``s`` the Shen-Hedrick-Elkins share
       of ``mu N`` of the linear force: in full slip the traction of a translation has no moment;
     - the spin's ``-G c^4 C33 spin`` saturated towards its full-slip value ``M_s``:
-      ``M_s h(u)``, ``h(u) = u / (1 + u^n)^(1/n)``, ``u = max(|G c^4 C33 spin| / M_s, w G c^3 C23
-      |spin| / (mu N))`` (:data:`SPIN_SATURATION_EXPONENT` n, :data:`SPIN_LATERAL_WEIGHT` w: on
-      long ellipses the spin's lateral traction saturates first). ``M_s`` is the full-slip
-      spin moment :func:`full_slip_spin_moment` ``M_0`` while the spin's pole ``v x e_z / spin``
-      (``v = (xi_x, xi_y)``) lies inside the contact, falling outside it to its limit ``mu N
-      |spin| (v_x^2 a^2 + v_y^2 b^2) / (5 |v|^3)`` (the first order in ``spin / |v|`` of ``-mu
-      int p (x w_y - y w_x) / |w| dA``): ``M_s = M_0 max(1 - e^2, k / sqrt(1 + k^2))``, ``e``
-      the pole's distance over the contact's semi-axis that way and ``k`` that limit over M_0.
+      ``M_s h(u)``, ``h(u) = u / (1 + u^(4/3))^(3/4)`` (the exponent fitted to Kalker's exact
+      theory for pure spin on a circle), ``u = max(|G c^4 C33 spin| / M_s, w G c^3 C23 |spin| /
+      (mu N))`` (:data:`SPIN_LATERAL_WEIGHT` w: on long ellipses the spin's lateral traction
+      saturates first). ``M_s`` is the full-slip spin moment :func:`full_slip_spin_moment`
+      ``M_0`` while the spin's pole ``v x e_z / spin`` (``v = (xi_x, xi_y)``) lies inside the
+      contact, falling outside it to its limit ``mu N |spin| (v_x^2 a^2 + v_y^2 b^2) / (5
+      |v|^3)`` (the first order in ``spin / |v|`` of ``-mu int p (x w_y - y w_x) / |w| dA``):
+      ``M_s = M_0 max(1 - e^2, k / sqrt(1 + k^2))``, ``e`` the pole's distance over the
+      contact's semi-axis that way and ``k`` that limit over M_0.
 
     The result has the sign of the exact theory and stays within ``M_0`` (checked against the
     exact half-space solution of tests/dynamics/test_rolling_contact_oracle.py over a/b 0.1
     to 10).
     """
-    c = math.sqrt(a * b)
     limit = friction * normal
     if limit <= 0.0:
         return 0.0
-    fx, fy, _ = kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
-    share = _cubic_saturation(math.sqrt(fx * fx + fy * fy) / limit)
-    moment = shear_modulus * c * c * c * c23 * xi_y * (1.0 - share)
+    area = a * b  # c^2
+    coupling = shear_modulus * area * math.sqrt(area) * c23  # G c^3 C23
+    fx = -shear_modulus * area * c11 * xi_x  # Kalker's linear forces
+    fy = -shear_modulus * area * c22 * xi_y - coupling * spin
+    moment = coupling * xi_y * (1.0 - _cubic_saturation(math.sqrt(fx * fx + fy * fy) / limit))
     bound = full_slip_spin_moment(a, b, friction, normal)
     if spin != 0.0:
-        linear = -shear_modulus * c * c * c * c * c33 * spin
-        along = xi_x * xi_x + xi_y * xi_y
+        size = abs(spin)
+        vx2, vy2 = xi_x * xi_x, xi_y * xi_y
+        along = vx2 + vy2
         level = bound
         if along > 0.0:
-            speed = math.sqrt(along)
-            k = limit * abs(spin) * (xi_x * xi_x * a * a + xi_y * xi_y * b * b) / (5.0 * speed * along * bound)
-            pole = along * along / (spin * spin * (xi_x * xi_x * b * b + xi_y * xi_y * a * a))  # e^2
+            k = limit * size * (vx2 * a * a + vy2 * b * b) / (5.0 * math.sqrt(along) * along * bound)
+            pole = along * along / (spin * spin * (vx2 * b * b + vy2 * a * a))  # e^2
             level = bound * max(1.0 - pole, k / math.sqrt(1.0 + k * k))
-        u = max(abs(linear) / level, SPIN_LATERAL_WEIGHT * shear_modulus * c * c * c * c23 * abs(spin) / limit)
-        n = SPIN_SATURATION_EXPONENT
-        moment -= math.copysign(level * u / (1.0 + u**n) ** (1.0 / n), spin)
+        linear = shear_modulus * area * area * c33 * size  # |G c^4 C33 spin|
+        u = max(linear / level, SPIN_LATERAL_WEIGHT * coupling * size / limit)
+        root = math.sqrt(1.0 + u * np.cbrt(u))  # (1 + u^(4/3))^(1/2)
+        moment -= math.copysign(level * u / (root * math.sqrt(root)), spin)
     return min(max(moment, -bound), bound)
 
 
@@ -271,7 +272,7 @@ def evaluate_batch(law, a, b, c11, c22, c23, c33, shear_modulus, friction, norma
 
 #: Integer codes of the laws. The simulation kernels take a law as ``(code, options)``
 #: (``dynamics.creep.CreepLaw``; numba's on-disk cache cannot find a kernel again whose
-#: arguments hold a function), ``options`` a float64 array of :data:`N_OPTIONS`: for Polach
+#: arguments hold a function), ``options`` a tuple of :data:`N_OPTIONS` floats: for Polach
 #: :data:`POLACH_OPTIONS`, for FASTSIM its grid (strips, elements).
 KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
 N_OPTIONS = 4

@@ -241,7 +241,7 @@ def test_a_bad_creep_spec_is_named_with_what_is_accepted(spec, message):
 def test_a_law_code_of_no_law_gives_non_finite_forces():
     # The kernels take raw codes: one that names no law, or FASTSIM without a grid, must not
     # pass for a law without forces.
-    options = np.zeros(4)
+    options = (0.0, 0.0, 0.0, 0.0)
     for code in (4, 5, 7, -1):
         assert all(np.isnan(creep_forces(CreepLaw(code, options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))
     assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))

@@ -146,11 +146,12 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # "auto" takes the Rosenbrock method for the bogie, at 3e-7: it stays as close to the
-    # reference as RK4 over 2 s at 30, 50 and 60 m/s (0.093, 0.66, 1.69 um against 0.107, 1.19,
-    # 2.74; 4e-7 does too, by 2 % at 60 m/s; 5e-7 does not at 50 m/s: 1.67 um). Over these 10 s
-    # at 50 m/s, as the motion settles, it takes 16 374 evaluations against RK4's 40 001, 0.66
-    # against 1.19 um. What must hold is why "auto" picks it.
+    # "auto" takes the Rosenbrock method for the bogie, at 2e-7: over 2 s at 30, 50 and 60 m/s
+    # it stays within half RK4's error of the reference (0.057, 0.46, 1.25 um against 0.107,
+    # 1.19, 2.71). 3e-7 and 4e-7 meet RK4's error too, but not reliably: how close an adaptive
+    # run ends is erratic in the tolerance (a change of rounding in the creep law moved 3e-7's
+    # 50 m/s error from 0.66 to 1.35 um). Over these 10 s at 50 m/s, as the motion settles, it
+    # takes 18 637 evaluations against RK4's 40 001. What must hold is why "auto" picks it.
     bogie = dynamics.presets.bogie("manchester-1", table)
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=10.0)
     assert adaptive_error <= fixed_error
@@ -158,9 +159,9 @@ def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluation
 
 
 def test_critical_speed_ramps_take_rk23_where_a_bogie_hunts(table):
-    # On the hunting cycle at 60 m/s RK23 takes 5 268 evaluations per simulated second, the
-    # Rosenbrock method 13 741 (docs/simulation.md, "Integration"): the ramps, which hunt,
-    # run with RK23. Checked here over 1 s of hunting from 3 mm.
+    # On the hunting cycle at 60 m/s RK23 takes fewer evaluations per simulated second than the
+    # Rosenbrock method (docs/dynamics_report.md, "Integration"): the ramps, which hunt, run
+    # with RK23. Checked here over 1 s of hunting from 3 mm.
     bogie = dynamics.presets.bogie("manchester-1", table)
     run = dict(speed=60.0, duration=1.0, initial=START)
     rk23, rosenbrock = (dynamics.simulate(bogie, integrator=name, **run) for name in ("rk23", "rosenbrock"))
