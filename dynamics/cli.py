@@ -72,7 +72,8 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
 
     curves = subparsers.add_parser("creep-curves", help="every creep law's force against creepage (config: TOML)")
     curves.add_argument("config", type=Path, help="run configuration (its table's centred contact, wheel load, mu)")
-    curves.add_argument("--laws", help="comma-separated creep laws (default all; fastsim:grid=20x30 for another grid)")
+    curves.add_argument("--laws", help="comma-separated creep law specs (default all), e.g. "
+                        "polach,polach:ka=1,ks=0.4,a=0.4,b=0.6,fastsim:grid=20x30")  # fmt: skip
     curves.add_argument("-o", "--output", type=Path, help="NetCDF of the curves to write (atomically)")
     curves.add_argument("--plot", type=Path, metavar="PNG", help="plot the curves")
     curves.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -209,7 +210,7 @@ def _creep_curves(args: argparse.Namespace) -> int:
     from .creep_curves import DIRECTIONS, creep_curves
 
     config = load_config(args.config, progress=not args.no_progress)
-    laws = args.laws.split(",") if args.laws else None
+    laws = _law_specs(args.laws) if args.laws else None
     load = config.vehicle.kernel_parameters(config.friction).wheel_load
     speed = float(config.run.get("speed", 20.0))
     curves = creep_curves(config.vehicle.table, load, friction=config.friction, laws=laws, speed=speed)
@@ -226,6 +227,19 @@ def _creep_curves(args: argparse.Namespace) -> int:
         print(f"  {law:20s} " + ", ".join(figures))
     _write_outputs(args, curves, lambda: plots.creep_curves_figure(curves))
     return 0
+
+
+def _law_specs(text: str) -> list[str]:
+    """Creep law specs from a comma-separated list, a spec's own comma-separated options kept with it."""
+    from .creep import CREEP_MODELS
+
+    specs: list[str] = []
+    for part in text.split(","):
+        if specs and ":" in specs[-1] and "=" in part and part.partition(":")[0] not in CREEP_MODELS:
+            specs[-1] += "," + part  # another option of the spec before
+        else:
+            specs.append(part)
+    return specs
 
 
 def _critical_speed(args: argparse.Namespace) -> int:

@@ -8,8 +8,9 @@ a table: the reference), computes:
   0.3) over |y| <= 0.5 mm at yaw 0 and 1 mrad: the mean deviation from the online force.
   In this band the tread's shallow second gap minimum takes or gives up its load, from
   zero, with its sharing weight (``contact_tables._kernels.search.sharing_weights``); a
-  table interpolates the weight with the other fields, and fades the branch in over the
-  y-cell in which it starts (``dynamics._kernels.interp.lookup``, ``out_valid``);
+  table interpolates the weight with the other fields, and fades the branch in from where
+  it begins inside its y-cell (``branch_end_y``; ``dynamics._kernels.interp.lookup``,
+  ``out_valid``);
 - the same force across the flange jump (6.0 to 6.6 mm, yaw 0): the online force steps
   there, where the touching flange-root minimum vanishes (a nearly conformal region,
   docs/simulation.md); a table carries the vanishing branch on, faded out towards the next

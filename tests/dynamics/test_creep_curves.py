@@ -96,10 +96,12 @@ def test_the_command_prints_writes_and_plots_the_curves(tmp_path, monkeypatch, c
     config = tmp_path / "run.toml"
     config.write_text(CONFIG)
     output, plot = tmp_path / "curves.nc", tmp_path / "curves.png"
-    assert main(["creep-curves", str(config), "--laws", "kalker_linear,fastsim,fastsim:grid=10x10", "-o", str(output),
-                 "--plot", str(plot), "--no-progress"]) == 0  # fmt: skip
+    laws = "kalker_linear,fastsim,fastsim:grid=10x10,polach:ka=1,ks=0.4,a=0.4,b=0.6,polach"
+    assert main(["creep-curves", str(config), "--laws", laws, "-o", str(output), "--plot", str(plot),
+                 "--no-progress"]) == 0  # fmt: skip
     curves = xr.open_dataset(output)
-    assert curves["law"].values.tolist() == ["kalker_linear", "fastsim", "fastsim:grid=10x10"]
+    assert curves["law"].values.tolist() == ["kalker_linear", "fastsim", "fastsim:grid=10x10",
+                                             "polach:ka=1,ks=0.4,a=0.4,b=0.6", "polach"]  # fmt: skip
     assert plot.stat().st_size > 10_000
     out = capsys.readouterr().out
     assert "kalker_linear        longitudinal 1.000 / 3.000, lateral 1.000 / 3.000, spin 1.000 / 3.000" in out
