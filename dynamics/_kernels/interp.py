@@ -8,13 +8,13 @@ label_after)``, then the values of :data:`JUMP_VALUES` just before and just afte
 (pairs, in that order), then which of the two branches end there (:data:`J_ENDS`);
 ``flags`` (ny, npsi) int, from :func:`node_flags`: which nodes have a contact
 (:data:`SOLVED`), which y-cells hold a jump of either side (:data:`JUMP_LEFT` shifted by
-the side), looked up once instead of searching the jump list at every query, which
-cells have one touching branch everywhere inside (:data:`SOLE_SHIFT`) and which hold a
-branch's end (:data:`ENDS_LEFT`); ``ends`` (ny,
-npsi, 2, K, 3): at node i, where a branch valid at only one of nodes i and i + 1 begins or
-ends between them, and its gap and sharing weight there (:data:`END_FIELDS`; NaN
-elsewhere); ``touching_fields`` (ny, npsi, 2, NF), from :func:`node_touching`: each node's
-touching candidate's fields, which :func:`lookup_active` reads in such cells.
+the side), looked up once instead of searching the jump list at every query, which cells
+have one touching branch everywhere inside (:data:`SOLE_SHIFT`) and which hold a branch's
+end (:data:`ENDS_LEFT`); ``ends`` (ny, npsi, 2, K, 3): at node i, where a branch valid at
+only one of nodes i and i + 1 begins or ends between them, and its gap and sharing weight
+there (:data:`END_FIELDS`; NaN elsewhere); ``touching_fields`` (ny, npsi, 2, NF), from
+:func:`node_touching`: each node's touching candidate's fields, which :func:`lookup_active`
+reads in sole cells.
 
 Rules (DESIGN.md section 6): each branch is interpolated bilinearly in (y, psi) from its own
 valid nodes only (weights renormalised over them), and a branch that begins or ends inside
