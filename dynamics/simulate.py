@@ -11,9 +11,11 @@ that moment is in the result, and the event is in its attributes.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import math
 import os
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -344,12 +346,10 @@ def simulate(
 
 
 class _Run:
-    """A run's output arrays and the two integrators that fill them.
+    """A run's output arrays and the two integrators that fill them, each in one kernel call.
 
-    With a progress bar they integrate in chunks of about 1/20 of the run (at least 1 s
-    simulated) per kernel call, so that it updates; without one, in a single call (numba's
-    typing of the call's arguments, the model tuple with its tables, takes about 3 ms a call
-    on this project's 2-core machine: measured, a third of a 20 s wheelset run's time).
+    The progress bar follows the rows the kernel writes, from a thread (the kernels release
+    the GIL), so that the integration is the same with and without it.
     """
 
     def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal,
@@ -370,32 +370,35 @@ class _Run:
         self.out_candidates = np.zeros((rows, w, 2, k, len(CANDIDATE_FIELDS)))
         self.out_wheels = np.zeros((rows, w, 2, len(WHEEL_FIELDS)))
 
-    def _chunks(self, total: int, per_chunk: int, step: float):
-        """``(count, t0, v0, s0, first, outputs)`` per kernel call over ``total`` steps of ``step`` [s].
-
-        ``outputs``: the output arrays from row ``first``, where the call starts (the last one
-        written). The caller sets ``self.written`` and ``self.event`` after each call.
-        """
-        bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
-        done, self.event, self.event_time = 0, models.EVENT_NONE, math.nan
-        with tqdm(total=self.duration, disable=not self.show, desc="simulate", bar_format=bar_format) as bar:
-            while done < total and self.event == models.EVENT_NONE:
-                count = min(per_chunk, total - done)
-                t0 = done * step
-                v0 = self.speed + self.acceleration * t0
-                s0 = self.speed * t0 + 0.5 * self.acceleration * t0**2
-                first = self.written if self.written == 0 else self.written - 1  # a chunk starts on the last row
-                outputs = tuple(a[first:] for a in (self.out_time, self.out_state, self.out_candidates,
-                                                    self.out_wheels))  # fmt: skip
-                yield count, t0, v0, s0, first, outputs
-                done += count
-                bar.update(min(count * step, self.duration - bar.n))
-
-    def _per_chunk(self, step: float) -> int:
-        """Steps of ``step`` [s] per kernel call."""
+    @contextlib.contextmanager
+    def _progress(self):
+        """A progress bar over the simulated time while the kernel runs (none without ``self.show``)."""
         if not self.show:
-            return max(1, math.ceil(self.duration / step - 1e-9))
-        return max(1, round(max(1.0, self.duration / 20.0) / step))
+            yield
+            return
+        bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
+        bar = tqdm(total=self.duration, desc="simulate", bar_format=bar_format)
+        finished = threading.Event()
+
+        def follow():
+            while not finished.wait(0.25):
+                bar.update(self._simulated() - bar.n)
+
+        thread = threading.Thread(target=follow, daemon=True)
+        thread.start()
+        try:
+            yield
+        finally:
+            finished.set()
+            thread.join()
+            bar.update(self._simulated() - bar.n)
+            bar.close()
+
+    def _simulated(self) -> float:
+        """Simulated time up to the last row the kernel has written (rows fill in order). [s]"""
+        written = np.isfinite(self.out_time)
+        rows = written.size if written.all() else int(np.argmin(written))
+        return float(self.out_time[rows - 1] - self.out_time[0]) if rows > 0 else 0.0
 
     def rk4(self, dt: float | None, creep: str) -> dict:
         """Fixed-step RK4 (:func:`dynamics._kernels.integrate.run`); returns the run's settings."""
@@ -412,14 +415,12 @@ class _Run:
             dt, substeps, substeps_start, substeps_width = float(dt), np.ones(1, dtype=np.int64), 0.0, 1.0
         n_steps = math.ceil(self.duration / dt - 1e-9)
         self._allocate(n_steps // record_every + 1)
-        per_chunk = record_every * self._per_chunk(record_every * dt)
-        for steps, t0, v0, s0, first, outputs in self._chunks(n_steps, per_chunk, dt):
-            n, self.event, self.event_time = integrate.run(
-                self.inputs, self.x, t0, s0, v0, self.acceleration, dt, steps, substeps, substeps_start,
-                substeps_width, record_every, vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal, *outputs,
-                self.nadal_time, self.counts,
+        with self._progress():
+            self.written, self.event, self.event_time = integrate.run(
+                self.inputs, self.x, 0.0, 0.0, speed, self.acceleration, dt, n_steps, substeps, substeps_start,
+                substeps_width, record_every, vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal,
+                self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.nadal_time, self.counts,
             )  # fmt: skip
-            self.written = first + n
         return self._settings("rk4", dt, int(substeps.max()))
 
     def adaptive(self, integrator: str, tolerance: float) -> dict:
@@ -431,15 +432,13 @@ class _Run:
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
         method = _ADAPTIVE_METHODS[integrator]
-        h = ADAPTIVE_FIRST_STEP
-        for records, t0, v0, s0, first, outputs in self._chunks(n_records, self._per_chunk(self.output_step),
-                                                                self.output_step):  # fmt: skip
-            n, self.event, self.event_time, h = integrate.run_adaptive(
-                self.inputs, self.x, t0, s0, v0, self.acceleration, h, method, scale, perturbation, ADAPTIVE_MIN_STEP,
-                ADAPTIVE_MAX_STEP, self.output_step, records, self.vehicle.flange_angle, self.nadal_limits,
-                self.stop_at_nadal, *outputs, self.nadal_time, self.counts,
+        with self._progress():
+            self.written, self.event, self.event_time, _ = integrate.run_adaptive(
+                self.inputs, self.x, 0.0, 0.0, self.speed, self.acceleration, ADAPTIVE_FIRST_STEP, method, scale,
+                perturbation, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP, self.output_step, n_records,
+                self.vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal, self.out_time, self.out_state,
+                self.out_candidates, self.out_wheels, self.nadal_time, self.counts,
             )  # fmt: skip
-            self.written = first + n
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
         return self._settings(integrator, elapsed / max(1, self.counts[1]), 1)
 

@@ -208,3 +208,21 @@ def test_integrator_options_are_checked(wheelset):
             dynamics.simulate(wheelset, integrator=integrator, tolerance=0.0, **run)
     # dt given: "auto" takes RK4 at that step
     assert dynamics.simulate(wheelset, dt=1e-3, **run).attrs["integrator"] == "rk4"
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "rk23", "rosenbrock"])
+def test_a_run_is_the_same_bit_for_bit_with_and_without_its_progress_bar(table, integrator, capsys):
+    # The bar follows the rows the kernel writes from another thread; the integration itself is
+    # one kernel call either way (it used to run in chunks with the bar, each restarting the
+    # adaptive step: Y/Q 10.508 against 10.841 on a derailing run).
+    bogie = dynamics.presets.bogie("manchester-1", table)
+    track = dynamics.Track([dynamics.Straight(20.0), dynamics.Curve(radius=300.0, length=100.0, cant=0.1,
+                                                                    transition=30.0)])  # fmt: skip
+    run = dict(speed=20.0, duration=4.0, integrator=integrator, initial=START)
+    quiet, shown = (dynamics.simulate(bogie, track, progress=bar, **run) for bar in (False, True))
+    assert "simulated" in capsys.readouterr().err  # the bar was drawn
+    for name in quiet.data_vars:
+        np.testing.assert_array_equal(shown[name].values, quiet[name].values, err_msg=name)
+    assert shown.attrs.keys() == quiet.attrs.keys()
+    for key, value in quiet.attrs.items():  # NaN where there was no event
+        assert shown.attrs[key] == value or (value != value and shown.attrs[key] != shown.attrs[key]), key
