@@ -140,7 +140,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
     from . import plots
     from .config import load_config, simulate_options
-    from .simulate import simulate, write_result
+    from .simulate import event_lines, simulate, write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     result = simulate(
@@ -148,10 +148,13 @@ def _simulate(args: argparse.Namespace) -> int:
     )
     result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail simulate')} ({args.config})"
     write_result(result, args.output)
-    print(f"wrote {args.output}: {result.sizes['time']} rows, {float(result['time'][-1]):.2f} s simulated, "
-          f"event: {result.attrs['event']}")  # fmt: skip
-    if result.attrs["event_detail"]:
-        print(f"left the contact table: {result.attrs['event_detail']}")
+    ended = result.attrs["event"]
+    print(f"wrote {args.output}: {result.sizes['time']} rows, {float(result['time'][-1]):.2f} s simulated"
+          + (f", ended by {ended.replace('_', ' ')}" if ended != "none" else ""))  # fmt: skip
+    lines = event_lines(result)
+    print(f"events: {len(lines)}" if lines else "events: none")
+    for line in lines:
+        print(f"  {line}")
     for w in result["wheelset"].values:
         one = result.sel(wheelset=w)
         print(f"wheelset {w}: max |y| {float(np.abs(one['lateral_displacement']).max()) * 1e3:.2f} mm, "

@@ -45,7 +45,9 @@ The schema (every value in SI units; paths relative to the config file)::
     duration = 10.0
     initial_lateral_displacement = 0.003
     output_step = 0.01
-    stop_at_nadal = false
+    stop_on = ["flange_climb"]   # end the run there; also "wheel_unloading" (all are reported)
+    unloading_fraction = 0.1     # wheel unloading: load below this fraction of the static load ...
+    unloading_time = 0.05        # ... for at least this long [s]
     integrator = "auto"          # "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
 
     [comparison]                 # wheelrail compare-bogies (dynamics.compare)
@@ -91,7 +93,7 @@ from profiles_db.cli import resolve_profile
 
 from .creep import ACCEPTED_SPECS, CREEP_MODELS, creep_law
 from .errors import ConfigError
-from .simulate import ADAPTIVE_INTEGRATORS, INTEGRATORS
+from .simulate import ADAPTIVE_INTEGRATORS, INTEGRATORS, STOP_EVENTS, UNLOADING_FRACTION, UNLOADING_TIME
 from .table import ContactTable
 from .track import ERRI_B176_ALIGNMENT, Curve, Irregularities, Straight, Track, erri_b176_alignment_psd, rational_psd
 from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_preset
@@ -109,7 +111,9 @@ _SECTIONS = {
         "initial_lateral_displacement",
         "initial_yaw_angle",
         "output_step",
-        "stop_at_nadal",
+        "stop_on",
+        "unloading_fraction",
+        "unloading_time",
         "integrator",
         "time_step",
         "tolerance",
@@ -341,6 +345,8 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     vehicle = _vehicle(vehicle_data, tables["single_wheel" if articulated else "wheelset"])
     track = _track(data.get("track", []), data.get("irregularities", {}), base)
     run = data.get("run", {})
+    if "stop_at_nadal" in run:
+        raise ConfigError('[run] stop_at_nadal is now stop_on = ["flange_climb"] (Y/Q over 2 m above Nadal\'s limit)')
     _check_keys("run", run, _SECTIONS["run"])
     critical = data.get("critical_speed", {})
     _check_keys("critical_speed", critical, _SECTIONS["critical_speed"])
@@ -393,7 +399,9 @@ def simulate_options(config: RunConfig) -> dict:
         "creep": config.creep,
         "friction": config.friction,
         "output_step": _number("run", run, "output_step", 0.01, positive=True),
-        "stop_at_nadal": bool(run.get("stop_at_nadal", False)),
+        "stop_on": _stop_on(run),
+        "unloading_fraction": _number("run", run, "unloading_fraction", UNLOADING_FRACTION),
+        "unloading_time": _number("run", run, "unloading_time", UNLOADING_TIME),
     }
     if "integrator" in run:
         if run["integrator"] not in INTEGRATORS:
@@ -408,6 +416,17 @@ def simulate_options(config: RunConfig) -> dict:
             f"[run]: time_step is the rk4 step; integrator = {options['integrator']!r} sizes its steps from tolerance"
         )
     return options
+
+
+def _stop_on(run: dict) -> tuple[str, ...]:
+    """``[run] stop_on``: the events that end a run (:data:`dynamics.simulate.STOP_EVENTS`)."""
+    stop_on = run.get("stop_on", ["left_table"])
+    if isinstance(stop_on, str):
+        stop_on = [stop_on]
+    unknown = [name for name in stop_on if name not in STOP_EVENTS]
+    if not isinstance(stop_on, list) or unknown:
+        raise ConfigError(f"[run] stop_on = {stop_on!r}: give a list of {', '.join(STOP_EVENTS)}")
+    return tuple(stop_on)
 
 
 def critical_speed_options(config: RunConfig) -> tuple[dict, np.ndarray | None]:

@@ -14,6 +14,7 @@ __all__ = [
     "plot_lateral_displacement",
     "plot_y_over_q",
     "plot_rolling_radius",
+    "plot_events",
     "plot_bifurcation",
     "plot_root_locus",
     "simulation_figure",
@@ -50,8 +51,23 @@ def plot_y_over_q(ax, result: xr.Dataset) -> None:
     ax.grid(alpha=0.3)
 
 
+#: Line colour of each kind of event in the plots.
+_EVENT_COLOURS = {"wheel_unloading": "tab:purple", "flange_climb": "tab:red", "left_table": "k", "diverged": "k"}
+
+
+def plot_events(ax, result: xr.Dataset) -> None:
+    """A dotted vertical line where each event of a run occurred, one legend entry per kind."""
+    if "events_kind" not in result:
+        return
+    labelled = set()
+    for kind, distance in zip(result["events_kind"].values, result["events_distance"].values, strict=True):
+        label = None if kind in labelled else kind.replace("_", " ")
+        labelled.add(kind)
+        ax.axvline(distance, color=_EVENT_COLOURS.get(str(kind), "k"), linestyle=":", linewidth=1.2, label=label)
+
+
 def plot_rolling_radius(ax, result: xr.Dataset, wheelset: int = 0) -> None:
-    """Rolling radius of each wheel's most loaded contact (flange contact shows as excursions)."""
+    """Rolling radius of each wheel's most loaded contact (flange contact shows as excursions, no load as a gap)."""
     loads = result["normal_force"].sel(wheelset=wheelset)
     main = loads.argmax("candidate")
     radius = result["rolling_radius"].sel(wheelset=wheelset).isel(candidate=main)
@@ -96,19 +112,29 @@ def plot_root_locus(ax, stability: xr.Dataset, modes: int = 6) -> None:
 
 
 def simulation_figure(result: xr.Dataset):
-    """A figure of a run: lateral displacements, Y/Q with Nadal's limit, rolling radii."""
+    """A figure of a run: lateral displacements, Y/Q with Nadal's limit and the events, rolling radii."""
     import matplotlib.pyplot as plt
 
     figure, axes = plt.subplots(3, 1, figsize=(9, 9), sharex=True)
     plot_lateral_displacement(axes[0], result)
+    plot_events(axes[1], result)
     plot_y_over_q(axes[1], result)
     plot_rolling_radius(axes[2], result)
     for ax in axes[:-1]:
         ax.set_xlabel("")
     figure.suptitle(f"{result.attrs['vehicle']} {result.attrs['model']}, {result.attrs['creep_law']} creep, "
-                    f"mu = {result.attrs['friction']:g}; event: {result.attrs['event']}")  # fmt: skip
+                    f"mu = {result.attrs['friction']:g}; {_events_summary(result)}")  # fmt: skip
     figure.tight_layout()
     return figure
+
+
+def _events_summary(result: xr.Dataset) -> str:
+    """ "events: 2 wheel unloading, 1 left table; ended by left table" (or "events: none")."""
+    kinds = [str(kind) for kind in result["events_kind"].values] if "events_kind" in result else []
+    counts = {kind: kinds.count(kind) for kind in dict.fromkeys(kinds)}
+    summary = ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in counts.items()) or "none"
+    ended = result.attrs["event"]
+    return f"events: {summary}" + (f"; ended by {ended.replace('_', ' ')}" if ended != "none" else "")
 
 
 def critical_speed_figure(result: xr.Dataset, stability: xr.Dataset | None = None):

@@ -4,9 +4,11 @@ The run integrates the model's equations (:mod:`dynamics._kernels.models`) with 
 RK4, the adaptive Bogacki-Shampine pair or the adaptive Rosenbrock-W method ROS34PW2
 (:mod:`dynamics._kernels.integrate`, which says when each) and records positions, contact
 forces per wheel and candidate, creepages, Y/Q with its 2 m sliding mean and Nadal's limit,
-the track-shift force, flange contact, wear number and dissipated power. Leaving the table,
-a diverging state or (if asked) a Y/Q above Nadal's limit ends the run; everything up to
-that moment is in the result, and the event is in its attributes.
+the track-shift force, flange contact, wear number and dissipated power. It watches its
+output rows for wheel unloading and flange climb (:mod:`dynamics._kernels.events`): each is
+reported, and ends the run where asked (``stop_on``); leaving the table or a diverging state
+always ends it. Everything up to that moment is in the result, the events too
+(:func:`event_lines` describes them).
 """
 
 from __future__ import annotations
@@ -16,21 +18,25 @@ import functools
 import math
 import os
 import threading
+import warnings
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
 
-from ._kernels import integrate, models
+from ._kernels import events, integrate, models
 from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
 from .creep import creep_law
+from .table import OUT_OF_RANGE
 from .track import Track
 from .vehicle import Vehicle
 
 __all__ = [
     "simulate",
     "EVENTS",
+    "STOP_EVENTS",
+    "event_lines",
     "INTEGRATORS",
     "error_scales",
     "stable_step",
@@ -45,8 +51,19 @@ EVENTS = {
     models.EVENT_NONE: "none",
     models.EVENT_LEFT_TABLE: "left_table",
     models.EVENT_DIVERGED: "diverged",
-    models.EVENT_NADAL: "nadal_exceeded",
+    models.EVENT_WHEEL_UNLOADING: "wheel_unloading",
+    models.EVENT_FLANGE_CLIMB: "flange_climb",
 }
+#: The events :func:`simulate`'s ``stop_on`` takes. Leaving the table always ends a run (the
+#: table holds no contact beyond its range), and so does a diverging state.
+STOP_EVENTS = ("wheel_unloading", "flange_climb", "left_table")
+#: Wheel unloading, by default: a wheel's load below this fraction of its static load ... [1]
+UNLOADING_FRACTION = 0.1
+#: ... over at least this time: longer than a flange impact's lift, a small part of a hunting cycle. [s]
+UNLOADING_TIME = 0.05
+#: Flange climb: Y/Q's sliding mean over this length of track above Nadal's limit (the 2 m
+#: of EN 14363's Y/Q assessment). [m]
+CLIMB_WINDOW = 2.0
 
 #: RK4 stability reaches -2.78 on the negative real axis; the step keeps |lambda| dt within this.
 _STABLE_FRACTION = 2.0
@@ -111,6 +128,10 @@ RECORD_UNITS = {
     "wear_number": ("N", "wear number T gamma"),
     "dissipated_power": ("W", "power dissipated in the contacts"),
 }
+
+
+#: The records that describe a contact's geometry: NaN where the contact carries no load.
+UNLOADED_NAN = ("rolling_radius", "s_wheel", "contact_angle", "flange_angle")
 
 
 def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float):
@@ -258,7 +279,9 @@ def simulate(
     dt: float | None = None,
     tolerance: float | None = None,
     output_step: float = 0.01,
-    stop_at_nadal: bool = False,
+    stop_on: tuple[str, ...] | list[str] = ("left_table",),
+    unloading_fraction: float = UNLOADING_FRACTION,
+    unloading_time: float = UNLOADING_TIME,
     progress: bool | None = None,
 ) -> xr.Dataset:
     """Simulate ``vehicle`` running on ``track``.
@@ -299,21 +322,34 @@ def simulate(
         each state's :func:`error_scales` (1 m, 1 rad, ...); default
         :data:`ADAPTIVE_TOLERANCE` of the integrator and the vehicle's model. [1]
     output_step : float
-        Time between output rows [s] (``"rk4"``: rounded to whole steps).
-    stop_at_nadal : bool
-        Stop when a flanging wheel's Y/Q exceeds Nadal's limit (else flag it).
+        Time between output rows [s] (``"rk4"``: rounded to whole steps). The events are
+        watched at these rows: the 2 m climb window wants several (with ``"flange_climb"`` in
+        ``stop_on``, a warning says when it holds fewer than four).
+    stop_on : sequence of str
+        The events that end the run (of :data:`STOP_EVENTS`); the others are reported only.
+        ``"wheel_unloading"``: a wheel's load below ``unloading_fraction`` of its static load
+        for at least ``unloading_time``; ``"flange_climb"``: a wheel's Y/Q, as a sliding mean
+        over :data:`CLIMB_WINDOW` of track, above Nadal's limit of its side;
+        ``"left_table"`` always ends it.
+    unloading_fraction : float
+        Wheel unloading's load, as a fraction of the static wheel load. [1]
+    unloading_time : float
+        Wheel unloading's shortest duration. [s]
     progress : bool, optional
         Progress bar; default on for runs of more than 20 s simulated.
 
     Returns
     -------
     xarray.Dataset
-        Over ``time``: see the variables' ``long_name`` and ``units``; attrs ``event`` (what
-        ended the run: ``"none"``, ``"left_table"``, ``"diverged"`` or ``"nadal_exceeded"``
-        with ``stop_at_nadal``), ``event_time``, ``event_distance``, ``event_detail`` (for
-        ``"left_table"``: which wheelset, the coordinate outside the table, its value and the
-        table's range; else "") and
-        ``nadal_exceeded_time`` (first output row with a Y/Q above Nadal's limit, NaN if none);
+        Over ``time``: see the variables' ``long_name`` and ``units``. Over ``events``: every
+        event of the run (the first of each kind per wheel, then what ended the run) with
+        its ``events_kind``, ``events_time``, ``events_start`` (when the unloading or the
+        climb window began), ``events_distance``, ``events_wheelset``, ``events_side``,
+        ``events_value``, ``events_limit`` and ``events_unit``; in words:
+        :func:`event_lines`. Attrs ``event`` (what ended the run: a name of :data:`EVENTS`,
+        ``"none"`` if it ran to the end), ``event_time``, ``event_distance``,
+        ``event_detail`` (that event in words: for ``"left_table"`` which wheelset, the
+        coordinate outside the table, its value and the table's range; "" without one);
         and the integration's ``integrator``, ``time_step`` (adaptive: the mean step),
         ``max_substeps``, ``evaluations`` of the right-hand side, ``steps`` and
         ``rejected_steps``.
@@ -335,14 +371,46 @@ def simulate(
             f"dt is the rk4 step; the {integrator} integrator sizes its steps from tolerance: give one of the two"
         )
     x = _initial_state(vehicle, initial)
-    run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal, progress)
+    watch = _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on, unloading_fraction,
+                            unloading_time)  # fmt: skip
+    run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, watch, progress)
     if integrator in _ADAPTIVE_METHODS:
         default = ADAPTIVE_TOLERANCE[integrator][vehicle.model]
         settings = run.adaptive(integrator, default if tolerance is None else tolerance)
     else:
-        settings = run.rk4(dt, creep)
+        settings = run.rk4(dt, creep, friction)
     settings.update(creep_law=creep, friction=friction)
-    return _dataset(vehicle, *run.recorded(), run.nadal_limits, settings, track)
+    return _dataset(vehicle, *run.recorded(), run.events(), settings, track)
+
+
+def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on, unloading_fraction, unloading_time):
+    """The events' ``limits`` and ``stop_on`` arrays for the kernels (:mod:`dynamics._kernels.events`)."""
+    if isinstance(stop_on, str):
+        stop_on = (stop_on,)
+    unknown = [name for name in stop_on if name not in STOP_EVENTS]
+    if unknown:
+        raise ValueError(f"stop_on: unknown event {unknown[0]!r}; choose from {', '.join(STOP_EVENTS)}")
+    if not 0.0 <= unloading_fraction < 1.0:
+        raise ValueError(f"unloading_fraction is of the static wheel load, in [0, 1); got {unloading_fraction!r}")
+    if not unloading_time >= 0.0:
+        raise ValueError(f"unloading_time must be >= 0 s, got {unloading_time!r}")
+    fastest = max(speed, final_speed)
+    rows_per_window = CLIMB_WINDOW / (fastest * output_step)
+    if "flange_climb" in stop_on and rows_per_window < 4.0:
+        warnings.warn(
+            f"output_step {output_step:g} s is {fastest * output_step:.3g} m of track at {fastest:g} m/s: the "
+            f"{CLIMB_WINDOW:g} m flange-climb window holds {rows_per_window:.1f} rows; use output_step <= "
+            f"{CLIMB_WINDOW / (4.0 * fastest):.2g} s",
+            RuntimeWarning, stacklevel=3,
+        )  # fmt: skip
+    nadal = nadal_limit(vehicle.table.flange_angles(), friction)
+    limits = np.empty(5)
+    limits[events.UNLOADING_LOAD] = unloading_fraction * vehicle.parameters.wheel_load()
+    limits[events.UNLOADING_TIME] = unloading_time
+    limits[events.CLIMB_WINDOW] = CLIMB_WINDOW
+    limits[events.NADAL_LEFT], limits[events.NADAL_RIGHT] = nadal
+    stops = np.array([EVENTS[code] in stop_on for code in events.WATCHED])
+    return {"limits": limits, "stop_on": stops, "nadal_limits": nadal, "unloading_fraction": unloading_fraction}
 
 
 class _Run:
@@ -352,13 +420,12 @@ class _Run:
     the GIL), so that the integration is the same with and without it.
     """
 
-    def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, friction, stop_at_nadal,
-                 progress):  # fmt: skip
+    def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, watch, progress):
         self.vehicle, self.inputs, self.x = vehicle, inputs, x
         self.speed, self.acceleration, self.duration, self.output_step = speed, acceleration, duration, output_step
-        self.friction, self.stop_at_nadal = friction, stop_at_nadal
-        self.nadal_limits = nadal_limit(vehicle.table.flange_angles(), friction)
-        self.nadal_time = np.full(1, np.nan)
+        self.watch = watch
+        self.unloading = np.full((vehicle.wheelsets, 2, 2), np.nan)  # per wheel: since when, lowest load
+        self.out_events = np.full((len(events.WATCHED), vehicle.wheelsets, 2, events.N_EVENT_FIELDS), np.nan)
         self.show = duration > 20.0 if progress is None else progress
         self.counts = np.zeros(3, dtype=np.int64)  # evaluations of the right-hand side, steps, rejected steps
         self.written = 0
@@ -395,14 +462,14 @@ class _Run:
             bar.close()
 
     def _simulated(self) -> float:
-        """Simulated time up to the last row the kernel has written (rows fill in order). [s]"""
+        """Simulated time up to the last row the kernel has written (rows fill in order), at most the duration. [s]"""
         written = np.isfinite(self.out_time)
         rows = written.size if written.all() else int(np.argmin(written))
-        return float(self.out_time[rows - 1] - self.out_time[0]) if rows > 0 else 0.0
+        return min(float(self.out_time[rows - 1] - self.out_time[0]), self.duration) if rows > 0 else 0.0
 
-    def rk4(self, dt: float | None, creep: str) -> dict:
+    def rk4(self, dt: float | None, creep: str, friction: float) -> dict:
         """Fixed-step RK4 (:func:`dynamics._kernels.integrate.run`); returns the run's settings."""
-        vehicle, speed, friction = self.vehicle, self.speed, self.friction
+        vehicle, speed = self.vehicle, self.speed
         final_speed = speed + self.acceleration * self.duration
         if dt is None:  # the stable step, shortened to divide the output step, sub-steps where the contact is stiff
             step = stable_step(vehicle, min(speed, final_speed), creep, friction)
@@ -418,8 +485,8 @@ class _Run:
         with self._progress():
             self.written, self.event, self.event_time = integrate.run(
                 self.inputs, self.x, 0.0, 0.0, speed, self.acceleration, dt, n_steps, substeps, substeps_start,
-                substeps_width, record_every, vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal,
-                self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.nadal_time, self.counts,
+                substeps_width, record_every, self.watch["limits"], self.watch["stop_on"], self.unloading,
+                self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.out_events, self.counts,
             )  # fmt: skip
         return self._settings("rk4", dt, int(substeps.max()))
 
@@ -436,8 +503,8 @@ class _Run:
             self.written, self.event, self.event_time, _ = integrate.run_adaptive(
                 self.inputs, self.x, 0.0, 0.0, self.speed, self.acceleration, ADAPTIVE_FIRST_STEP, method, scale,
                 perturbation, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP, self.output_step, n_records,
-                self.vehicle.flange_angle, self.nadal_limits, self.stop_at_nadal, self.out_time, self.out_state,
-                self.out_candidates, self.out_wheels, self.nadal_time, self.counts,
+                self.watch["limits"], self.watch["stop_on"], self.unloading, self.out_time, self.out_state,
+                self.out_candidates, self.out_wheels, self.out_events, self.counts,
             )  # fmt: skip
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
         return self._settings(integrator, elapsed / max(1, self.counts[1]), 1)
@@ -447,17 +514,47 @@ class _Run:
             "speed": self.speed, "acceleration": self.acceleration, "integrator": integrator, "time_step": time_step,
             "max_substeps": max_substeps, "evaluations": int(self.counts[0]), "steps": int(self.counts[1]),
             "rejected_steps": int(self.counts[2]), "event": self.event, "event_time": self.event_time,
-            "event_detail": self._event_detail(), "nadal_exceeded_time": self.nadal_time[0],
         }  # fmt: skip
 
-    def _event_detail(self) -> str:
-        """Which wheelset left its table, where and how far (the run's last failed lookup); else ""."""
+    def events(self) -> list[dict]:
+        """Every event of the run: the first of each watched kind per wheel, in time order, then the run's end.
+
+        The end is added where a wheelset left its table or the state diverged.
+        """
+        limits = self.watch["limits"]
+        found = []
+        for kind, code in enumerate(events.WATCHED):
+            for w in range(self.vehicle.wheelsets):
+                for side in range(2):
+                    record = self.out_events[kind, w, side]
+                    if np.isfinite(record[events.E_TIME]):
+                        found.append({
+                            "kind": EVENTS[code], "time": record[events.E_TIME], "start": record[events.E_START],
+                            "wheelset": w, "side": ("left", "right")[side], "value": record[events.E_VALUE],
+                            "limit": record[events.E_LIMIT],
+                            "unit": "N" if code == models.EVENT_WHEEL_UNLOADING else "1",
+                        })  # fmt: skip
+        found.sort(key=lambda event: event["time"])
+        if self.event in (models.EVENT_LEFT_TABLE, models.EVENT_DIVERGED):
+            found.append(self._end_event())
+        for event in found:
+            event["detail"] = _describe(event, self.vehicle, limits, self.watch["unloading_fraction"])
+        return found
+
+    def _end_event(self) -> dict:
+        """The event that ended the run when a wheelset left its table (the run's last failed lookup) or diverged."""
+        event = {"kind": EVENTS[self.event], "time": self.event_time, "start": self.event_time, "wheelset": -1,
+                 "side": "", "value": math.nan, "limit": math.nan, "unit": "", "problem": ""}  # fmt: skip
         wheelset, y, psi, status = self.inputs[2][0][-1]  # shared by the wheelsets' scratch
-        if self.event != models.EVENT_LEFT_TABLE or not math.isfinite(status):
-            return ""
-        unit = "wheel pair" if self.vehicle.model == "articulated" else "wheelset"
-        problem = self.vehicle.table.query_problem(int(status), y, psi)
-        return f"{unit} {int(wheelset)} at t = {self.event_time:.3f} s: {problem}"
+        if self.event == models.EVENT_LEFT_TABLE and math.isfinite(status):
+            table = self.vehicle.table
+            event["wheelset"], event["problem"] = int(wheelset), table.query_problem(int(status), y, psi)
+            if int(status) in OUT_OF_RANGE:
+                coordinate = OUT_OF_RANGE[int(status)]
+                grid, value = (table.y, y) if coordinate == "y" else (table.psi, psi)
+                event["value"], event["unit"] = value, "m" if coordinate == "y" else "rad"
+                event["limit"] = grid[0] if value < grid[0] else grid[-1]
+        return event
 
     def recorded(self):
         """The rows written: time, state, candidates, wheels."""
@@ -471,14 +568,36 @@ def nadal_limit(flange_angle, friction):
     return (tangent - friction) / (1.0 + friction * tangent)
 
 
-def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track):
+def _describe(event: dict, vehicle: Vehicle, limits: np.ndarray, unloading_fraction: float) -> str:
+    """An event in words: which wheel, when, its value against its limit (unloading: the lowest load)."""
+    unit = "wheel pair" if vehicle.model == "articulated" else "wheelset"
+    wheel = f"{unit} {event['wheelset']} {event['side']}".rstrip()
+    when = f"t = {event['time']:.3f} s"
+    if event["kind"] == "wheel_unloading":
+        return (f"{wheel} at {when}: Q {event['value'] / 1e3:.2f} kN, below {event['limit'] / 1e3:.2f} kN "
+                f"({unloading_fraction:.0%} of static) since t = {event['start']:.3f} s")  # fmt: skip
+    if event["kind"] == "flange_climb":
+        return (f"{wheel} at {when}: Y/Q {event['value']:.3f} over the last {limits[events.CLIMB_WINDOW]:g} m, "
+                f"above Nadal's limit {event['limit']:.3f}")  # fmt: skip
+    if event["kind"] == "left_table":
+        return f"{wheel} at {when}: {event['problem']}" if event["wheelset"] >= 0 else f"at {when}"
+    return f"at {when}: the state does not evaluate to finite numbers"
+
+
+def event_lines(result: xr.Dataset) -> list[str]:
+    """Every event of a :func:`simulate` result in words, one line each (none: an empty list)."""
+    kinds, details = result["events_kind"].values, result["events_detail"].values
+    return [f"{kind.replace('_', ' ')}: {detail}" for kind, detail in zip(kinds, details, strict=True)]
+
+
+def _dataset(vehicle, time, state, candidates, wheels, run_events, run, track):
     """The result Dataset of a run (``run``: its settings and events, see :func:`simulate`).
 
     The articulated bogie's state holds its wheel pairs' lateral displacement and yaw
     relative to the track at the articulation point; they are reported relative to the
     track at each pair, like a bogie's wheelsets.
     """
-    speed, acceleration, event_time = run["speed"], run["acceleration"], run["event_time"]
+    speed, acceleration = run["speed"], run["acceleration"]
     speeds = speed + acceleration * time
     distance = speed * time + 0.5 * acceleration * time**2
     wheelset = np.arange(vehicle.wheelsets)
@@ -510,11 +629,13 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track)
     per_wheel = ("time", "wheelset", "side")
     data.update(record_variables(candidates, wheels, per_wheel))
     # The derived per-wheel quantities, in NumPy (one Dataset built at the end is much faster).
-    checks = wheel_checks(vehicle, wheels, nadal_limits, per_wheel)
+    checks = wheel_checks(vehicle, wheels, nadal_limit(vehicle.table.flange_angles(), run["friction"]), per_wheel)
     data["y_over_q"] = checks.pop("y_over_q")
     data["y_over_q_2m"] = (per_wheel, _sliding_mean(data["y_over_q"][1], distance, 2.0),
                            {"units": "1", "long_name": "Y/Q, sliding mean over 2 m of track"})  # fmt: skip
     data.update(checks)
+    data.update(_event_variables(run_events, speed, acceleration))
+    ended = next((event for event in run_events if event["kind"] == EVENTS[run["event"]]), None)
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update(
         model=vehicle.model,
@@ -528,14 +649,36 @@ def _dataset(vehicle, time, state, candidates, wheels, nadal_limits, run, track)
         steps=run["steps"],
         rejected_steps=run["rejected_steps"],
         event=EVENTS[run["event"]],
-        event_time=event_time,
-        event_distance=speed * event_time + 0.5 * acceleration * event_time**2,
-        event_detail=run["event_detail"],
-        nadal_exceeded_time=run["nadal_exceeded_time"],
+        event_time=run["event_time"],
+        event_distance=speed * run["event_time"] + 0.5 * acceleration * run["event_time"] ** 2,
+        event_detail=ended["detail"] if ended is not None and run["event"] != models.EVENT_NONE else "",
         table=vehicle.table.attrs.get("title", ""),
         conventions="docs/conventions.md (track frame, signs)",
     )
     return ds
+
+
+def _event_variables(run_events: list[dict], speed: float, acceleration: float) -> dict:
+    """The events of a run as variables over ``events`` (see :func:`simulate`)."""
+
+    def column(key, dtype):
+        return np.array([event[key] for event in run_events], dtype=dtype)
+
+    time = column("time", float)
+    return {
+        "events_kind": ("events", column("kind", str), {"long_name": "event"}),
+        "events_time": ("events", time, {"units": "s", "long_name": "time its criterion was met"}),
+        "events_start": ("events", column("start", float), {
+            "units": "s", "long_name": "time the wheel's unloading or the climb's window began"}),
+        "events_distance": ("events", speed * time + 0.5 * acceleration * time**2, {"units": "m"}),
+        "events_wheelset": ("events", column("wheelset", np.int64), {"long_name": "wheelset (-1: none)"}),
+        "events_side": ("events", column("side", str), {"long_name": "wheel"}),
+        "events_value": ("events", column("value", float), {
+            "long_name": "lowest load (unloading), mean Y/Q (climb), coordinate (left_table)"}),
+        "events_limit": ("events", column("limit", float), {"long_name": "the limit the value passed"}),
+        "events_unit": ("events", column("unit", str), {"long_name": "unit of value and limit"}),
+        "events_detail": ("events", column("detail", str), {"long_name": "the event in words"}),
+    }  # fmt: skip
 
 
 def record_variables(candidates: np.ndarray, wheels: np.ndarray, dims: tuple[str, ...]) -> dict:
@@ -543,15 +686,18 @@ def record_variables(candidates: np.ndarray, wheels: np.ndarray, dims: tuple[str
 
     ``candidates`` (..., 2, K, len(CANDIDATE_FIELDS)) and ``wheels`` (..., 2, len(WHEEL_FIELDS))
     over ``dims`` (their leading dimensions, ending in ``"side"``; the candidates add
-    ``"candidate"``).
+    ``"candidate"``). Where a candidate or a wheel carries no load, its contact geometry
+    (:data:`UNLOADED_NAN`) is NaN: there is no contact to describe.
     """
     data = {}
-    for n, name in enumerate(CANDIDATE_FIELDS):
-        unit, long_name = RECORD_UNITS[name]
-        data[name] = ((*dims, "candidate"), candidates[..., n], {"units": unit, "long_name": long_name})
-    for n, name in enumerate(WHEEL_FIELDS):
-        unit, long_name = RECORD_UNITS[name]
-        data[name] = (dims, wheels[..., n], {"units": unit, "long_name": long_name})
+    unloaded = {"candidate": candidates[..., CANDIDATE_FIELDS.index("normal_force")] <= 0.0,
+                "wheel": wheels[..., WHEEL_FIELDS.index("vertical_force")] <= 0.0}  # fmt: skip
+    for level, fields, records, level_dims in (("candidate", CANDIDATE_FIELDS, candidates, (*dims, "candidate")),
+                                               ("wheel", WHEEL_FIELDS, wheels, dims)):  # fmt: skip
+        for n, name in enumerate(fields):
+            unit, long_name = RECORD_UNITS[name]
+            values = np.where(unloaded[level], np.nan, records[..., n]) if name in UNLOADED_NAN else records[..., n]
+            data[name] = (level_dims, values, {"units": unit, "long_name": long_name})
     return data
 
 

@@ -22,7 +22,7 @@ import xarray as xr
 
 from contact_tables.batch import close_owned, dask_client
 
-from .simulate import simulate
+from .simulate import event_lines, simulate
 from .stability import critical_speed, least_damping, linear_stability
 from .track import Track
 from .vehicle import Vehicle
@@ -40,6 +40,7 @@ ANALYSES = {
         "flange_time_fraction": "1",
         "event": "",
         "event_detail": "",
+        "events": "",
     },  # fmt: skip
 }
 
@@ -67,6 +68,7 @@ def _point(vehicle: Vehicle, track: Track | None, speed: float, analysis: str, o
         "flange_time_fraction": float(result["flange_contact"].any(("wheelset", "side")).mean()),
         "event": str(result.attrs["event"]),
         "event_detail": str(result.attrs["event_detail"]),
+        "events": "; ".join(event_lines(result)),
     }
 
 

@@ -23,7 +23,8 @@ from .errors import OutOfTableRangeError, TableMismatchError
 __all__ = ["ContactTable", "FIELDS"]
 
 FIELDS = interp.FIELDS
-_STATUS_TEXT = {
+#: The lookup statuses of a query outside the table, by the coordinate that is outside.
+OUT_OF_RANGE = {
     interp.Y_BELOW: "y",
     interp.Y_ABOVE: "y",
     interp.PSI_BELOW: "psi",
@@ -235,8 +236,8 @@ class ContactTable:
         """Why a lookup at ``(y [m], psi [rad])`` returned ``status`` (not ``OK``), and what to do, in words."""
         if status == interp.NOT_FINITE:
             return f"contact table query y={y!r} m, psi={psi!r} rad is not finite"
-        if status in _STATUS_TEXT:
-            name = _STATUS_TEXT[status]
+        if status in OUT_OF_RANGE:
+            name = OUT_OF_RANGE[status]
             grid = self.y if name == "y" else self.psi
             value = y if name == "y" else psi
             unit, small_unit = ("mm", "um") if name == "y" else ("mrad", "urad")

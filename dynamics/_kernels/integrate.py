@@ -36,8 +36,8 @@ import math
 import numpy as np
 
 from ._jit import jit, jit_borrowing
-from .models import EVENT_DIVERGED, EVENT_NADAL, EVENT_NONE, N_WHEELSET, right_hand_side
-from .wheelset_forces import W_FLANGE_ANGLE, W_LATERAL, W_VERTICAL
+from .events import watch_row
+from .models import EVENT_DIVERGED, EVENT_NONE, N_WHEELSET, right_hand_side
 
 
 @jit_borrowing
@@ -86,29 +86,10 @@ def _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width):
     return needed
 
 
-@jit_borrowing
-def _beyond_nadal(wheels, flange_angle, nadal_limits, out_nadal_time, t):
-    """Whether a flanging wheel of a recorded row (``wheels`` (W, 2, NW)) has Y/Q above Nadal's limit.
-
-    A wheel flanges when its loaded contact is steeper than ``flange_angle``; the first time
-    one exceeds ``nadal_limits[side]``, ``t`` goes into ``out_nadal_time[0]``.
-    """
-    for w in range(wheels.shape[0]):
-        for side in range(2):
-            wheel = wheels[w, side]
-            if wheel[W_FLANGE_ANGLE] > flange_angle and wheel[W_VERTICAL] > 0.0:
-                if wheel[W_LATERAL] / wheel[W_VERTICAL] > nadal_limits[side]:
-                    if math.isnan(out_nadal_time[0]):
-                        out_nadal_time[0] = t
-                    return True
-    return False
-
-
 @jit
 def run(
     model, x, t0, s0, v0, acceleration, dt, n_steps, substeps, substeps_start, substeps_width, record_every,
-    flange_angle, nadal_limits, stop_at_nadal, out_time, out_state, out_candidates, out_wheels, out_nadal_time,
-    out_counts,
+    limits, stop_on, unloading, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
 ):  # fmt: skip
     """Integrate ``n_steps`` RK4 steps of ``dt`` from state ``x`` (updated in place) at time ``t0``.
 
@@ -118,10 +99,10 @@ def run(
     sub-steps: ``substeps`` (int array) gives their number per bin of a wheelset's lateral
     displacement (:func:`_substeps_needed`); a step that ends where more are needed than it
     took is taken again with those. Every ``record_every`` steps (and at the start) the
-    time, state and contact details go into the next row of the ``out_*`` arrays. A wheel
-    whose loaded contact is steeper than ``flange_angle`` flanges; its Y/Q above Nadal's limit
-    ``nadal_limits[side]`` (checked at the recorded rows) sets ``out_nadal_time[0]`` the first
-    time (if it is NaN) and stops the run when ``stop_at_nadal`` (the row is kept).
+    time, state and contact details go into the next row of the ``out_*`` arrays, and the row
+    is watched for wheel unloading and flange climb (:func:`dynamics._kernels.events.watch_row`
+    with ``limits``, ``stop_on``, ``unloading`` and ``out_events``); an event that ends the
+    run keeps its row.
     ``out_counts`` (int, 3) gains the right-hand side's evaluations and the steps taken
     (sub-steps counted; a step taken again counts again).
 
@@ -150,8 +131,10 @@ def run(
             rows += 1
             if code != EVENT_NONE:
                 return rows, code, t
-            if _beyond_nadal(out_wheels[rows - 1], flange_angle, nadal_limits, out_nadal_time, t) and stop_at_nadal:
-                return rows, EVENT_NADAL, t
+            code = watch_row(rows - 1, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
+                             out_events)  # fmt: skip
+            if code != EVENT_NONE:
+                return rows, code, t
             if rows == out_time.size:
                 break
         if step == n_steps:
@@ -403,8 +386,7 @@ def _adaptive_step(method, model, t, x, h, s0, v0, t0, acceleration, scale, pert
 @jit
 def run_adaptive(
     model, x, t0, s0, v0, acceleration, h, method, scale, perturbation, min_step, max_step, record_step, n_records,
-    flange_angle, nadal_limits, stop_at_nadal, out_time, out_state, out_candidates, out_wheels, out_nadal_time,
-    out_counts,
+    limits, stop_on, unloading, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
 ):  # fmt: skip
     """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(t0, x)`` with an adaptive step.
 
@@ -420,9 +402,9 @@ def run_adaptive(
     there; the call's last step ends on its last record. A step whose stage leaves the table
     or does not evaluate to finite numbers is taken again four times shorter, down to
     ``min_step``; below that the event stops the run. ``h`` is the first step to try [s], at
-    most ``max_step``. Records, events and Nadal's check as in :func:`run` (row 0 is ``(t0,
-    x)``); ``out_counts`` (int, 3) gains the evaluations (the Jacobian's and the passed
-    records' too), the steps kept and the steps rejected.
+    most ``max_step``. Records and events as in :func:`run` (row 0 is ``(t0, x)``);
+    ``out_counts`` (int, 3) gains the evaluations (the Jacobian's and the passed records'
+    too), the steps kept and the steps rejected.
 
     Returns
     -------
@@ -440,10 +422,10 @@ def run_adaptive(
     out_counts[0] += 1
     out_time[0] = t0
     out_state[0] = x
+    if code == EVENT_NONE:
+        code = watch_row(0, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading, out_events)
     if code != EVENT_NONE:
         return 1, code, t0, h
-    if _beyond_nadal(out_wheels[0], flange_angle, nadal_limits, out_nadal_time, t0) and stop_at_nadal:
-        return 1, EVENT_NADAL, t0, h
     t = t0
     previous_error = 1.0
     row = 1  # the next row to record
@@ -486,12 +468,12 @@ def run_adaptive(
                           out_wheels[row])  # fmt: skip
             out_counts[0] += 1
             out_time[row] = t_record
-            if code != EVENT_NONE:
-                return row + 1, code, t_record, h
-            beyond = _beyond_nadal(out_wheels[row], flange_angle, nadal_limits, out_nadal_time, t_record)
+            if code == EVENT_NONE:
+                code = watch_row(row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
+                                 out_events)  # fmt: skip
             row += 1
-            if beyond and stop_at_nadal:
-                return row, EVENT_NADAL, t_record, h
+            if code != EVENT_NONE:
+                return row, code, t_record, h
         t = t_next
         x[:] = x_new
         vectors[0] = vectors[1]
@@ -500,6 +482,8 @@ def run_adaptive(
             out_time[end_row] = t
             out_state[end_row] = x
             row = end_row + 1
-            if _beyond_nadal(out_wheels[end_row], flange_angle, nadal_limits, out_nadal_time, t) and stop_at_nadal:
-                return row, EVENT_NADAL, t, h
+            code = watch_row(end_row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
+                             out_events)  # fmt: skip
+            if code != EVENT_NONE:
+                return row, code, t, h
     return n_records + 1, EVENT_NONE, math.nan, h

@@ -95,11 +95,14 @@ ARTICULATION_STATE = (
 TRACK_COLUMNS = ("curvature", "roll_angle", "alignment")
 T_KAPPA, T_THETA, T_ALIGN = range(len(TRACK_COLUMNS))
 
-#: Events that stop (or flag) a run.
+#: Events of a run: the right-hand side stops it where a wheelset leaves its table, the
+#: integrators where the state diverges; wheel unloading and flange climb are watched at the
+#: output rows (:mod:`dynamics._kernels.events`) and stop it where asked.
 EVENT_NONE = 0
 EVENT_LEFT_TABLE = 1
 EVENT_DIVERGED = 2
-EVENT_NADAL = 3
+EVENT_WHEEL_UNLOADING = 3
+EVENT_FLANGE_CLIMB = 4
 
 
 class ModelParameters(NamedTuple):

@@ -113,19 +113,6 @@ def test_bad_input_names_the_option(bogie):
         dynamics.simulate(bogie, speed=30.0, duration=10.0, acceleration=-5.0)
 
 
-def test_nadal_exceedance_is_flagged_or_stops_the_run(bogie):
-    initial = {"lateral_displacement_0": 0.008, "lateral_velocity_0": 2.0}  # as above: a climbing impact
-    flagged = dynamics.simulate(bogie, speed=30.0, duration=2.0, initial=initial, output_step=0.002)
-    stopped = dynamics.simulate(bogie, speed=30.0, duration=2.0, initial=initial, output_step=0.002,
-                                stop_at_nadal=True)  # fmt: skip
-    assert flagged.attrs["event"] == "left_table"  # flagged only: the run went on until it left the table
-    assert flagged.attrs["nadal_exceeded_time"] < flagged.attrs["event_time"]
-    assert stopped.attrs["event"] == "nadal_exceeded"
-    assert stopped.attrs["event_time"] == stopped.attrs["nadal_exceeded_time"] == flagged.attrs["nadal_exceeded_time"]
-    last = stopped.isel(time=-1)
-    assert bool((last["y_over_q"] > last["nadal_limit"]).any())  # the row that stopped it is kept
-
-
 @pytest.mark.parametrize(("psi", "start"), [(0.0, 5.9e-3), (-8.05e-3, 5.9e-3), (-2.5e-3, 0.0), (11e-3, 4.7e-3)])
 def test_wheel_forces_are_continuous_through_the_jumps(table, psi, start):
     # A step in the force as the wheelset crosses a contact jump would make it chatter on the

@@ -211,6 +211,42 @@ def test_the_integrator_and_tolerance_reach_the_run(config):
     assert options["integrator"] == "rk23" and options["tolerance"] == 1e-6
 
 
+@pytest.mark.parametrize(
+    ("lines", "message"),
+    [
+        ("stop_at_nadal = true", '[run] stop_at_nadal is now stop_on = ["flange_climb"]'),
+        ('stop_on = ["derailment"]', "[run] stop_on = ['derailment']: give a list of wheel_unloading, flange_climb"),
+        ("unloading_time = -1.0", "unloading_time must be >= 0 s, got -1.0"),
+    ],
+)
+def test_the_events_options_are_checked(config, tmp_path, capsys, lines, message):
+    config.write_text(CONFIG.replace("[run]\n", f"[run]\n{lines}\n"))
+    assert main(["simulate", str(config), "-o", str(tmp_path / "x.nc"), "--no-progress"]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.nc").exists()
+
+
+def test_simulate_prints_every_event_and_stops_where_the_config_says(config, tmp_path, capsys):
+    # The 2000 m curve at 150 m/s without cant: 11 m/s2 uncompensated, twice what unloads the
+    # inner wheels (a h / (g b) = 1 at about 5 m/s2 for h = 1.44 m, b = 0.75 m).
+    fast = CONFIG.replace("speed = 30.0", "speed = 150.0").replace("length = 30.0", "length = 3.0")
+    config.write_text(fast.replace("[run]\n", '[run]\nstop_on = ["wheel_unloading"]\nunloading_time = 0.02\n'))
+    assert main(["simulate", str(config), "-o", str(tmp_path / "run.nc"), "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    result = xr.open_dataset(tmp_path / "run.nc")
+    assert result.attrs["event"] == "wheel_unloading" and result.sizes["events"] >= 1
+    end = result.attrs["event_time"]
+    assert f"{float(result['time'][-1]):.2f} s simulated, ended by wheel unloading" in out
+    assert f"events: {result.sizes['events']}\n" in out
+    for i in range(result.sizes["events"]):  # each with its time, wheel, value and limit
+        kind, wheelset, side = (str(result[f"events_{n}"].values[i]) for n in ("kind", "wheelset", "side"))
+        value, limit, start = (float(result[f"events_{n}"][i]) for n in ("value", "limit", "start"))
+        assert kind == "wheel_unloading" and side == "left"  # the inner wheel of a left curve
+        assert (f"  wheel unloading: wheelset {wheelset} left at t = {end:.3f} s: Q {value / 1e3:.2f} kN, below "
+                f"{limit / 1e3:.2f} kN (10% of static) since t = {start:.3f} s\n") in out  # fmt: skip
+        assert end - start == pytest.approx(0.02, abs=0.01 + 1e-9)  # at least 0.02 s, on 0.01 s rows
+
+
 def test_output_into_a_reader_that_stopped_ends_quietly(monkeypatch, capsys):
     # `wheelrail profiles list | head -1`: the reader closes the pipe; that is no error.
     read, write = os.pipe()

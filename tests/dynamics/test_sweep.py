@@ -47,7 +47,7 @@ def test_simulation_sweep_gives_the_run_figures(dask_client, bogie):
     point = result.sel(speed=30.0, table="new")
     assert float(point["max_lateral_displacement"]) == float(np.abs(run["lateral_displacement"].isel(wheelset=0)).max())
     assert float(point["mean_dissipated_power"]) == float(run["dissipated_power"].sum(("wheelset", "side")).mean())
-    assert point["event"].item() == "none" and point["event_detail"].item() == ""
+    assert point["event"].item() == "none" and point["event_detail"].item() == "" and point["events"].item() == ""
 
 
 def test_bad_sweeps_are_refused(bogie):
