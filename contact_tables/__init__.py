@@ -8,6 +8,7 @@
     wheel = contact_tables.build_single_wheel_table(asm, phi=[-0.01, 0.0, 0.01])  # one wheel
     contact_tables.write_table(table, "s1002_60e1.nc")  # atomic
     contact_tables.equivalent_conicity(table, 0.003)    # EN 15302 method A
+    contact_tables.conicity_result(table, [0.002, 0.003])  # with a status and reason per NaN
     contact_tables.batch.build_many(contact_tables.batch.read_pairs("pairs.csv"), "fleet/")  # dask
     contact_tables.fleet.fleet_summary("fleet/")        # headline numbers of every table
 
@@ -17,7 +18,7 @@ Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 from . import batch, fleet
 from .assembly import Assembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
-from .conicity import DeltaR, delta_r_function, equivalent_conicity
+from .conicity import ConicityResult, DeltaR, conicity_result, delta_r_function, equivalent_conicity
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
 from .packing import PackedAssembly, pack
@@ -35,6 +36,8 @@ __all__ = [
     "write_table",
     "open_table",
     "equivalent_conicity",
+    "conicity_result",
+    "ConicityResult",
     "delta_r_function",
     "DeltaR",
     "pack",

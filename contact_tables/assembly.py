@@ -25,6 +25,7 @@ import numpy as np
 import profiles_db
 from profiles_db import Profile, parameters
 from profiles_db.generators import incline
+from profiles_db.profile import check_inclination
 
 from .errors import AssemblyError
 
@@ -67,9 +68,11 @@ class RailPlacement:
 def _resolve(value: str | Profile | None, kind: str, label: str) -> Profile | None:
     if value is None:
         return None
-    profile = profiles_db.load(value) if isinstance(value, str) else value
+    profile = profiles_db.resolve(value) if isinstance(value, str) else value
     if not isinstance(profile, Profile):
-        raise AssemblyError(f"{label} must be a registry name or a profiles_db.Profile, got {type(value).__name__}")
+        raise AssemblyError(
+            f"{label} must be a registry name, a profile file or a profiles_db.Profile, got {type(value).__name__}"
+        )
     if profile.kind != kind:
         raise AssemblyError(f"{label}: {profile.name!r} is a {profile.kind} profile, expected a {kind}")
     return profile
@@ -77,7 +80,7 @@ def _resolve(value: str | Profile | None, kind: str, label: str) -> Profile | No
 
 def _positive(label: str, value: float, low: float, high: float) -> None:
     if not (np.isfinite(value) and low < value < high):
-        raise AssemblyError(f"{label}={value!r} is outside ({low:g}, {high:g}); give it in SI units")
+        raise AssemblyError(f"{label}={value} is outside ({low:g}, {high:g}); give it in SI units")
 
 
 @dataclass(frozen=True)
@@ -87,7 +90,8 @@ class Assembly:
     Parameters
     ----------
     wheel, rail : str or Profile, optional
-        Profile for both sides (registry name or :class:`profiles_db.Profile`).
+        Profile for both sides: a spec of :func:`profiles_db.resolve` (registry name or file, options
+        after a colon) or a :class:`profiles_db.Profile`.
     wheel_left, wheel_right, rail_left, rail_right : str or Profile, optional
         Per-side profiles (asymmetric pairs), each in the canonical left-hand frame.
     inclination : float or "as-given"
@@ -151,7 +155,10 @@ class Assembly:
                     raise AssemblyError(f"no {kind} profile for the {side} side: pass {kind}= or {name}=")
                 object.__setattr__(self, name, both if chosen is None else _resolve(chosen, kind, name))
         if self.inclination != "as-given":
-            _positive("inclination", float(self.inclination), -0.5, 0.5)
+            try:
+                check_inclination(self.inclination)
+            except (TypeError, ValueError) as error:
+                raise AssemblyError(str(error)) from None
         _positive("gauge", self.gauge, 0.5, 2.5)
         _positive("gauge_height", self.gauge_height, 0.0, 0.05)
         _positive("flange_back", self.flange_back, 0.4, 2.5)

@@ -10,8 +10,8 @@ input key (the sha256 of the assembly with its profiles' hashes, the grid and th
 settings) is skipped, so an interrupted batch continues where it stopped and a second run
 does nothing. A row that fails (a bad profile file, a failed search) fails alone, with its
 message; a worker that dies has its row run again by the scheduler. ``summary.csv`` and
-``summary.nc`` list every row: status, message (the error, or the build's warnings), output
-and the table's headline numbers.
+``summary.nc`` list every row: status, message (the error, or the table's warnings:
+:func:`contact_tables.diagnostics.table_warnings`), output and the table's headline numbers.
 """
 
 from __future__ import annotations
@@ -30,10 +30,13 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from profiles_db.io import atomic_output
+from profiles_db import resolve
+from profiles_db.io import atomic_output, prepare_output_folder
+from profiles_db.registry import parse_option_value, split_spec
 
 from .assembly import Assembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
+from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, _check_grid, build_table, builder_fingerprint, check_build_memory
+from .diagnostics import table_warnings
 from .errors import AssemblyError
 from .io import write_table
 from .schema import SCHEMA_VERSION
@@ -66,9 +69,11 @@ def read_pairs(path: str | Path) -> list[BatchRow]:
 
     Columns: ``id`` (optional; default the row number), ``wheel`` and ``rail`` (or the
     per-side ``wheel_left`` ... ``rail_right``), and optional assembly overrides
-    (:data:`NUMBER_COLUMNS`, SI: metres, tangent for the inclination). A relative profile
-    path is taken from the CSV's folder. Raises ``AssemblyError`` naming the file, line and
-    column for an unknown column, a bad number or a duplicate id.
+    (:data:`NUMBER_COLUMNS`, SI: metres, tangent for the inclination, fractions like 1/40
+    accepted). A profile is a registry ``NAME[:key=value,...]`` or a file with reader
+    options the same way (``worn.ban:inclination=1/40``); a relative path is taken from the
+    CSV's folder. Raises ``AssemblyError`` naming the file, line and column for an unknown
+    column, a bad number or a duplicate id.
     """
     path = Path(path)
     rows: list[BatchRow] = []
@@ -83,17 +88,16 @@ def read_pairs(path: str | Path) -> list[BatchRow]:
             profiles = {}
             for key in PROFILE_COLUMNS:
                 value = (record.get(key) or "").strip()
-                if value:
-                    candidate = path.parent / value
-                    profiles[key] = str(candidate) if candidate.exists() else value
+                if value:  # a file relative to the CSV's folder, with its reader options after a colon
+                    profiles[key] = str(path.parent / value) if (path.parent / split_spec(value)[0]).exists() else value
             overrides = {}
             for key in NUMBER_COLUMNS:
                 value = (record.get(key) or "").strip()
                 if value:
-                    try:
-                        overrides[key] = float(value)
-                    except ValueError:
-                        raise AssemblyError(f"{path}:{number}: column {key} = {value!r} is not a number") from None
+                    overrides[key] = parse_option_value(value)
+                    if isinstance(overrides[key], str):
+                        raise AssemblyError(f"{path}:{number}: column {key} = {value!r} is not a number (or a "
+                                            "fraction like 1/40)")  # fmt: skip
             if any(row.id == row_id for row in rows):
                 raise AssemblyError(f"{path}:{number}: duplicate id {row_id!r}")
             rows.append(BatchRow(row_id, profiles, overrides))
@@ -124,12 +128,10 @@ def _existing_attrs(path: Path) -> dict | None:
 
 def build_row(row: BatchRow, out_dir: str, y: np.ndarray, psi: np.ndarray, spec: ScanSpec) -> dict:
     """Build (or skip) one row's table; never raises: the outcome is in the returned summary row."""
-    from profiles_db.cli import resolve_profile
-
     started = time.perf_counter()
     outcome: dict[str, object] = {"id": row.id, "output": "", "input_key": "", "message": ""}
     try:
-        profiles = {key: resolve_profile(value) for key, value in row.profiles.items()}
+        profiles = {key: resolve(value) for key, value in row.profiles.items()}
         assembly = Assembly(**profiles, **row.overrides)
         key = _input_key(assembly, y, psi, spec)
         path = Path(out_dir) / _file_name(row.id)
@@ -141,7 +143,8 @@ def build_row(row: BatchRow, out_dir: str, y: np.ndarray, psi: np.ndarray, spec:
         with warnings.catch_warnings(record=True) as caught:  # a row's warnings go into its summary row
             warnings.simplefilter("always")
             table = build_table(assembly, y, psi, spec=spec, progress=False)
-        outcome["message"] = "; ".join(dict.fromkeys(str(warning.message) for warning in caught))
+        found = [str(warning.message) for warning in caught] + table_warnings(table)
+        outcome["message"] = "; ".join(dict.fromkeys(found))
         table.attrs["batch_input_key"] = key
         table.attrs["batch_row"] = row.id
         write_table(table, path)
@@ -200,7 +203,7 @@ def build_many(
     rows : list of BatchRow
         :func:`read_pairs`.
     out_dir : path
-        Output folder (created).
+        Output folder (created; checked writable before any work).
     client : dask.distributed.Client, optional
         Use this client; else connect to ``scheduler`` (an address), else start a
         ``LocalCluster`` of ``workers`` one-thread processes (default: one per core).
@@ -218,11 +221,11 @@ def build_many(
     """
     from dask.distributed import as_completed
 
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    y = np.asarray(DEFAULT_Y if y is None else y, dtype=float)
-    psi = np.asarray(DEFAULT_PSI if psi is None else psi, dtype=float)
+    out_dir = prepare_output_folder(out_dir)
+    y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
+    psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     spec = spec or ScanSpec()
+    check_build_memory(y.size * psi.size, spec.candidates, f"{y.size} x {psi.size}")  # each worker holds one
     client, owned = dask_client(client, scheduler, workers)
     outcomes: dict[str, dict] = {}
     try:

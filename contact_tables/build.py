@@ -18,10 +18,12 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from profiles_db.io import check_memory
+
 from ._kernels import search
 from ._kernels._jit import thread_count
 from .assembly import SIDES, Assembly
-from .conicity import DEFAULT_AMPLITUDES, equivalent_conicity
+from .conicity import DEFAULT_AMPLITUDES, conicity_result
 from .errors import GridError
 from .hertz import hertz_ellipse, kalker_coefficients
 from .packing import CURVATURE_WAVELENGTH, PROMINENCE, RAIL_STEP, STATION_SPACING, PackedAssembly, pack
@@ -78,21 +80,42 @@ class ScanSpec:
         for name in ("station_spacing", "rail_step", "curvature_wavelength", "prominence", "jump_tolerance"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
-                raise GridError(f"{name}={value!r} must be a positive number (SI units)")
+                raise GridError(f"{name}={value} must be a positive number (SI units)")
         if not (np.isfinite(self.geometry_wavelength) and self.geometry_wavelength >= 0):
-            raise GridError(f"geometry_wavelength={self.geometry_wavelength!r} must be >= 0 (metres)")
+            raise GridError(f"geometry_wavelength={self.geometry_wavelength} must be >= 0 (metres)")
+
+
+#: The largest |y| [m], |psi| and |phi| [rad] a grid may reach: a wheelset never goes further,
+#: and a grid that does is in mm or mrad.
+GRID_LIMITS = {"y": 0.1, "psi": 0.2, "phi": 0.2}
+#: Memory a build holds at its peak per pose and candidate slot: the scan's arrays, the
+#: Dataset and the copy NetCDF writing makes (measured: 3.05 kB per pose with 3 slots over
+#: 481 x 25 poses, the Dataset 1.28 kB of it). [B]
+PEAK_BYTES_PER_SLOT = 1500
 
 
 def _check_grid(values, name: str, unit: str) -> np.ndarray:
     array = np.asarray(values, dtype=np.float64).reshape(-1)
     if array.size == 0 or not np.all(np.isfinite(array)):
         raise GridError(f"{name} grid must be a non-empty array of finite numbers [{unit}]")
+    reach = float(np.max(np.abs(array)))
+    if reach > GRID_LIMITS[name]:
+        small = "mm" if unit == "m" else "mrad"
+        raise GridError(
+            f"{name} grid reaches {reach:g} {unit}, beyond any wheelset's {GRID_LIMITS[name]:g} {unit}: the grid is in "
+            f"{unit} (SI), not {small}"
+        )
     if array.size > 1 and not np.all(np.diff(array) > 0):
         bad = int(np.flatnonzero(np.diff(array) <= 0)[0])
         raise GridError(
             f"{name} grid must increase strictly; {name}[{bad + 1}] = {array[bad + 1]} follows {array[bad]}"
         )
     return array
+
+
+def check_build_memory(poses: int, candidates: int, grid: str) -> None:
+    """Refuse, before the scan, a build of ``poses`` poses that the machine's memory cannot hold."""
+    check_memory(poses * candidates * PEAK_BYTES_PER_SLOT, f"a table of {grid} poses", "use a coarser or narrower grid")
 
 
 def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: Assembly, spec: ScanSpec,
@@ -209,6 +232,7 @@ def build_table(
     y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
     psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     spec = scan_spec(spec, candidates)
+    check_build_memory(y.size * psi.size, spec.candidates, f"{y.size} x {psi.size}")
     started = time.perf_counter()
     packed = pack_for_scan(assembly, spec)
     raw = run_scan(packed, y, psi, assembly, spec, progress)
@@ -337,8 +361,8 @@ def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = Tr
         variables[name] = (dims, data[name], variable_attrs(name))
     table = xr.Dataset(variables, coords=coords)
     if derived:
-        conicity, reason = _conicity_or_nan(table, spec)
-        attrs = variable_attrs("equivalent_conicity") | ({"comment": f"not computed: {reason}"} if reason else {})
+        conicity, comment = _conicity_or_nan(table, spec)
+        attrs = variable_attrs("equivalent_conicity") | ({"comment": comment} if comment else {})
         table["equivalent_conicity"] = ("amplitude", conicity, attrs)
         table.attrs.update(_global_attrs(assembly, spec, table))
     return table
@@ -349,12 +373,13 @@ def _coord_attrs(name: str) -> dict[str, str]:
     return {"units": units, "long_name": long_name}
 
 
-def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> tuple[np.ndarray, str | None]:
-    """The equivalent conicity at the spec's amplitudes, or NaN and the reason it has none."""
+def _conicity_or_nan(table: xr.Dataset, spec: ScanSpec) -> tuple[np.ndarray, str]:
+    """The equivalent conicity at the spec's amplitudes, and why it is NaN where it is (``""``: nowhere)."""
     try:
-        return equivalent_conicity(table, np.array(spec.amplitudes)), None
+        result = conicity_result(table, np.array(spec.amplitudes))
     except ValueError as error:
-        return np.full(len(spec.amplitudes), np.nan), str(error)
+        return np.full(len(spec.amplitudes), np.nan), f"not computed: {error}"
+    return result.conicity, result.nan_summary()
 
 
 def max_touching_angle(table: xr.Dataset) -> float:

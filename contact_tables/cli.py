@@ -5,7 +5,7 @@ so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the gri
 :class:`~contact_tables.ScanSpec` in SI units::
 
     [assembly]
-    wheel = "S1002"            # registry name (options after a colon) or a profile file
+    wheel = "S1002"            # registry name or a profile file (beside the spec), options after a colon
     rail = "60E1"
     inclination = 0.025        # or "as-given"
     gauge = 1.435
@@ -33,12 +33,13 @@ from pathlib import Path
 
 import numpy as np
 
-from profiles_db import ProfileError, UnknownProfileError
-from profiles_db.cli import resolve_profile
+from profiles_db import ProfileError, UnknownProfileError, resolve
+from profiles_db.io import atomic_output, check_output, prepare_output_folder
 
 from .assembly import SIDES, Assembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
-from .conicity import equivalent_conicity
+from .conicity import conicity_result
+from .diagnostics import table_holes, table_warnings
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
 from .single_wheel import DEFAULT_PHI, build_single_wheel_table
@@ -100,9 +101,11 @@ def _assembly_and_grid(args: argparse.Namespace) -> tuple[Assembly, np.ndarray, 
         fields["inclination"] = args.inclination
     if args.no_roll:
         fields["solve_roll"] = False
+    base = Path(args.spec).parent if args.spec else None  # a spec's relative files are beside it
     for key in _PROFILE_KEYS:
         if isinstance(fields.get(key), str):
-            fields[key] = resolve_profile(fields[key])
+            in_spec = args.spec and getattr(args, key, None) is None
+            fields[key] = resolve(fields[key], base=base if in_spec else None)
     grid = spec_data.get("grid", {})
     y = _axis(args.y, grid, "y", DEFAULT_Y)
     psi = _axis(args.psi, grid, "psi", DEFAULT_PSI)
@@ -172,7 +175,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     fleet.add_argument("--limit", type=float, default=0.3, help="list the tables above this conicity at 3 mm")
     fleet.set_defaults(handler=_fleet_summary, runner=run)
 
-    inspect = subparsers.add_parser("inspect", help="summarise a contact table")
+    inspect = subparsers.add_parser("inspect", help="summarise a contact table; exit 1 if it has holes")
     inspect.add_argument("table", type=Path)
     inspect.add_argument("--plot", type=Path, metavar="PNG", help="also plot delta r, contact angles, positions and "
                          "semi-axes against y (wheelset tables)")  # fmt: skip
@@ -194,6 +197,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
+    check_output(args.output)
     assembly, y, psi, phi, spec = _assembly_and_grid(args)
     if args.single_wheel:
         table = build_single_wheel_table(
@@ -208,12 +212,14 @@ def _build(args: argparse.Namespace) -> int:
     table.attrs["history"] += f"; {getattr(args, 'command_line', 'wheelrail build')}"
     write_table(table, args.output)
     print(f"wrote {args.output}: {poses} poses in {table.attrs['build_seconds']:.2f} s")
+    _print_warnings(table)
     return 0
 
 
 def _batch(args: argparse.Namespace) -> int:
     from .batch import build_many, read_pairs
 
+    prepare_output_folder(args.output)
     rows = read_pairs(args.pairs)
     spec = ScanSpec(geometry_wavelength=args.smooth * 1e-3) if args.smooth is not None else ScanSpec()
     y, psi = _axis(args.y, {}, "y", DEFAULT_Y), _axis(args.psi, {}, "psi", DEFAULT_PSI)
@@ -226,14 +232,19 @@ def _batch(args: argparse.Namespace) -> int:
           f"skipped, {counts['failed']} failed; summary in {args.output / 'summary.csv'}")  # fmt: skip
     for n in np.flatnonzero(status == "failed"):
         print(f"failed {summary['id'].values[n]}: {summary['message'].values[n]}", file=sys.stderr)
+    warned = [n for n in np.flatnonzero(status == "built") if summary["message"].values[n]]
+    if warned:
+        print(f"{len(warned)} built tables have warnings (the message column of summary.csv), e.g. "
+              f"{summary['id'].values[warned[0]]}: {summary['message'].values[warned[0]]}")  # fmt: skip
     return 1 if counts["failed"] else 0
 
 
 def _fleet_summary(args: argparse.Namespace) -> int:
-    from profiles_db.io import atomic_output
-
     from .fleet import fleet_summary
 
+    for path, option in ((args.output, "--output"), (args.plot, "--plot")):
+        if path:
+            check_output(path, option)
     summary = fleet_summary(args.folder)
     count = summary.sizes["table"]
     if count == 0:
@@ -321,24 +332,11 @@ def _inspect_single_wheel(path: Path, table) -> int:
     zero_psi, zero_phi = psi[int(np.argmin(np.abs(psi)))], phi[int(np.argmin(np.abs(phi)))]
     for line in _jump_lines(table, zero_psi * 1e3, zero_phi * 1e3) or ["  none"]:
         print("  " + line)
-    _status_warnings(table)
+    _print_warnings(table)
+    holes = table_holes(table)
     made = f"{attrs['created']} by wheelrail {attrs['software_version']}"
     print(f"made        {made} in {attrs.get('build_seconds', '?')} s")
-    return 0
-
-
-#: What each ``status`` bit means for the user, and what to do about it.
-_STATUS_ADVICE = {
-    "conformal": "the touching contact is near-conformal: its Hertz ellipse is unreliable",
-    "overflow": (
-        "more gap minima than candidate slots: those with the largest gaps were dropped, never the touching "
-        "one (--smooth 1 or 2 filters a measured profile's noise)"
-    ),
-    "search_failed": "the contact search did not converge: no values there",
-    "ill_conditioned": "touching on an undercut or near-vertical rail face, where the vertical gap is ill-conditioned",
-    "edge": "touching at the end of a profile: a profile that ends too soon, or a y range too wide",
-    "no_contact": "no contact: check the gauge and the profiles' sides and origins (wheelrail profiles show)",
-}
+    return 1 if holes else 0
 
 
 #: A touching contact steeper than this is on the flange (as ``dynamics`` counts flange contact). [rad]
@@ -354,20 +352,18 @@ def _flanging_amplitudes(table, psi: float) -> list[int]:
     return [mm for mm in (2, 3, 4) if np.nanmax(angle.values[y <= mm * 1e-3], initial=0.0) > _FLANGE_ANGLE]
 
 
-def _status_warnings(table) -> None:
-    status = table["status"].values
-    meanings = table["status"].attrs["flag_meanings"].split()
-    for bit, meaning in zip(table["status"].attrs["flag_masks"], meanings, strict=True):
-        count = int(np.count_nonzero(status & bit))
-        if count:
-            advice = _STATUS_ADVICE.get(meaning, meaning.replace("_", " "))
-            print(f"warning     {meaning}: {count} of {status.size} poses, {advice}")
+def _print_warnings(table) -> None:
+    """Print the table's warnings (:func:`contact_tables.diagnostics.table_warnings`)."""
+    for line in table_warnings(table):
+        print(f"warning     {line}")
 
 
 def _inspect(args: argparse.Namespace) -> int:
     if args.psi is not None and not args.plot:
         raise ValueError(f"--psi {args.psi:g} chooses the yaw angle of the plot: give --plot PNG too")
     args.psi = 0.0 if args.psi is None else args.psi
+    if args.plot:
+        check_output(args.plot, "--plot")
     table = open_table(args.table)
     if table.attrs["table_kind"] == "single_wheel":
         if args.plot:
@@ -413,24 +409,19 @@ def _inspect(args: argparse.Namespace) -> int:
     zero = int(np.argmin(np.abs(psi)))
     for line in _jump_lines(table, psi[zero] * 1e3) or ["  none"]:
         print("  " + line)
-    _status_warnings(table)
-    decreasing = json.loads(attrs.get("delta_r_decreasing", "[]"))
-    if decreasing:
-        spans = ", ".join(f"{a * 1e3:.2f}..{b * 1e3:.2f}" for a, b in decreasing)
-        print(f"warning     delta_r is not monotonic at psi = 0: it decreases over y = {spans} mm")
+    _print_warnings(table)
+    holes = table_holes(table)
     made = f"{attrs['created']} by wheelrail {attrs['software_version']}"
     print(f"made        {made} in {attrs.get('build_seconds', '?')} s")
     print(f"history     {attrs['history']}")
     if args.plot:
         _save_table_figure(table, args.psi * 1e-3, args.plot)
-    return 0
+    return 1 if holes else 0
 
 
 def _save_table_figure(table, psi: float, path: Path) -> None:
     """Write :func:`contact_tables.plots.table_figure` at ``psi`` [rad] to a PNG, atomically."""
     import matplotlib.pyplot as plt
-
-    from profiles_db.io import atomic_output
 
     from .plots import table_figure
 
@@ -457,9 +448,9 @@ def _conicity(args: argparse.Namespace) -> int:
         args.psi = "0:0:1"
         assembly, y, psi, _, spec = _assembly_and_grid(args)
         table = build_table(assembly, y, psi, spec=spec, progress=False)
-    values = equivalent_conicity(table, np.array(args.amplitude) * 1e-3, method=args.method)
-    for amplitude, value in zip(args.amplitude, values, strict=True):
-        print(f"amplitude {amplitude:5.2f} mm   tan(gamma_e) = {value:.4f}")
+    result = conicity_result(table, np.array(args.amplitude) * 1e-3, method=args.method)
+    for amplitude, value, reason in zip(args.amplitude, result.conicity, result.reason, strict=True):
+        print(f"amplitude {amplitude:5.2f} mm   tan(gamma_e) = {value:.4f}" + (f"   ({reason})" if reason else ""))
     return 0
 
 

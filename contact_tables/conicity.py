@@ -3,7 +3,8 @@
 Method A (the default, behind the standard's reference results): integrate the nonlinear
 kinematic equation ``y'' + delta_r(y) / (e r0) = 0``. With ``S(y)`` the integral of
 ``delta_r`` from its zero ``y0``, a motion of energy ``C`` oscillates between ``y1 < y0 <
-y2`` with ``S(y1) = S(y2) = C``; the amplitude is ``(y2 - y1) / 2`` and
+y2`` with ``S(y1) = S(y2) = C`` and ``S < C`` between them (the turning points are the first
+points either side of ``y0`` where ``S`` reaches ``C``); the amplitude is ``(y2 - y1) / 2`` and
 
     tan(gamma_e) = 2 pi^2 r0 e / lambda^2 = (pi / I)^2,   I = int_{y1}^{y2} dy / sqrt(C - S(y)),
 
@@ -12,21 +13,139 @@ and, at each contact jump, switches at the refined jump position (values just be
 after it), so the jumps are resolved, not smeared over a grid step. The integral is done
 with ``y = y_m - A cos(t)``, which removes the turning-point singularities.
 
+Where ``delta_r`` stops restoring beyond ``y0`` (``delta_r <= 0`` at some ``y > y0``, or
+``>= 0`` at some ``y < y0``, as on a worn rail where the contact jumps inwards), ``S`` falls
+there, and the motions whose energy ``C`` lies just above the peak of ``S`` run past it to
+where ``S`` climbs back to ``C``: the amplitude jumps, and the amplitudes in between belong
+to no motion. Method A then has no kinematic wavelength to give, and returns NaN with the
+reason (:func:`conicity_result`), not the meaningless number an integral through
+``C - S(y) <= 0`` would make.
+
 Method B: the slope of a least-squares line through ``delta_r`` over ``y0 +- amplitude``,
 halved. Method C: harmonic linearisation ``(1 / (2 pi A)) int delta_r(y0 + A sin t) sin t dt``.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-__all__ = ["DeltaR", "delta_r_function", "equivalent_conicity", "DEFAULT_AMPLITUDES"]
+__all__ = [
+    "DeltaR",
+    "AmplitudeGap",
+    "ConicityResult",
+    "conicity_result",
+    "delta_r_function",
+    "equivalent_conicity",
+    "DEFAULT_AMPLITUDES",
+    "STATUS",
+]
 
 #: EN 15302 amplitudes, 1.0 to 7.4 mm in 0.2 mm steps. [m]
 DEFAULT_AMPLITUDES = np.round(np.arange(1.0, 7.4 + 1e-9, 0.2), 10) * 1e-3
 _QUADRATURE_POINTS = 20000
+#: Relative step in energy taken either side of a peak of ``S``, to stay off the jump of the
+#: amplitude there. [1]
+_ENERGY_STEP = 1e-12
+
+#: Status codes of a :class:`ConicityResult`, one per amplitude (SciPy style).
+STATUS = {
+    0: "computed",
+    1: "amplitude not positive",
+    2: "amplitude beyond what the table's y range supports",
+    3: "no oscillation of this amplitude (delta_r not restoring)",
+}
+
+
+@dataclass(frozen=True, slots=True)
+class AmplitudeGap:
+    """Amplitudes that no motion has, because ``delta_r`` stops restoring beyond ``y0``.
+
+    Attributes
+    ----------
+    low, high : float
+        The amplitudes of the motions just below and just above ``energy``; those strictly
+        between have no motion. [m]
+    energy : float
+        The peak value of ``S`` where the amplitude jumps. [m2]
+    spans : tuple of (float, float)
+        For each side whose ``S`` peaks at ``energy``: the ``y`` range, in increasing order,
+        over which ``delta_r`` does not restore (NaN where that lasts to the table's end). [m]
+    reason : str
+        Why these amplitudes have no equivalent conicity, in one line.
+    """
+
+    low: float
+    high: float
+    energy: float
+    spans: tuple[tuple[float, float], ...]
+    reason: str
+
+
+def _gap_reason(low: float, high: float, spans: list[tuple[int, float, float]]) -> str:
+    """The one-line reason of an :class:`AmplitudeGap` (``spans``: side, start, stop [m])."""
+    where = " and ".join(
+        f"y = {_mm(start)}..{_mm(stop)} mm (delta_r {'<=' if side > 0 else '>='} 0)" for side, start, stop in spans
+    )
+    return (
+        f"no oscillation of this amplitude (EN 15302 method A): delta_r does not restore the wheelset at {where}, "
+        f"so every motion turns back before that band or runs past it, and amplitudes {_mm(low)} to {_mm(high)} mm "
+        "have no kinematic wavelength"
+    )
+
+
+def _mm(value: float) -> str:
+    """A length [m] in mm with 3 decimals, or ``"end"`` where it is NaN (no numpy reprs)."""
+    return "end" if not np.isfinite(value) else f"{float(value) * 1e3:.3f}"
+
+
+@dataclass(frozen=True, slots=True)
+class ConicityResult:
+    """The equivalent conicity at each amplitude, with a status and a reason where it is NaN.
+
+    Attributes
+    ----------
+    amplitude : ndarray of shape (n,)
+        Amplitudes asked for. [m]
+    conicity : ndarray of shape (n,)
+        ``tan(gamma_e)``; NaN where ``status`` is not 0. [1]
+    status : ndarray of int of shape (n,)
+        A code of :data:`STATUS`: 0 computed, 1 amplitude not positive, 2 beyond the table's
+        y range, 3 no motion has this amplitude (``delta_r`` not restoring).
+    reason : tuple of str
+        One line per amplitude saying why ``conicity`` is NaN; ``""`` where it is computed.
+    method : str
+        ``"A"``, ``"B"`` or ``"C"``.
+    """
+
+    amplitude: np.ndarray
+    conicity: np.ndarray
+    status: np.ndarray
+    reason: tuple[str, ...]
+    method: str
+
+    def nan_summary(self) -> str:
+        """The reasons of the NaN amplitudes in one line, runs of one reason merged; ``""`` if none.
+
+        For instance ``"NaN at 2.8 to 4.6 mm: no oscillation of this amplitude ...; NaN at
+        7.4 mm: amplitude 7.400 mm is beyond ..."``.
+        """
+        runs: list[list] = []
+        for amplitude, reason in zip(self.amplitude, self.reason, strict=True):
+            if not reason:
+                runs.append([])
+            elif runs and runs[-1] and runs[-1][-1] == reason:
+                runs[-1][1] = amplitude
+            else:
+                runs.append([amplitude, amplitude, reason])
+        parts = []
+        for first, last, reason in (run for run in runs if run):
+            where = f"{first * 1e3:g}" if first == last else f"{first * 1e3:g} to {last * 1e3:g}"
+            parts.append(f"NaN at {where} mm: {reason}")
+        return "; ".join(parts)
 
 
 class DeltaR:
@@ -38,20 +157,35 @@ class DeltaR:
         Increasing lateral displacements; a jump is two points 1 um apart. [m]
     delta_r : ndarray of shape (n,)
         Rolling-radius difference at ``y``. [m]
+
+    Attributes
+    ----------
+    y0 : float
+        The centred position, where ``delta_r`` crosses zero from negative to positive
+        (the crossing nearest ``y = 0``). [m]
+    top_energy : float
+        The highest ``S`` whose motion stays inside the samples on both sides. [m2]
+    gaps : tuple of AmplitudeGap
+        The amplitudes no motion has, where ``delta_r`` stops restoring; increasing.
     """
 
     def __init__(self, y: np.ndarray, delta_r: np.ndarray) -> None:
         order = np.argsort(y, kind="stable")
         self.y = np.asarray(y, dtype=np.float64)[order]
         self.delta_r = np.asarray(delta_r, dtype=np.float64)[order]
+        if self.y.size < 2:
+            raise ValueError(
+                f"delta_r has {self.y.size} sample(s) with a value (it is NaN where a wheel does not touch), "
+                "too few for a centred position; check the profiles and the y grid"
+            )
         if np.any(np.diff(self.y) <= 0):
-            raise ValueError("delta_r samples must have distinct y")
+            repeated = float(self.y[int(np.flatnonzero(np.diff(self.y) <= 0)[0])])
+            raise ValueError(f"delta_r samples must have distinct y; y = {_mm(repeated)} mm repeats")
         self.y0 = self._zero()
         self._s_nodes = self._integral_nodes()
-        self._branches = {}
-        for side in (-1, +1):  # samples on each side of y0, walking away from it, with S there
-            ys = self.y[self.y < self.y0][::-1] if side < 0 else self.y[self.y > self.y0]
-            self._branches[side] = (ys, np.maximum.accumulate(self.integral(ys)))
+        self._walks = {side: self._walk(side) for side in (-1, +1)}
+        self.top_energy = min(float(highest[-1]) if highest.size else 0.0 for _, highest in self._walks.values())
+        self.gaps = self._amplitude_gaps()
 
     def __call__(self, y: np.ndarray) -> np.ndarray:
         """``delta_r`` at ``y`` (linear between samples). [m]"""
@@ -61,7 +195,11 @@ class DeltaR:
         sign = np.sign(self.delta_r)
         crossings = np.flatnonzero((sign[:-1] <= 0) & (sign[1:] > 0))
         if crossings.size == 0:
-            raise ValueError("delta_r does not change sign from negative to positive: no centred position")
+            raise ValueError(
+                f"delta_r does not change sign from negative to positive over y = {_mm(self.y[0])}.."
+                f"{_mm(self.y[-1])} mm (it runs from {float(self.delta_r.min()) * 1e3:.4f} to "
+                f"{float(self.delta_r.max()) * 1e3:.4f} mm): no centred position; check the profiles and the y grid"
+            )
         i = crossings[np.argmin(np.abs(self.y[crossings]))]
         y_a, y_b, d_a, d_b = self.y[i], self.y[i + 1], self.delta_r[i], self.delta_r[i + 1]
         return float(y_a - d_a * (y_b - y_a) / (d_b - d_a))
@@ -81,29 +219,60 @@ class DeltaR:
         """``S(y)``, the exact integral of ``delta_r`` from ``y0``. [m2]"""
         return self._integral_from_nodes(np.asarray(y, dtype=np.float64), self._s_nodes)
 
-    def _turning_point(self, energy: float, side: int) -> float:
-        """The ``y`` on ``side`` (-1 left, +1 right) of ``y0`` where ``S = energy``.
+    def _part(self, i: int, side: int) -> tuple[float, float]:
+        """The offsets ``h`` from ``y[i]`` of segment ``i`` that lie on ``side`` of ``y0``. [m]"""
+        width = float(self.y[i + 1] - self.y[i])
+        offset = self.y0 - float(self.y[i])
+        if 0.0 <= offset <= width:  # the segment holding y0
+            return (offset, width) if side > 0 else (0.0, offset)
+        return 0.0, width
 
-        ``S`` is quadratic on each segment, so the point is the root of a quadratic there.
+    def _walk(self, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """Segments on ``side`` of ``y0`` in the order a motion meets them, and the running maximum of ``S``.
+
+        The maximum is exact: ``S`` is quadratic on each segment and peaks inside one where
+        ``delta_r`` falls through zero. [m2]
         """
-        ys, ss = self._branches[side]
-        if ss.size == 0 or energy > ss[-1]:
+        start = int(np.clip(np.searchsorted(self.y, self.y0, side="right") - 1, 0, self.y.size - 2))
+        order = np.arange(start, self.y.size - 1) if side > 0 else np.arange(start, -1, -1)
+        width = self.y[order + 1] - self.y[order]
+        low, high = np.zeros(order.size), width.copy()
+        if order.size:  # the segment holding y0 counts from y0 on
+            low[0], high[0] = self._part(start, side)
+        ends = [self._integral_from_nodes(self.y[order] + h, self._s_nodes) for h in (low, high)]
+        d0, d1 = self.delta_r[order], self.delta_r[order + 1]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            h = np.where((d0 > 0) & (d1 < 0), d0 / (d0 - d1) * width, np.nan)
+        inside = (h > low) & (h < high)  # S peaks where delta_r crosses zero inside the segment
+        highest = np.maximum(*ends)
+        highest[inside] = np.maximum(highest[inside], self._s_nodes[order][inside] + 0.5 * d0[inside] * h[inside])
+        return order, np.maximum.accumulate(highest)
+
+    def _turning_point(self, energy: float, side: int) -> float:
+        """The first ``y`` on ``side`` (-1 left, +1 right) of ``y0`` where ``S = energy``. [m]
+
+        The segment is the first whose running maximum of ``S`` reaches ``energy``; ``S`` is
+        quadratic on it, so the point is the root of a quadratic there, the one met first.
+        NaN if ``S`` never reaches ``energy`` inside the samples.
+        """
+        order, highest = self._walks[side]
+        if highest.size == 0 or energy > highest[-1]:
             return np.nan
-        guess = float(np.interp(energy, ss, ys))
-        base = int(np.clip(np.searchsorted(self.y, guess, side="right") - 1, 0, self.y.size - 2))
-        for i in (base, base - side, base + side):
-            if not 0 <= i < self.y.size - 1:
-                continue
-            width = float(self.y[i + 1] - self.y[i])
-            d0 = float(self.delta_r[i])
-            half_curvature = 0.5 * float(self.delta_r[i + 1] - d0) / width
-            constant = float(self._s_nodes[i]) - energy
-            for h in _quadratic_roots(half_curvature, d0, constant):
-                if -1e-15 * width <= h <= width * (1 + 1e-12):
-                    y = float(self.y[i]) + h
-                    if (y - self.y0) * side >= 0:
-                        return y
-        return guess
+        i = int(order[int(np.searchsorted(highest, energy, side="left"))])
+        low, high = self._part(i, side)
+        width = float(self.y[i + 1] - self.y[i])
+        d0 = float(self.delta_r[i])
+        half_curvature = 0.5 * float(self.delta_r[i + 1] - d0) / width
+        slack = 1e-12 * width
+        roots = [
+            min(max(h, low), high)
+            for h in _quadratic_roots(half_curvature, d0, float(self._s_nodes[i]) - energy)
+            if low - slack <= h <= high + slack
+        ]
+        if not roots:  # energy at the segment's peak, lost to rounding: the peak itself
+            peak = -d0 / (2.0 * half_curvature) if half_curvature < 0 else (high if side > 0 else low)
+            roots = [min(max(peak, low), high)]
+        return float(self.y[i]) + (min(roots) if side > 0 else max(roots))
 
     def amplitude(self, energy: float) -> float:
         """Half the distance between the turning points of the motion of ``energy``. [m]"""
@@ -111,8 +280,58 @@ class DeltaR:
 
     def max_amplitude(self) -> float:
         """Largest amplitude the samples support (the motion must stay inside them). [m]"""
-        energy = min(float(self.integral(self.y[:1])[0]), float(self.integral(self.y[-1:])[0]))
-        return self.amplitude(energy * (1 - 1e-12))
+        return self.amplitude(self.top_energy * (1 - _ENERGY_STEP))
+
+    def _peaks(self, side: int) -> list[tuple[float, float, float]]:
+        """The peaks of ``S`` on ``side`` of ``y0`` higher than every ``S`` before them.
+
+        Walking away from ``y0``, ``S`` rises where ``delta_r`` restores (``side * delta_r >
+        0``) and falls where it does not; a peak is where ``delta_r`` stops restoring.
+
+        Returns
+        -------
+        list of (y_peak, energy, y_restoring)
+            Where ``delta_r`` stops restoring [m], ``S`` there [m2], and where it restores
+            again (NaN: not before the table's end) [m].
+        """
+        ys = self.y[self.y > self.y0] if side > 0 else self.y[self.y < self.y0][::-1]
+        push = side * self(ys)
+        peaks, highest = [], 0.0
+        for k in np.flatnonzero((push[:-1] > 0) & (push[1:] <= 0)):
+            y_peak = float(ys[k] + push[k] / (push[k] - push[k + 1]) * (ys[k + 1] - ys[k]))
+            energy = float(self.integral(np.array([y_peak]))[0])
+            if energy <= highest:
+                continue  # in the shadow of an earlier, higher peak: no motion turns here
+            highest = energy
+            again = np.flatnonzero(push[k + 1 :] > 0)
+            y_again = np.nan
+            if again.size:
+                j = k + 1 + int(again[0])
+                y_again = float(ys[j - 1] + push[j - 1] / (push[j - 1] - push[j]) * (ys[j] - ys[j - 1]))
+            peaks.append((y_peak, energy, y_again))
+        return peaks
+
+    def _amplitude_gaps(self) -> tuple[AmplitudeGap, ...]:
+        """Where the amplitude jumps with the energy: the peaks of ``S`` below the top energy."""
+        by_energy: dict[float, list[tuple[int, float, float]]] = {}
+        for side in (-1, +1):
+            for y_peak, energy, y_again in self._peaks(side):
+                if energy >= self.top_energy * (1 - _ENERGY_STEP):
+                    continue  # the motion of this energy leaves the table anyway
+                match = next((e for e in by_energy if abs(e - energy) <= 1e-9 * energy), energy)
+                span = (side, y_peak, y_again) if side > 0 else (side, y_again, y_peak)
+                by_energy.setdefault(match, []).append(span)
+        gaps = []
+        for energy in sorted(by_energy):
+            low = float(self.amplitude(energy * (1 - _ENERGY_STEP)))
+            high = float(self.amplitude(energy * (1 + _ENERGY_STEP)))
+            spans = sorted(by_energy[energy], key=lambda span: span[1] if np.isfinite(span[1]) else -np.inf)
+            gaps.append(
+                AmplitudeGap(
+                    low, high, energy, tuple((start, stop) for _, start, stop in spans), _gap_reason(low, high, spans)
+                )
+            )
+        return tuple(gaps)
 
 
 def _quadratic_roots(a: float, b: float, c: float) -> tuple[float, ...]:
@@ -126,33 +345,74 @@ def _quadratic_roots(a: float, b: float, c: float) -> tuple[float, ...]:
     return (q / a, c / q) if q != 0.0 else (0.0,)
 
 
-def _method_a(dr: DeltaR, amplitude: float) -> float:
-    if not 0 < amplitude < dr.max_amplitude():
-        return np.nan
-    top = min(float(dr.integral(dr.y[:1])[0]), float(dr.integral(dr.y[-1:])[0])) * (1 - 1e-12)
-    energy = brentq(lambda c: dr.amplitude(c) - amplitude, 1e-30, top, xtol=1e-30, rtol=1e-14)
+def _beyond_table(dr: DeltaR, amplitude: float, reach: float) -> str:
+    return (
+        f"amplitude {_mm(amplitude)} mm is beyond what the table supports ({_mm(reach)} mm: the motion must stay "
+        f"inside y = {_mm(dr.y[0])}..{_mm(dr.y[-1])} mm); widen the y grid"
+    )
+
+
+def _method_a(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
+    """Method A at one amplitude: ``(tan(gamma_e), status, reason)``.
+
+    The energies of the motions are split at the peaks of ``S`` (:attr:`DeltaR.gaps`);
+    within each piece the amplitude grows continuously with the energy, and every ``y``
+    strictly between the turning points has ``S(y) < C``.
+    """
+    if not amplitude > 0:
+        return np.nan, 1, f"amplitude {amplitude * 1e3:g} mm is not positive; give amplitudes > 0"
+    reach = dr.max_amplitude()
+    if not amplitude < reach:
+        return np.nan, 2, _beyond_table(dr, amplitude, reach)
+    low, high = 1e-30, dr.top_energy * (1 - _ENERGY_STEP)
+    for gap in dr.gaps:
+        if amplitude <= gap.low:
+            high = gap.energy * (1 - _ENERGY_STEP)
+            break
+        if amplitude < gap.high:
+            return np.nan, 3, gap.reason
+        low = gap.energy * (1 + _ENERGY_STEP)
+    energy = brentq(lambda c: dr.amplitude(c) - amplitude, low, high, xtol=1e-30, rtol=1e-14)
     y1, y2 = dr._turning_point(energy, -1), dr._turning_point(energy, +1)
     mid, half = 0.5 * (y1 + y2), 0.5 * (y2 - y1)
     t = (np.arange(_QUADRATURE_POINTS) + 0.5) * np.pi / _QUADRATURE_POINTS
     y = mid - half * np.cos(t)
     remaining = np.maximum(energy - dr.integral(y), 1e-300)
     integral = np.sum(half * np.sin(t) / np.sqrt(remaining)) * np.pi / _QUADRATURE_POINTS
-    return float((np.pi / integral) ** 2)
+    return float((np.pi / integral) ** 2), 0, ""
 
 
-def _method_b(dr: DeltaR, amplitude: float) -> float:
+def _outside_window(dr: DeltaR, amplitude: float) -> tuple[float, int, str] | None:
+    """NaN and the reason where ``y0 +- amplitude`` leaves the table (methods B and C)."""
+    if not amplitude > 0:
+        return np.nan, 1, f"amplitude {amplitude * 1e3:g} mm is not positive; give amplitudes > 0"
     if dr.y0 - amplitude < dr.y[0] or dr.y0 + amplitude > dr.y[-1]:
-        return np.nan
+        return (
+            np.nan,
+            2,
+            (
+                f"y0 +- amplitude = {_mm(dr.y0 - amplitude)}..{_mm(dr.y0 + amplitude)} mm leaves the table's "
+                f"y = {_mm(dr.y[0])}..{_mm(dr.y[-1])} mm; widen the y grid"
+            ),
+        )
+    return None
+
+
+def _method_b(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
+    outside = _outside_window(dr, amplitude)
+    if outside is not None:
+        return outside
     y = np.linspace(dr.y0 - amplitude, dr.y0 + amplitude, 2001)
-    return float(np.polyfit(y, dr(y), 1)[0] / 2.0)
+    return float(np.polyfit(y, dr(y), 1)[0] / 2.0), 0, ""
 
 
-def _method_c(dr: DeltaR, amplitude: float) -> float:
-    if dr.y0 - amplitude < dr.y[0] or dr.y0 + amplitude > dr.y[-1]:
-        return np.nan
+def _method_c(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
+    outside = _outside_window(dr, amplitude)
+    if outside is not None:
+        return outside
     t = (np.arange(_QUADRATURE_POINTS) + 0.5) * 2 * np.pi / _QUADRATURE_POINTS
     values = dr(dr.y0 + amplitude * np.sin(t)) * np.sin(t)
-    return float(values.sum() * (2 * np.pi / _QUADRATURE_POINTS) / (2 * np.pi * amplitude))
+    return float(values.sum() * (2 * np.pi / _QUADRATURE_POINTS) / (2 * np.pi * amplitude)), 0, ""
 
 
 _METHODS = {"A": _method_a, "B": _method_b, "C": _method_c}
@@ -214,6 +474,55 @@ def _jump_events(column: xr.Dataset) -> list[tuple[float, dict[str, tuple[float,
     return events
 
 
+def conicity_result(table, amplitude, method: str = "A") -> ConicityResult:
+    """Equivalent conicity at one or more amplitudes, with a status and reason for each NaN.
+
+    Parameters
+    ----------
+    table : xarray.Dataset or DeltaR
+        A contact table (its psi = 0 column is used) or a ``delta_r`` function.
+    amplitude : float or array_like
+        Amplitude of the lateral oscillation. [m]
+    method : {"A", "B", "C"}
+        EN 15302 method A (nonlinear kinematic equation, default), B (linear regression),
+        C (harmonic linearisation).
+
+    Returns
+    -------
+    ConicityResult
+        ``conicity`` [1], ``status`` (:data:`STATUS`) and ``reason`` per amplitude, in the
+        order given.
+
+    Raises
+    ------
+    ValueError
+        An unknown ``method``, a table without a psi = 0 column, or a ``delta_r`` with no
+        centred position.
+
+    Examples
+    --------
+    A ``delta_r`` that stops restoring between 2 and 3 mm has no motion of amplitude 3 mm:
+
+    >>> y = np.linspace(-0.01, 0.01, 2001)
+    >>> dr = DeltaR(y, 0.1 * (y - 0.003 * np.sign(y) * (np.abs(y) > 0.002)))
+    >>> result = conicity_result(dr, [0.001, 0.003])
+    >>> result.status.tolist(), result.reason[1][:44]
+    ([0, 3], 'no oscillation of this amplitude (EN 15302 m')
+    """
+    if method not in _METHODS:
+        raise ValueError(f"method={str(method)!r}; use one of {', '.join(sorted(_METHODS))}")
+    dr = table if isinstance(table, DeltaR) else delta_r_function(table)
+    amplitudes = np.atleast_1d(np.asarray(amplitude, dtype=np.float64))
+    rows = [_METHODS[method](dr, float(a)) for a in amplitudes]
+    return ConicityResult(
+        amplitude=amplitudes,
+        conicity=np.array([row[0] for row in rows], dtype=np.float64),
+        status=np.array([row[1] for row in rows], dtype=np.int64),
+        reason=tuple(row[2] for row in rows),
+        method=method,
+    )
+
+
 def equivalent_conicity(table, amplitude, method: str = "A") -> np.ndarray | float:
     """Equivalent conicity ``tan(gamma_e)`` at one or more amplitudes.
 
@@ -230,7 +539,9 @@ def equivalent_conicity(table, amplitude, method: str = "A") -> np.ndarray | flo
     Returns
     -------
     float or ndarray
-        ``tan(gamma_e)`` [1]; NaN where the table is too narrow for the amplitude.
+        ``tan(gamma_e)`` [1]; NaN where the table is too narrow for the amplitude, or where
+        no motion has the amplitude (method A, ``delta_r`` not restoring); the reasons are
+        in :func:`conicity_result`.
 
     Examples
     --------
@@ -238,8 +549,5 @@ def equivalent_conicity(table, amplitude, method: str = "A") -> np.ndarray | flo
     >>> round(equivalent_conicity(cone, 0.003), 9)
     0.05
     """
-    if method not in _METHODS:
-        raise ValueError(f"method={method!r}; use one of {sorted(_METHODS)}")
-    dr = table if isinstance(table, DeltaR) else delta_r_function(table)
-    values = np.array([_METHODS[method](dr, float(a)) for a in np.atleast_1d(amplitude)])
+    values = conicity_result(table, amplitude, method).conicity
     return float(values[0]) if np.ndim(amplitude) == 0 else values

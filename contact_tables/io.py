@@ -43,6 +43,8 @@ def open_table(path: str | Path) -> xr.Dataset:
         Not a contact table, or another schema version (the message says how to rebuild).
     """
     path = Path(path)
+    if path.is_dir():
+        raise FileNotFoundError(f"{path}: a folder, not a contact table file")
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such contact table")
     try:

@@ -185,6 +185,10 @@ def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
         Naming the first problem (version, kind, missing variable or attribute, dimensions, units).
     """
     version = ds.attrs.get("schema_version")
+    if version is None:
+        raise TableSchemaError(
+            f"{source}: not a contact table (no schema_version attribute); build one with 'wheelrail build'"
+        )
     if version != SCHEMA_VERSION:
         shown = int(version) if isinstance(version, int | np.integer) else repr(version)
         raise TableSchemaError(

@@ -68,7 +68,7 @@ def search_pose(
     if solve_roll is None:
         solve_roll = assembly.solve_roll if isinstance(assembly, Assembly) else True
     if not (np.isfinite(y) and np.isfinite(psi)):
-        raise ContactSearchError(f"pose y={y!r}, psi={psi!r} is not finite")
+        raise ContactSearchError(f"pose y={y}, psi={psi} is not finite")
     gaps = np.empty(packed.wheel.shape[2])
     cand = np.zeros((2, kernels.MAX_SCAN, kernels.N_FIELDS))
     roll, axle_l, axle_r, ncand, _, status = kernels.solve_pose(

@@ -37,6 +37,7 @@ from .build import (
     _dataset,
     _progress,
     _software_version,
+    check_build_memory,
     max_touching_angle,
     pack_for_scan,
     run_scan,
@@ -115,6 +116,7 @@ def build_single_wheel_table(
     psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     phi = _check_grid(DEFAULT_PHI if phi is None else phi, "phi", "rad")
     spec = scan_spec(spec, candidates)
+    check_build_memory(y.size * psi.size * phi.size, spec.candidates, f"{y.size} x {psi.size} x {phi.size}")
     started = time.perf_counter()
     wheel_assembly = _one_wheel_assembly(assembly, side)
     packed = pack_for_scan(wheel_assembly, spec)

@@ -15,9 +15,35 @@ import sys
 from pathlib import Path
 
 from contact_tables import cli as tables_cli
+from contact_tables._kernels._jit import compile_notice
 from profiles_db import cli as profiles_cli
 
 __all__ = ["main", "build_parser"]
+
+#: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as shells report it).
+_INTERRUPTED = 130
+#: How long a command's first use compiles, measured from an empty cache on the development
+#: machine (2 cores): ``compile`` 230 s, a first ``build`` 67 s (then 4 s), a first ``simulate``
+#: of examples/bogie_curve.toml 112 s. ``wheelrail compile`` (run by ``make install``) does it
+#: ahead. Commands not named take the simulation's estimate.
+_COMPILE_ESTIMATE = {
+    "profiles": "a few seconds",
+    "build": "about 1 minute on 2 cores",
+    "batch": "about 1 minute on 2 cores",
+    "inspect": "about 1 minute on 2 cores",
+    "jumps": "about 1 minute on 2 cores",
+    "conicity": "about 1 minute on 2 cores",
+    "simulate": "about 2 minutes on 2 cores",
+    "compare-bogies": "3 to 4 minutes on 2 cores",
+    "compile": "about 4 minutes on 2 cores",
+}
+
+
+def _notice(command: str):
+    """Where a command's compile notice goes: standard error, above any progress bar."""
+    from tqdm.auto import tqdm
+
+    return lambda text: tqdm.write(f"wheelrail {command}: {text}", file=sys.stderr)
 
 
 def _version() -> str:
@@ -99,14 +125,38 @@ def _register_simulation(subparsers: argparse._SubParsersAction) -> None:
     compare.add_argument("--no-progress", action="store_true", help="no progress bars")
     compare.set_defaults(handler=_compare_bogies, runner=_run_simulation)
 
+    warm = subparsers.add_parser(
+        "compile", help="compile and cache the numerical kernels now, so that first runs start at once"
+    )
+    warm.set_defaults(handler=_compile, runner=_run_simulation)
+
+
+def _compile(args: argparse.Namespace) -> int:
+    from .warm_up import warm_up
+
+    total = warm_up(lambda line: print(f"  {line}"))
+    print(f"every kernel ready (compiled, or loaded from numba's cache) in {total:.0f} s")
+    return 0
+
 
 def _run_simulation(args: argparse.Namespace) -> int:
-    """Run a simulation command (any config-driven one); bad input becomes a one-line message, exit code 2."""
+    """Run a simulation command (any config-driven one); bad input becomes a one-line message, exit code 2.
+
+    The outputs are checked first: their folders exist and can be written (``compare-bogies``'
+    folder is created).
+    """
     from profiles_db import ProfileError, UnknownProfileError
+    from profiles_db.io import check_output, prepare_output_folder
 
     from .errors import OutOfTableRangeError, TableMismatchError
 
     try:
+        if args.command == "compare-bogies":
+            prepare_output_folder(args.output)
+        else:
+            for option in ("output", "plot"):
+                if getattr(args, option, None) is not None:
+                    check_output(getattr(args, option), f"--{option}")
         return args.handler(args)
     except (ProfileError, UnknownProfileError, OutOfTableRangeError, TableMismatchError, FileNotFoundError,
             ValueError, KeyError) as error:  # fmt: skip
@@ -128,10 +178,11 @@ def _write_outputs(args: argparse.Namespace, result, figure) -> None:
 def _save_figure(figure, path: Path) -> None:
     import matplotlib.pyplot as plt
 
-    temporary = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    figure.savefig(temporary, dpi=120)
+    from profiles_db.io import atomic_output
+
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=120, format=path.suffix.lstrip(".") or "png")
     plt.close(figure)
-    temporary.replace(path)
     print(f"wrote {path}")
 
 
@@ -140,12 +191,16 @@ def _simulate(args: argparse.Namespace) -> int:
 
     from . import plots
     from .config import load_config, simulate_options
+    from .errors import RunInterrupted
     from .simulate import event_lines, simulate, write_result
 
     config = load_config(args.config, progress=not args.no_progress)
-    result = simulate(
-        config.vehicle, config.track, progress=False if args.no_progress else None, **simulate_options(config)
-    )
+    try:
+        result = simulate(
+            config.vehicle, config.track, progress=False if args.no_progress else None, **simulate_options(config)
+        )
+    except RunInterrupted as interrupted:  # keep what was simulated
+        result = interrupted.result
     result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail simulate')} ({args.config})"
     write_result(result, args.output)
     ended = result.attrs["event"]
@@ -163,7 +218,7 @@ def _simulate(args: argparse.Namespace) -> int:
               f"{float(one['dissipated_power'].sum('side').mean()) / 1e3:.2f} kW")  # fmt: skip
     if args.plot:
         _save_figure(plots.simulation_figure(result), args.plot)
-    return 0
+    return _INTERRUPTED if ended == "interrupted" else 0
 
 
 def _quasi_static(args: argparse.Namespace) -> int:
@@ -305,7 +360,6 @@ def _compare_bogies(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     results = compare_bogies(config, progress=not args.no_progress)
     seconds = time.perf_counter() - started
-    args.output.mkdir(parents=True, exist_ok=True)
     for (bogie, direction), result in results.items():
         result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail compare-bogies')} ({args.config})"
         write_result(result, args.output / f"{bogie}_{direction}.nc")
@@ -392,13 +446,26 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(_join_negative_ranges(argv))
     args.command_line = " ".join(["wheelrail", *argv])
     try:
-        return args.runner(args)
+        with compile_notice(_COMPILE_ESTIMATE.get(args.command, _COMPILE_ESTIMATE["simulate"]), _notice(args.command)):
+            return args.runner(args)
+    except KeyboardInterrupt:
+        print(f"wheelrail {args.command}: interrupted (Ctrl-C); finished outputs are kept, none is half-written",
+              file=sys.stderr)  # fmt: skip
+        return _INTERRUPTED
+    except MemoryError:
+        print(f"wheelrail {args.command}: error: out of memory; use a coarser grid, a longer output step or a "
+              "shorter run", file=sys.stderr)  # fmt: skip
+        return 2
     except BrokenPipeError:
         if not _stdout_reader_gone():
             raise  # a broken pipe elsewhere (a socket, a worker): a real error
         # the output piped into a reader that stopped (``| head``): not an error
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit's flush
         return 0
+    except OSError as error:  # a write refused after the checks (disk full, permissions changed)
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"wheelrail {args.command}: error: {where}{error.strerror or error}", file=sys.stderr)
+        return 2
 
 
 def _stdout_reader_gone() -> bool:

@@ -89,7 +89,7 @@ import numpy as np
 
 import contact_tables
 from contact_tables.schema import SCHEMA_VERSION
-from profiles_db.cli import resolve_profile
+from profiles_db import resolve
 
 from .creep import ACCEPTED_SPECS, CREEP_MODELS, creep_law
 from .errors import ConfigError
@@ -211,9 +211,8 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
         raise ConfigError(f"[contact]: give {key_name} = FILE (a contact table) or a [contact.assembly] to build one")
     fields = dict(contact["assembly"])
     for key in _PROFILE_KEYS:
-        if isinstance(fields.get(key), str):
-            profile_file = base / fields[key]
-            fields[key] = resolve_profile(str(profile_file) if profile_file.exists() else fields[key])
+        if isinstance(fields.get(key), str):  # a file is taken from the config's folder
+            fields[key] = resolve(fields[key], base=base)
     try:
         assembly = contact_tables.Assembly(**fields)
     except TypeError as error:

@@ -61,7 +61,7 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
     laws = list(CREEP_MODELS) if laws is None else list(laws)
     codes = [creep_law(name) for name in laws]
     if not normal_load > 0.0 or not 0.0 < friction < 2.0:
-        raise ValueError(f"need normal_load > 0 N and friction in (0, 2), got {normal_load!r} N, {friction!r}")
+        raise ValueError(f"need normal_load > 0 N and friction in (0, 2), got {normal_load} N, {friction}")
     assembly = json.loads(table.attrs["assembly"])
     shear_modulus = assembly["youngs_modulus"] / (2.0 * (1.0 + assembly["poisson_ratio"]))
     contact = table.touching(0.0, 0.0)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["OutOfTableRangeError", "TableMismatchError", "ConfigError"]
+__all__ = ["OutOfTableRangeError", "TableMismatchError", "ConfigError", "RunInterrupted"]
 
 
 class OutOfTableRangeError(ValueError):
@@ -15,3 +15,11 @@ class TableMismatchError(ValueError):
 
 class ConfigError(ValueError):
     """A malformed run configuration: names the section, the key and the accepted values."""
+
+
+class RunInterrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C; ``result`` holds everything up to that moment (event ``"interrupted"``)."""
+
+    def __init__(self, result):
+        super().__init__(f"interrupted at t = {result.attrs['event_time']:.3f} s")
+        self.result = result

@@ -129,7 +129,7 @@ def simulation_figure(result: xr.Dataset):
 
 
 def _events_summary(result: xr.Dataset) -> str:
-    """ "events: 2 wheel unloading, 1 left table; ended by left table" (or "events: none")."""
+    """The title's account of the events: "events: 2 wheel unloading; ended by left table" or "events: none"."""
     kinds = [str(kind) for kind in result["events_kind"].values] if "events_kind" in result else []
     counts = {kind: kinds.count(kind) for kind in dict.fromkeys(kinds)}
     summary = ", ".join(f"{n} {kind.replace('_', ' ')}" for kind, n in counts.items()) or "none"

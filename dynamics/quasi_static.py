@@ -62,7 +62,7 @@ def quasi_static(
     if ys.ndim != 1:
         raise ValueError(f"y must be a number or a 1-D array of lateral displacements [m], got shape {ys.shape}")
     if not speed > 0.0:
-        raise ValueError(f"speed must be > 0 m/s, got {speed!r}")
+        raise ValueError(f"speed must be > 0 m/s, got {speed}")
     status, _, candidates, wheels = quasi_static_rows(vehicle, ys, yaw, speed, creep, friction)
     failed = np.flatnonzero(status != interp.OK)
     if failed.size:

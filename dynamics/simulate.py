@@ -13,10 +13,8 @@ always ends it. Everything up to that moment is in the result, the events too
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import math
-import os
 import threading
 import warnings
 from pathlib import Path
@@ -25,9 +23,12 @@ import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
 
+from profiles_db.io import atomic_output, check_memory
+
 from ._kernels import events, integrate, models
 from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
 from .creep import creep_law
+from .errors import RunInterrupted
 from .table import OUT_OF_RANGE
 from .track import Track
 from .vehicle import Vehicle
@@ -53,6 +54,7 @@ EVENTS = {
     models.EVENT_DIVERGED: "diverged",
     models.EVENT_WHEEL_UNLOADING: "wheel_unloading",
     models.EVENT_FLANGE_CLIMB: "flange_climb",
+    models.EVENT_INTERRUPTED: "interrupted",
 }
 #: The events :func:`simulate`'s ``stop_on`` takes. Leaving the table always ends a run (the
 #: table holds no contact beyond its range), and so does a diverging state.
@@ -110,6 +112,10 @@ _RATE_SCALE = 30.0
 #: its error unit (0.1 um, 0.1 urad, 3 um s-1 ...): far below the table's 0.1 mm cells. [1]
 _JACOBIAN_PERTURBATION = 1e-7
 
+#: A run's records are held this many times at the peak: the kernel's arrays, the result
+#: Dataset's (with the derived Y/Q, its sliding mean ...), and the copy writing NetCDF makes.
+_RESULT_COPIES = 3
+
 #: Units and long names of the per-candidate and per-wheel variables a run records.
 RECORD_UNITS = {
     "normal_force": ("N", "normal force"),
@@ -138,7 +144,7 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
     """The ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side` for a run."""
     law = creep_law(creep)
     if not 0.0 < friction < 2.0:
-        raise ValueError(f"friction coefficient must be in (0, 2), got {friction!r}")
+        raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
     p = vehicle.kernel_parameters(friction)
     if vehicle.online is None:
         sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
@@ -356,7 +362,7 @@ def simulate(
     """
     track = Track() if track is None else track
     if not speed > 0.0 or not duration > 0.0:
-        raise ValueError(f"speed and duration must be > 0 (got speed={speed!r} m/s, duration={duration!r} s)")
+        raise ValueError(f"speed and duration must be > 0 (got speed={speed} m/s, duration={duration} s)")
     final_speed = speed + acceleration * duration
     if not final_speed > 0.0:
         raise ValueError(f"the speed ramp reaches {final_speed:.3g} m/s before the end: shorten the duration")
@@ -380,7 +386,10 @@ def simulate(
     else:
         settings = run.rk4(dt, creep, friction)
     settings.update(creep_law=creep, friction=friction)
-    return _dataset(vehicle, *run.recorded(), run.events(), settings, track)
+    result = _dataset(vehicle, *run.recorded(), run.events(), settings, track)
+    if run.event == models.EVENT_INTERRUPTED:
+        raise RunInterrupted(result)
+    return result
 
 
 def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on, unloading_fraction, unloading_time):
@@ -391,9 +400,9 @@ def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on,
     if unknown:
         raise ValueError(f"stop_on: unknown event {unknown[0]!r}; choose from {', '.join(STOP_EVENTS)}")
     if not 0.0 <= unloading_fraction < 1.0:
-        raise ValueError(f"unloading_fraction is of the static wheel load, in [0, 1); got {unloading_fraction!r}")
+        raise ValueError(f"unloading_fraction is of the static wheel load, in [0, 1); got {unloading_fraction}")
     if not unloading_time >= 0.0:
-        raise ValueError(f"unloading_time must be >= 0 s, got {unloading_time!r}")
+        raise ValueError(f"unloading_time must be >= 0 s, got {unloading_time}")
     fastest = max(speed, final_speed)
     rows_per_window = CLIMB_WINDOW / (fastest * output_step)
     if "flange_climb" in stop_on and rows_per_window < 4.0:
@@ -414,11 +423,7 @@ def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on,
 
 
 class _Run:
-    """A run's output arrays and the two integrators that fill them, each in one kernel call.
-
-    The progress bar follows the rows the kernel writes, from a thread (the kernels release
-    the GIL), so that the integration is the same with and without it.
-    """
+    """A run's output arrays and the two integrators that fill them, each in one kernel call (:meth:`_call`)."""
 
     def __init__(self, vehicle, inputs, x, speed, acceleration, duration, output_step, watch, progress):
         self.vehicle, self.inputs, self.x = vehicle, inputs, x
@@ -428,38 +433,55 @@ class _Run:
         self.out_events = np.full((len(events.WATCHED), vehicle.wheelsets, 2, events.N_EVENT_FIELDS), np.nan)
         self.show = duration > 20.0 if progress is None else progress
         self.counts = np.zeros(3, dtype=np.int64)  # evaluations of the right-hand side, steps, rejected steps
+        self.stop = np.zeros(1, dtype=np.int64)  # set to end the run at its next row (Ctrl-C)
         self.written = 0
 
     def _allocate(self, rows: int) -> None:
         k, w = self.vehicle.table.candidates, self.vehicle.wheelsets
+        row_bytes = 8 * (1 + self.x.size + w * 2 * (k * len(CANDIDATE_FIELDS) + len(WHEEL_FIELDS)))
+        check_memory(_RESULT_COPIES * rows * row_bytes, f"a run of {rows} output rows",
+                     "use a longer output_step or a shorter duration")  # fmt: skip
         self.out_time = np.full(rows, np.nan)
         self.out_state = np.full((rows, self.x.size), np.nan)
         self.out_candidates = np.zeros((rows, w, 2, k, len(CANDIDATE_FIELDS)))
         self.out_wheels = np.zeros((rows, w, 2, len(WHEEL_FIELDS)))
 
-    @contextlib.contextmanager
-    def _progress(self):
-        """A progress bar over the simulated time while the kernel runs (none without ``self.show``)."""
-        if not self.show:
-            yield
-            return
-        bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
-        bar = tqdm(total=self.duration, desc="simulate", bar_format=bar_format)
-        finished = threading.Event()
+    def _call(self, kernel, *args):
+        """``kernel(*args)`` in a worker thread, while this thread shows its progress and takes Ctrl-C.
 
-        def follow():
-            while not finished.wait(0.25):
+        The bar follows the rows the kernel writes (the kernels release the GIL), so that the
+        integration is the same with and without it. Ctrl-C sets the kernel's stop flag: the
+        run ends at its next row, with the event ``"interrupted"``.
+        """
+        outcome: list = []
+        finished = threading.Event()  # not Thread.join: a join that Ctrl-C interrupts can lose the thread's state
+
+        def work():
+            try:
+                outcome.append(kernel(*args))
+            except BaseException as error:  # noqa: BLE001 - handed to the calling thread
+                outcome.append(error)
+            finally:
+                finished.set()
+
+        bar = None
+        if self.show:
+            bar_format = "{desc}: {percentage:3.0f}%|{bar}| {n:.1f}/{total:.1f} s simulated [{elapsed}<{remaining}]"
+            bar = tqdm(total=self.duration, desc="simulate", bar_format=bar_format)
+        worker = threading.Thread(target=work, name="simulate", daemon=True)
+        worker.start()
+        while not finished.is_set():
+            try:
+                finished.wait(0.25)
+            except KeyboardInterrupt:
+                self.stop[0] = 1
+            if bar is not None:
                 bar.update(self._simulated() - bar.n)
-
-        thread = threading.Thread(target=follow, daemon=True)
-        thread.start()
-        try:
-            yield
-        finally:
-            finished.set()
-            thread.join()
-            bar.update(self._simulated() - bar.n)
+        if bar is not None:
             bar.close()
+        if isinstance(outcome[0], BaseException):
+            raise outcome[0]
+        return outcome[0]
 
     def _simulated(self) -> float:
         """Simulated time up to the last row the kernel has written (rows fill in order), at most the duration. [s]"""
@@ -482,30 +504,29 @@ class _Run:
             dt, substeps, substeps_start, substeps_width = float(dt), np.ones(1, dtype=np.int64), 0.0, 1.0
         n_steps = math.ceil(self.duration / dt - 1e-9)
         self._allocate(n_steps // record_every + 1)
-        with self._progress():
-            self.written, self.event, self.event_time = integrate.run(
-                self.inputs, self.x, 0.0, 0.0, speed, self.acceleration, dt, n_steps, substeps, substeps_start,
-                substeps_width, record_every, self.watch["limits"], self.watch["stop_on"], self.unloading,
-                self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.out_events, self.counts,
-            )  # fmt: skip
+        self.written, self.event, self.event_time = self._call(
+            integrate.run, self.inputs, self.x, 0.0, 0.0, speed, self.acceleration, dt, n_steps, substeps,
+            substeps_start, substeps_width, record_every, self.watch["limits"], self.watch["stop_on"], self.unloading,
+            self.stop, self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.out_events,
+            self.counts,
+        )  # fmt: skip
         return self._settings("rk4", dt, int(substeps.max()))
 
     def adaptive(self, integrator: str, tolerance: float) -> dict:
         """``"rk23"`` or ``"rosenbrock"`` (:func:`dynamics._kernels.integrate.run_adaptive`); returns the settings."""
         if not tolerance > 0.0:
-            raise ValueError(f"tolerance must be > 0, got {tolerance!r}")
+            raise ValueError(f"tolerance must be > 0, got {tolerance}")
         n_records = math.ceil(self.duration / self.output_step - 1e-9)
         self._allocate(n_records + 1)
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
         method = _ADAPTIVE_METHODS[integrator]
-        with self._progress():
-            self.written, self.event, self.event_time, _ = integrate.run_adaptive(
-                self.inputs, self.x, 0.0, 0.0, self.speed, self.acceleration, ADAPTIVE_FIRST_STEP, method, scale,
-                perturbation, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP, self.output_step, n_records,
-                self.watch["limits"], self.watch["stop_on"], self.unloading, self.out_time, self.out_state,
-                self.out_candidates, self.out_wheels, self.out_events, self.counts,
-            )  # fmt: skip
+        self.written, self.event, self.event_time, _ = self._call(
+            integrate.run_adaptive, self.inputs, self.x, 0.0, 0.0, self.speed, self.acceleration,
+            ADAPTIVE_FIRST_STEP, method, scale, perturbation, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP, self.output_step,
+            n_records, self.watch["limits"], self.watch["stop_on"], self.unloading, self.stop, self.out_time,
+            self.out_state, self.out_candidates, self.out_wheels, self.out_events, self.counts,
+        )  # fmt: skip
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
         return self._settings(integrator, elapsed / max(1, self.counts[1]), 1)
 
@@ -519,7 +540,7 @@ class _Run:
     def events(self) -> list[dict]:
         """Every event of the run: the first of each watched kind per wheel, in time order, then the run's end.
 
-        The end is added where a wheelset left its table or the state diverged.
+        The end is added where a wheelset left its table, the state diverged or Ctrl-C stopped it.
         """
         limits = self.watch["limits"]
         found = []
@@ -535,14 +556,14 @@ class _Run:
                             "unit": "N" if code == models.EVENT_WHEEL_UNLOADING else "1",
                         })  # fmt: skip
         found.sort(key=lambda event: event["time"])
-        if self.event in (models.EVENT_LEFT_TABLE, models.EVENT_DIVERGED):
+        if self.event in (models.EVENT_LEFT_TABLE, models.EVENT_DIVERGED, models.EVENT_INTERRUPTED):
             found.append(self._end_event())
         for event in found:
             event["detail"] = _describe(event, self.vehicle, limits, self.watch["unloading_fraction"])
         return found
 
     def _end_event(self) -> dict:
-        """The event that ended the run when a wheelset left its table (the run's last failed lookup) or diverged."""
+        """The event that ended the run: a wheelset left its table (the run's last failed lookup), diverged, Ctrl-C."""
         event = {"kind": EVENTS[self.event], "time": self.event_time, "start": self.event_time, "wheelset": -1,
                  "side": "", "value": math.nan, "limit": math.nan, "unit": "", "problem": ""}  # fmt: skip
         wheelset, y, psi, status = self.inputs[2][0][-1]  # shared by the wheelsets' scratch
@@ -581,6 +602,8 @@ def _describe(event: dict, vehicle: Vehicle, limits: np.ndarray, unloading_fract
                 f"above Nadal's limit {event['limit']:.3f}")  # fmt: skip
     if event["kind"] == "left_table":
         return f"{wheel} at {when}: {event['problem']}" if event["wheelset"] >= 0 else f"at {when}"
+    if event["kind"] == "interrupted":
+        return f"at {when}: stopped by Ctrl-C; the rows up to then are kept"
     return f"at {when}: the state does not evaluate to finite numbers"
 
 
@@ -738,10 +761,6 @@ def _sliding_mean(values: np.ndarray, distance: np.ndarray, window: float) -> np
 def write_result(result: xr.Dataset, path: str | Path) -> Path:
     """Write a simulation result to NetCDF atomically (a temporary file renamed into place)."""
     path = Path(path)
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        result.to_netcdf(temporary)
-        os.replace(temporary, path)
-    finally:
-        temporary.unlink(missing_ok=True)
+    with atomic_output(path) as temporary:
+        result.to_netcdf(temporary, engine="netcdf4")
     return path

@@ -33,7 +33,7 @@ def jacobian(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction:
     the contact table.
     """
     if not (np.isfinite(step) and step > 0.0):
-        raise ValueError(f"step = {step!r}: the central-difference step must be a positive number (SI units)")
+        raise ValueError(f"step = {step}: the central-difference step must be a positive number (SI units)")
     inputs = kernel_inputs(vehicle, Track([Straight(100.0)]), creep, friction, 100.0)
     names = vehicle.state_names
     x0 = np.zeros(len(names)) if state is None else np.asarray(state, dtype=float)

@@ -23,6 +23,8 @@ from .errors import OutOfTableRangeError, TableMismatchError
 __all__ = ["ContactTable", "FIELDS"]
 
 FIELDS = interp.FIELDS
+#: A batch query this many times beyond the table's reach is in the wrong unit (mm for m). [1]
+UNIT_SLIP = 10.0
 #: The lookup statuses of a query outside the table, by the coordinate that is outside.
 OUT_OF_RANGE = {
     interp.Y_BELOW: "y",
@@ -235,7 +237,7 @@ class ContactTable:
     def query_problem(self, status: int, y: float, psi: float) -> str:
         """Why a lookup at ``(y [m], psi [rad])`` returned ``status`` (not ``OK``), and what to do, in words."""
         if status == interp.NOT_FINITE:
-            return f"contact table query y={y!r} m, psi={psi!r} rad is not finite"
+            return f"contact table query y={y} m, psi={psi} rad is not finite"
         if status in OUT_OF_RANGE:
             name = OUT_OF_RANGE[status]
             grid = self.y if name == "y" else self.psi
@@ -259,6 +261,18 @@ class ContactTable:
                 "(the table has no contact there)"
             )
         raise ValueError(f"lookup status {status!r} is not a failure")
+
+    def _check_units(self, ys: np.ndarray, psis: np.ndarray) -> None:
+        """Refuse queries beyond :data:`UNIT_SLIP` times the table's reach: they are in mm or mrad, not SI."""
+        for name, values, grid, small in (("y", ys, self.y, "mm"), ("psi", psis, self.psi, "mrad")):
+            reach = max(abs(grid[0]), abs(grid[-1]))
+            furthest = float(np.nanmax(np.abs(values), initial=0.0))
+            if furthest > UNIT_SLIP * reach:
+                unit = "m" if name == "y" else "rad"
+                raise ValueError(
+                    f"{name} queries reach {furthest:g} {unit}, {furthest / reach:.0f} times the table's "
+                    f"+-{reach:g} {unit}: give {name} in {unit} (SI), not {small}"
+                )
 
     def _raise(self, status: int, y: float, psi: float) -> None:
         if status != interp.OK:
@@ -315,10 +329,12 @@ class ContactTable:
         """:meth:`touching` at many poses at once (arrays of equal shape); fields shaped (n, 2).
 
         Queries out of range get NaN fields and active candidate -1 and are listed in
-        ``status`` (0 = ok, see :mod:`dynamics._kernels.interp`), instead of raising.
+        ``status`` (0 = ok, see :mod:`dynamics._kernels.interp`), instead of raising; queries
+        :data:`UNIT_SLIP` times beyond the table (millimetres for metres) raise ``ValueError``.
         """
         ys = np.ascontiguousarray(np.ravel(y), dtype=np.float64)
         psis = np.ascontiguousarray(np.broadcast_to(np.ravel(psi), ys.shape), dtype=np.float64)
+        self._check_units(ys, psis)
         out_fields = np.zeros((ys.size, 2, len(FIELDS)))
         out_active = np.zeros((ys.size, 2), dtype=np.int64)
         status = np.zeros(ys.size, dtype=np.int64)

@@ -74,7 +74,7 @@ class Straight:
 
     def __post_init__(self):
         if not self.length > 0.0:
-            raise ValueError(f"Straight length must be > 0 m, got {self.length!r}")
+            raise ValueError(f"Straight length must be > 0 m, got {self.length}")
 
     @property
     def total_length(self) -> float:
@@ -105,12 +105,12 @@ class Curve:
 
     def __post_init__(self):
         if not abs(self.radius) > 0.0 or not math.isfinite(self.radius):
-            raise ValueError(f"Curve radius must be finite and non-zero (+ turns left), got {self.radius!r}")
+            raise ValueError(f"Curve radius must be finite and non-zero (+ turns left), got {self.radius}")
         if not self.length >= 0.0 or not self.transition >= 0.0 or self.length + self.transition <= 0.0:
-            raise ValueError(f"Curve length and transition must be >= 0 m and not both 0: {self.length!r}, "
-                             f"{self.transition!r}")  # fmt: skip
+            raise ValueError(f"Curve length and transition must be >= 0 m and not both 0: {self.length}, "
+                             f"{self.transition}")  # fmt: skip
         if not 0.0 <= self.cant < 0.3:
-            raise ValueError(f"Curve cant is the outer rail's superelevation in m (0 to 0.3), got {self.cant!r}")
+            raise ValueError(f"Curve cant is the outer rail's superelevation in m (0 to 0.3), got {self.cant}")
 
     @property
     def total_length(self) -> float:

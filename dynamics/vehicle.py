@@ -144,18 +144,18 @@ class VehicleParameters:
             value = getattr(self, f.name)
             if isinstance(value, float | int) and not isinstance(value, bool) and f.name != "steering_gain":
                 if not value >= 0.0:
-                    raise ValueError(f"vehicle parameter {f.name} = {value!r} must be a number >= 0")
+                    raise ValueError(f"vehicle parameter {f.name} = {value} must be a number >= 0")
         for name in ("wheelset_mass", "wheelset_yaw_inertia", "wheelset_spin_inertia", "frame_mass",
                      "frame_yaw_inertia", "half_wheelbase", "primary_half_spacing"):  # fmt: skip
             if not getattr(self, name) > 0.0:
-                raise ValueError(f"vehicle parameter {name} must be > 0, got {getattr(self, name)!r}")
+                raise ValueError(f"vehicle parameter {name} must be > 0, got {getattr(self, name)}")
         if self.primary_vertical_stiffness > 0.0 and not self.frame_roll_inertia > 0.0:
             raise ValueError(
                 f"vehicle parameter frame_roll_inertia must be > 0 with primary_vertical_stiffness > 0 (the frame "
-                f"rolls on it), got {self.frame_roll_inertia!r}; set it, or primary_vertical_stiffness = 0 for no roll"
+                f"rolls on it), got {self.frame_roll_inertia}; set it, or primary_vertical_stiffness = 0 for no roll"
             )
         if not np.isfinite(self.steering_gain):
-            raise ValueError(f"vehicle parameter steering_gain = {self.steering_gain!r} must be finite")
+            raise ValueError(f"vehicle parameter steering_gain = {self.steering_gain} must be finite")
         if len(self.bump_travel) != len(self.bump_force) or np.any(np.diff(self.bump_travel) <= 0):
             raise ValueError("bump_travel and bump_force must be equally long, bump_travel increasing")
 

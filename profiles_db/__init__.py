@@ -13,12 +13,13 @@ from .errors import (
     UnknownProfileError,
 )
 from .profile import Profile
-from .registry import describe, list_profiles, load, load_file
+from .registry import describe, list_profiles, load, load_file, resolve
 
 __all__ = [
     "Profile",
     "load",
     "load_file",
+    "resolve",
     "list_profiles",
     "describe",
     "ProfileError",

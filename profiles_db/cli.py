@@ -2,14 +2,15 @@
 
 Mounted by :mod:`dynamics.cli`, the one ``wheelrail`` command. A profile argument is a
 file path or a registry name with optional generator or reader options after a colon,
-e.g. ``60E1:inclination=1/40`` or ``EN13715:h=30,e=31``.
+e.g. ``60E1:inclination=1/40``, ``EN13715:h=30,e=31`` or ``worn.ban:inclination=1/40,units=mm``
+(:func:`profiles_db.resolve`); the reader flags (``--units`` ...) apply to every profile of
+the command, and a spec's own options win.
 """
 
 from __future__ import annotations
 
 import argparse
 import sys
-from fractions import Fraction
 from pathlib import Path
 from typing import Any
 
@@ -17,45 +18,22 @@ import numpy as np
 
 from . import parameters
 from .errors import ProfileError, UnknownProfileError
-from .io import write_profile
+from .io import atomic_output, check_output, write_profile
 from .profile import Profile
-from .registry import describe, list_profiles, load, load_file
+from .registry import describe, list_profiles, parse_option_value, resolve
 
-__all__ = ["register", "resolve_profile"]
+__all__ = ["register"]
 
-_READER_OPTIONS = ("kind", "units", "z_direction", "side", "lateral_origin", "inclination")
-
-
-def _value(text: str) -> Any:
-    try:
-        return float(Fraction(text))
-    except ValueError:
-        return text
-    except ZeroDivisionError:
-        raise ValueError(f"{text!r} divides by zero") from None
+#: The reader options the commands take as flags (the others only in a spec, ``FILE:tape_offset=0.07``).
+_READER_FLAGS = ("kind", "units", "z_direction", "side", "lateral_origin", "inclination")
 
 
-def resolve_profile(spec: str, **reader_options: Any) -> Profile:
-    """A profile from a file path or ``NAME[:key=value,...]`` registry spec.
-
-    Raises
-    ------
-    ProfileError, UnknownProfileError
-        As :func:`profiles_db.load_file` and :func:`profiles_db.load`.
-    """
-    options = {k: v for k, v in reader_options.items() if v is not None}
-    if Path(spec).is_file():
-        return load_file(spec, **options)
-    name, _, option_text = spec.partition(":")
-    for item in filter(None, option_text.split(",")):
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"option {item!r} in {spec!r} must be key=value")
-        options[key.strip()] = _value(value.strip())
-    try:
-        return load(name, **options)
-    except TypeError as error:  # wrong generator options: a user error, not a bug
-        raise ValueError(str(error)) from None
+def _fraction(text: str) -> float:
+    """An ``--inclination`` value: a number or a fraction like 1/40."""
+    value = parse_option_value(text)
+    if isinstance(value, str):
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number or a fraction like 1/40")
+    return value
 
 
 def _add_reader_options(parser: argparse.ArgumentParser) -> None:
@@ -69,11 +47,11 @@ def _add_reader_options(parser: argparse.ArgumentParser) -> None:
         help="where the flange (wheel) or gauge face (rail) lies in the file",
     )
     group.add_argument("--lateral-origin", dest="lateral_origin", choices=("auto", "tape-circle", "back-face"))
-    group.add_argument("--inclination", type=_value, help="rail already inclined by this tangent, e.g. 1/40")
+    group.add_argument("--inclination", type=_fraction, help="rail already inclined by this tangent, e.g. 1/40")
 
 
 def _reader_options(args: argparse.Namespace) -> dict[str, Any]:
-    return {key: getattr(args, key, None) for key in _READER_OPTIONS}
+    return {key: getattr(args, key, None) for key in _READER_FLAGS}
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -92,7 +70,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     show.set_defaults(handler=_show)
 
     check = commands.add_parser("check", help="read and curate a file; exit 1 with the reason if it is refused")
-    check.add_argument("files", nargs="+", type=Path)
+    check.add_argument("files", nargs="+", help="profile files, with reader options after a colon if need be")
     _add_reader_options(check)
     check.set_defaults(handler=_check)
 
@@ -105,6 +83,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     plot = commands.add_parser("plot", help="overlay profiles in mm and save a PNG")
     plot.add_argument("profiles", nargs="+", help="file paths or registry NAME[:key=value,...]")
     plot.add_argument("-o", "--output", type=Path, required=True, help="PNG file to write")
+    _add_reader_options(plot)
     plot.set_defaults(handler=_plot)
 
 
@@ -169,7 +148,7 @@ def _header_comparison(profile: Profile, measured: parameters.WheelParameters) -
 
 
 def _show(args: argparse.Namespace) -> int:
-    profile = resolve_profile(args.profile, **_reader_options(args))
+    profile = resolve(args.profile, **_reader_options(args))
     print("\n".join(_summary(profile) + _measures(profile)))
     return 0
 
@@ -178,8 +157,8 @@ def _check(args: argparse.Namespace) -> int:
     failures = 0
     for path in args.files:
         try:
-            profile = load_file(path, **{k: v for k, v in _reader_options(args).items() if v is not None})
-        except ProfileError as error:
+            profile = resolve(path, **_reader_options(args))
+        except (ProfileError, UnknownProfileError) as error:
             failures += 1
             print(f"REFUSED {path}: {error}")
             continue
@@ -190,7 +169,8 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
-    profile = resolve_profile(args.source, **_reader_options(args))
+    check_output(args.output, "OUTPUT")
+    profile = resolve(args.source, **_reader_options(args))
     write_profile(profile, args.output)
     print(f"wrote {args.output} ({profile.kind} {profile.name!r}, {len(profile)} points, mm)")
     return 0
@@ -202,9 +182,10 @@ def _plot(args: argparse.Namespace) -> int:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    check_output(args.output)
     figure, axes = plt.subplots(figsize=(9, 4.8), layout="constrained")
     for spec in args.profiles:
-        profile = resolve_profile(spec)
+        profile = resolve(spec, **_reader_options(args))
         if profile.kind == "wheel":  # surface height of a wheel resting on its tape circle
             axes.plot(profile.s * 1e3, -profile.z * 1e3, label=f"{profile.name} (wheel, -radius increase)")
         else:
@@ -215,8 +196,8 @@ def _plot(args: argparse.Namespace) -> int:
     axes.grid(True, alpha=0.4)
     axes.legend(loc="best", fontsize="small")
     axes.set_title("Profiles in the profile frame (docs/conventions.md)")
-    args.output.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(args.output, dpi=130)
+    with atomic_output(args.output) as temporary:
+        figure.savefig(temporary, dpi=130, format="png")
     plt.close(figure)
     print(f"wrote {args.output}")
     return 0

@@ -1,9 +1,14 @@
 """Curation of profile points: refuse what is not a usable curve, then smooth and resample.
 
+Repairs (:func:`drop_duplicates`, run by the readers before the checks and recorded in the
+profile's ``transforms``): a point that repeats the point before it (closer than
+:data:`DUPLICATE_DISTANCE`) is dropped.
+
 Refusals (each a :class:`~profiles_db.errors.ProfileGeometryError` that names the source,
 the line or point index and the fix): non-finite values, too few points, duplicated
-points, zig-zags (the curve turning back on itself), backward steps (the curve running
-back laterally by more than a threshold), loops and self-intersections.
+points left in (:func:`check_geometry` called without :func:`drop_duplicates`), zig-zags
+(the curve turning back on itself), backward steps (the curve running back laterally by
+more than a threshold), loops and self-intersections.
 
 Smoothing (:func:`smooth`) filters the profile in arc length with a *physical filter
 wavelength*: a sinusoidal ripple of that wavelength keeps half its amplitude, longer
@@ -34,6 +39,7 @@ __all__ = [
     "MAX_ZIGZAG",
     "check_finite",
     "check_geometry",
+    "drop_duplicates",
     "find_kinks",
     "smooth",
     "resample",
@@ -45,7 +51,10 @@ __all__ = [
 
 #: Fewest points a profile may have.
 MIN_POINTS = 5
-#: Consecutive points closer than this are duplicates. [m]
+#: Consecutive points closer than this are duplicates: the same point written twice. 1 nm is
+#: a thousandth of a profilometer's resolution (about 1 um; the measured MiniProf files give
+#: 0.1 um at most) and far above the rounding of the mm -> m conversion (1e-17 m at 0.1 m):
+#: it merges repeats, never two measured points. [m]
 DUPLICATE_DISTANCE = 1e-9
 #: A vertex where the curve turns by more than this is a reversal. [rad]
 MAX_TURN_ANGLE = np.deg2rad(150.0)
@@ -76,13 +85,66 @@ def check_finite(s: np.ndarray, z: np.ndarray, source: str, lines: np.ndarray | 
     if bad.size:
         i = int(bad[0])
         raise ProfileGeometryError(
-            f"{_where(source, i, lines)}: coordinate is not finite ({s[i]!r}, {z[i]!r}); "
+            f"{_where(source, i, lines)}: coordinate is not finite ({s[i]}, {z[i]}); "
             f"{bad.size} such point(s) in all; remove them or fix the export"
         )
     if s.size < MIN_POINTS:
         raise ProfileGeometryError(
             f"{source}: only {s.size} point(s); a profile needs at least {MIN_POINTS} (the file may be truncated)"
         )
+
+
+def drop_duplicates(
+    s: np.ndarray,
+    z: np.ndarray,
+    lines: np.ndarray | None = None,
+    *,
+    tolerance: float = DUPLICATE_DISTANCE,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str | None]:
+    """Drop the points that repeat the point before them.
+
+    Parameters
+    ----------
+    s, z : ndarray of shape (n,)
+        Points in file order. [m]
+    lines : ndarray of shape (n,), optional
+        File line of each point, for the note.
+    tolerance : float
+        A point closer than this to the last point kept is a repeat. [m]
+
+    Returns
+    -------
+    s, z : ndarray of shape (m,)
+        The points kept, the first of each run of repeats. [m]
+    lines : ndarray of shape (m,) or None
+        Their file lines.
+    note : str or None
+        For ``transforms``: how many points were dropped and where (file lines, else point
+        indices); None if none was.
+
+    Notes
+    -----
+    Only repeats are dropped: points that step back, zig-zag or loop stay, for
+    :func:`check_geometry` to refuse.
+    """
+    step = np.hypot(np.diff(s), np.diff(z))
+    if not np.any(step < tolerance):
+        return s, z, lines, None
+    keep = np.ones(s.size, dtype=bool)
+    last = 0
+    for i in range(1, s.size):  # compared with the last point kept: a slow creep is not a repeat
+        if np.hypot(s[i] - s[last], z[i] - z[last]) < tolerance:
+            keep[i] = False
+        else:
+            last = i
+    dropped = np.flatnonzero(~keep)
+    where = [int(lines[i]) for i in dropped] if lines is not None else dropped.tolist()
+    shown = ", ".join(str(w) for w in where[:10]) + (f" and {len(where) - 10} more" if len(where) > 10 else "")
+    note = (
+        f"dropped {dropped.size} repeated point(s) (within {tolerance * 1e9:g} nm of the point before) at "
+        f"{'file line' if lines is not None else 'point'}(s) {shown}"
+    )
+    return s[keep], z[keep], None if lines is None else lines[keep], note
 
 
 def check_geometry(
@@ -125,7 +187,7 @@ def check_geometry(
         i = int(duplicate[0]) + 1
         raise ProfileGeometryError(
             f"{_where(source, i, lines)}: duplicates the point before it "
-            f"({duplicate.size} duplicate(s) in all); remove repeated rows"
+            f"({duplicate.size} duplicate(s) in all); remove repeated rows (profiles_db.curation.drop_duplicates)"
         )
     cross = ds[:-1] * dz[1:] - dz[:-1] * ds[1:]
     dot = ds[:-1] * ds[1:] + dz[:-1] * dz[1:]

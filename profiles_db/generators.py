@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .profile import Profile
+from .profile import Profile, check_inclination
 
 __all__ = [
     "s1002_height",
@@ -540,7 +540,7 @@ def incline(rail: Profile, inclination: float) -> Profile:
         raise ValueError(f"{rail.name!r} is a {rail.kind}; only rails are inclined")
     if rail.inclination is not None:
         raise ValueError(f"{rail.name!r} is already inclined ({rail.inclination:g}); do not incline it twice")
-    angle = np.arctan(inclination)
+    angle = np.arctan(check_inclination(inclination))
     c, s = np.cos(angle), np.sin(angle)
     turned = rail.with_transform(
         c * rail.s - s * rail.z, s * rail.s + c * rail.z, f"inclined 1:{1 / inclination:g} about the origin"

@@ -9,6 +9,7 @@ point (the top of the head on its axis), gauge side at negative ``s``, ``z`` up.
 from __future__ import annotations
 
 import hashlib
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -16,9 +17,31 @@ from typing import Any, Literal
 
 import numpy as np
 
-__all__ = ["Profile", "KINDS"]
+__all__ = ["Profile", "KINDS", "check_inclination", "STEEPEST_INCLINATION"]
 
 KINDS = ("wheel", "rail")
+
+#: The steepest rail inclination taken (its tangent): 1:20 and 1:40 are in use, 1:30 in places. [1]
+STEEPEST_INCLINATION = 0.1
+
+
+def check_inclination(value: float, label: str = "inclination") -> float:
+    """``value`` as a rail inclination's tangent, refused where no rail is inclined that much.
+
+    Raises
+    ------
+    ValueError
+        ``|value| > STEEPEST_INCLINATION`` or not finite (``--inclination 1/4`` for 1/40).
+    """
+    tangent = float(value)
+    if not (math.isfinite(tangent) and abs(tangent) <= STEEPEST_INCLINATION):
+        ratio = f" (1:{1 / tangent:.3g})" if math.isfinite(tangent) and tangent else ""
+        raise ValueError(
+            f"{label}={tangent:g}{ratio} is steeper than any rail's inclination (1:40 = 0.025 and 1:20 = 0.05 are "
+            f"in use, 1:{1 / STEEPEST_INCLINATION:g} at most): give its tangent, e.g. 1/40"
+        )
+    return tangent
+
 
 #: Canonical points are rounded to this many decimals of a metre (0.1 nm) before hashing,
 #: so that the hash does not depend on the last bit of a floating-point conversion.

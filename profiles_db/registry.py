@@ -13,17 +13,33 @@ import inspect
 import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from fractions import Fraction
 from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 from . import generators
-from .errors import ProfileFormatError, UnknownProfileError
+from .errors import ProfileError, ProfileFormatError, UnknownProfileError
 from .io import read_raw, to_profile
 from .profile import Profile
 
-__all__ = ["RegistryEntry", "load", "load_file", "list_profiles", "describe"]
+__all__ = [
+    "RegistryEntry",
+    "load",
+    "load_file",
+    "resolve",
+    "split_spec",
+    "parse_option_value",
+    "list_profiles",
+    "describe",
+    "READER_OPTIONS",
+]
+
+#: The options :func:`load_file` takes (and the flags of the ``wheelrail profiles`` commands).
+READER_OPTIONS = ("name", "kind", "units", "z_direction", "side", "lateral_origin", "inclination", "tape_offset")
+#: File suffixes of the readers: a name with one of them is a path, never a registry name.
+PROFILE_SUFFIXES = (".prr", ".prw", ".whl", ".ban", ".csv", ".txt", ".dat")
 
 
 @dataclass(frozen=True)
@@ -219,3 +235,75 @@ def load_file(path: str | Path, **options: Any) -> Profile:
         A subclass naming the file, the line or point, and the fix.
     """
     return to_profile(read_raw(path), **options)
+
+
+def parse_option_value(text: str) -> Any:
+    """A spec option's value: a number or fraction (``1/40``) as float, else the text."""
+    try:
+        return float(Fraction(text))
+    except ValueError:
+        return text
+    except ZeroDivisionError:
+        raise ValueError(f"{text!r} divides by zero") from None
+
+
+def split_spec(spec: str) -> tuple[str, dict[str, Any]]:
+    """``"NAME_OR_FILE:key=value,..."`` as the name or file and its options.
+
+    Examples
+    --------
+    >>> split_spec("60E1:inclination=1/40")
+    ('60E1', {'inclination': 0.025})
+    >>> split_spec("worn.whl:units=mm,side=positive")
+    ('worn.whl', {'units': 'mm', 'side': 'positive'})
+    """
+    target, sep, option_text = spec.rpartition(":")
+    if not sep or "=" not in option_text:  # no options (or a colon that belongs to the path)
+        return spec, {}
+    options = {}
+    for item in filter(None, (part.strip() for part in option_text.split(","))):
+        key, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"option {item!r} in {spec!r} must be key=value")
+        options[key.strip()] = parse_option_value(value.strip())
+    return target, options
+
+
+def resolve(spec: str, base: str | Path | None = None, **options: Any) -> Profile:
+    """A profile from ``NAME[:key=value,...]`` or ``FILE[:key=value,...]``.
+
+    Parameters
+    ----------
+    spec : str
+        A registry name with generator or reader options after a colon (``60E1:inclination=1/40``),
+        or a profile file with reader options (``worn.ban:inclination=1/40,units=mm``).
+    base : str or Path, optional
+        Folder a relative file path is taken from (a config file's folder); default the
+        working directory.
+    **options
+        Defaults for the options (e.g. from command-line flags); the spec's own win.
+
+    Raises
+    ------
+    ProfileError
+        A missing file, a folder, or a file the reader refuses (naming the option to pass).
+    UnknownProfileError
+        Neither a file nor a registry name.
+    """
+    target, spec_options = split_spec(spec)
+    options = {**{key: value for key, value in options.items() if value is not None}, **spec_options}
+    path = Path(target) if base is None or Path(target).is_absolute() else Path(base) / target
+    if path.is_dir():
+        raise ProfileFormatError(f"{path}: a folder, not a profile file")
+    if path.is_file():
+        unknown = sorted(set(options) - set(READER_OPTIONS))
+        if unknown:
+            raise ValueError(f"{spec!r}: unknown reader option(s) {', '.join(unknown)}; accepted: "
+                             f"{', '.join(READER_OPTIONS)}")  # fmt: skip
+        return load_file(path, **options)
+    if path.suffix.lower() in PROFILE_SUFFIXES or len(Path(target).parts) > 1:  # a path, not a name
+        raise ProfileError(f"{path}: no such file (a profile file, or a registry name: 'wheelrail profiles list')")
+    try:
+        return load(target, **options)
+    except TypeError as error:  # wrong generator options: a user error, not a bug
+        raise ValueError(str(error)) from None

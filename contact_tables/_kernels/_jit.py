@@ -6,15 +6,19 @@ parallel; no ``fastmath`` (its no-NaN assumption would delete ``isnan`` checks).
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import os
+import threading
+import time
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import numba
-from numba.core import caching
+from numba.core import caching, event
 from numba.misc.appdirs import AppDirs
 
-__all__ = ["jit", "parallel_jit", "prange", "thread_count", "drop_stale_compiled_code"]
+__all__ = ["jit", "parallel_jit", "prange", "thread_count", "drop_stale_compiled_code", "compile_notice"]
 
 prange = numba.prange
 
@@ -38,9 +42,10 @@ def drop_stale_compiled_code(cached: list[Path], sources: list[Path]) -> None:
     for path in sorted(file for directory in sources for file in directory.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     places = [_cache_folders(package) for package in cached]
+    used = _place_numba_uses(cached[0])
     for place, folders in enumerate(zip(*places, strict=True)):
-        if place > 0 and not any(folder.is_dir() for folder in folders):
-            continue  # numba has not cached there
+        if place != used and not any(folder.is_dir() for folder in folders):
+            continue  # numba has not cached there, and will not in this process
         _drop_if_stale(list(folders), digest.hexdigest())
 
 
@@ -57,6 +62,20 @@ def _cache_folders(package: Path) -> list[Path]:
     if numba.config.CACHE_DIR:
         folders.append(Path(numba.config.CACHE_DIR) / subfolder)
     return folders
+
+
+def _place_numba_uses(package: Path) -> int:
+    """Which of :func:`_cache_folders` numba caches in now: ``NUMBA_CACHE_DIR``, else ``__pycache__`` if writable.
+
+    The order of numba's cache locators. The place numba will write to is stamped at import
+    even before it holds any code, so that the code numba then writes there is known to be
+    compiled from the sources of this import.
+    """
+    if numba.config.CACHE_DIR:
+        return 2
+    pycache = package / "__pycache__"
+    writable = os.access(pycache, os.W_OK) if pycache.is_dir() else os.access(package, os.W_OK)
+    return 0 if writable else 1
 
 
 def _drop_if_stale(folders: list[Path], digest: str) -> None:
@@ -96,3 +115,40 @@ def parallel_jit(function):
 def thread_count() -> int:
     """Threads numba's ``prange`` runs on now."""
     return numba.get_num_threads()
+
+
+class _CompileWatch(event.Listener):
+    """Times numba's compilations (cache misses: loading cached code is none), in any thread."""
+
+    def __init__(self, on_first: Callable[[], None]):
+        self.on_first, self.lock = on_first, threading.Lock()
+        self.depth, self.since, self.seconds, self.compiled = 0, 0.0, 0.0, False
+
+    def on_start(self, _event) -> None:
+        with self.lock:
+            if self.depth == 0:  # an outermost compilation (the callees' are nested in it)
+                self.since = time.perf_counter()
+                if not self.compiled:
+                    self.compiled = True
+                    self.on_first()
+            self.depth += 1
+
+    def on_end(self, _event) -> None:
+        with self.lock:
+            self.depth -= 1
+            if self.depth == 0:
+                self.seconds += time.perf_counter() - self.since
+
+
+@contextlib.contextmanager
+def compile_notice(estimate: str, write: Callable[[str], None]) -> Iterator[None]:
+    """Say through ``write`` when numba first compiles inside the block (``estimate``: how long), and for how long.
+
+    Nothing is said when every kernel comes from numba's cache.
+    """
+    watch = _CompileWatch(lambda: write(f"compiling the numerical kernels for first use ({estimate}; cached for "
+                                        "later runs) ..."))  # fmt: skip
+    with event.install_listener("numba:compile", watch):
+        yield
+    if watch.compiled:
+        write(f"compiled in {watch.seconds:.0f} s, cached")

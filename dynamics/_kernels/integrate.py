@@ -37,7 +37,7 @@ import numpy as np
 
 from ._jit import jit, jit_borrowing
 from .events import watch_row
-from .models import EVENT_DIVERGED, EVENT_NONE, N_WHEELSET, right_hand_side
+from .models import EVENT_DIVERGED, EVENT_INTERRUPTED, EVENT_NONE, N_WHEELSET, right_hand_side
 
 
 @jit_borrowing
@@ -89,7 +89,7 @@ def _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width):
 @jit
 def run(
     model, x, t0, s0, v0, acceleration, dt, n_steps, substeps, substeps_start, substeps_width, record_every,
-    limits, stop_on, unloading, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
+    limits, stop_on, unloading, stop, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
 ):  # fmt: skip
     """Integrate ``n_steps`` RK4 steps of ``dt`` from state ``x`` (updated in place) at time ``t0``.
 
@@ -102,7 +102,8 @@ def run(
     time, state and contact details go into the next row of the ``out_*`` arrays, and the row
     is watched for wheel unloading and flange climb (:func:`dynamics._kernels.events.watch_row`
     with ``limits``, ``stop_on``, ``unloading`` and ``out_events``); an event that ends the
-    run keeps its row.
+    run keeps its row. ``stop[0]`` set (by another thread) ends the run at the next row with
+    ``EVENT_INTERRUPTED``.
     ``out_counts`` (int, 3) gains the right-hand side's evaluations and the steps taken
     (sub-steps counted; a step taken again counts again).
 
@@ -133,6 +134,8 @@ def run(
                 return rows, code, t
             code = watch_row(rows - 1, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
                              out_events)  # fmt: skip
+            if code == EVENT_NONE and stop[0] != 0:
+                code = EVENT_INTERRUPTED
             if code != EVENT_NONE:
                 return rows, code, t
             if rows == out_time.size:
@@ -386,7 +389,7 @@ def _adaptive_step(method, model, t, x, h, s0, v0, t0, acceleration, scale, pert
 @jit
 def run_adaptive(
     model, x, t0, s0, v0, acceleration, h, method, scale, perturbation, min_step, max_step, record_step, n_records,
-    limits, stop_on, unloading, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
+    limits, stop_on, unloading, stop, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
 ):  # fmt: skip
     """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(t0, x)`` with an adaptive step.
 
@@ -471,6 +474,8 @@ def run_adaptive(
             if code == EVENT_NONE:
                 code = watch_row(row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
                                  out_events)  # fmt: skip
+            if code == EVENT_NONE and stop[0] != 0:
+                code = EVENT_INTERRUPTED
             row += 1
             if code != EVENT_NONE:
                 return row, code, t_record, h
@@ -484,6 +489,8 @@ def run_adaptive(
             row = end_row + 1
             code = watch_row(end_row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
                              out_events)  # fmt: skip
+            if code == EVENT_NONE and stop[0] != 0:
+                code = EVENT_INTERRUPTED
             if code != EVENT_NONE:
                 return row, code, t, h
     return n_records + 1, EVENT_NONE, math.nan, h

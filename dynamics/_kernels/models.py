@@ -103,6 +103,7 @@ EVENT_LEFT_TABLE = 1
 EVENT_DIVERGED = 2
 EVENT_WHEEL_UNLOADING = 3
 EVENT_FLANGE_CLIMB = 4
+EVENT_INTERRUPTED = 5  # the caller asked the run to stop (Ctrl-C)
 
 
 class ModelParameters(NamedTuple):

@@ -12,14 +12,27 @@ from pathlib import Path
 
 from ..errors import ProfileFormatError
 from ..profile import Profile
-from ._atomic import atomic_output
+from ._atomic import OutputPathError, atomic_output, check_output, prepare_output_folder
+from ._memory import InsufficientMemoryError, check_memory
 from ._raw import RawProfile, read_text_lines
 from .frame import to_profile
 from .miniprof import read_miniprof
 from .simpack import read_simpack, write_simpack
 from .text import read_text, write_csv
 
-__all__ = ["read_raw", "to_profile", "write_profile", "atomic_output", "RawProfile", "FORMATS"]
+__all__ = [
+    "read_raw",
+    "to_profile",
+    "write_profile",
+    "atomic_output",
+    "check_output",
+    "prepare_output_folder",
+    "OutputPathError",
+    "check_memory",
+    "InsufficientMemoryError",
+    "RawProfile",
+    "FORMATS",
+]
 
 FORMATS = {
     ".prr": read_simpack,

@@ -54,8 +54,12 @@ class RawProfile:
         return int(self.lines[index])
 
 
-def parse_number_row(text: str, path: Path, line_number: int, min_columns: int = 2) -> list[float]:
+def parse_number_row(
+    text: str, path: Path, line_number: int, min_columns: int = 2, fix: str = "fix or remove the line"
+) -> list[float]:
     """Parse a whitespace-, comma- or semicolon-separated row of numbers.
+
+    ``fix`` ends the message of a non-numeric token (what the format allows there).
 
     Raises
     ------
@@ -69,8 +73,7 @@ def parse_number_row(text: str, path: Path, line_number: int, min_columns: int =
         bad = next(t for t in tokens if not _is_float(t))
         raise ProfileFormatError(
             f"{path}: line {line_number}: {bad!r} is not a number "
-            f"(expected {min_columns} numeric columns, got {text.strip()!r}); "
-            "fix or remove the line"
+            f"(expected at least {min_columns} numeric columns, got {text.strip()!r}); {fix}"
         ) from None
     if len(values) < min_columns:
         raise ProfileFormatError(

@@ -7,7 +7,8 @@ Order of the steps (each recorded in ``Profile.metadata["transforms"]``):
 1. **Units.** As given (``units=``), as the file declares them, or inferred from the
    profile width: 5–500 file units wide means mm, 0.005–0.5 means m; anything else is
    refused, naming the ``units`` option.
-2. **Finite values and point count** (with file line numbers).
+2. **Finite values and point count** (with file line numbers); a point that repeats the
+   point before it is dropped (:func:`profiles_db.curation.drop_duplicates`, recorded).
 3. **Kind.** As given, as the file declares it, or from the shape (a flange makes a wheel;
    a head with two steep flanks makes a rail).
 4. **z direction.** A wheel's flange is its highest point, a rail's head top is its
@@ -36,9 +37,9 @@ from typing import Literal
 
 import numpy as np
 
-from ..curation import check_finite, check_geometry
+from ..curation import check_finite, check_geometry, drop_duplicates
 from ..errors import ProfileOrientationError
-from ..profile import Profile
+from ..profile import Profile, check_inclination
 from ._raw import RawProfile
 
 __all__ = ["to_profile", "find_flange", "find_head_top", "GAUGE_DEPTH", "TAPE_HEIGHT_TOLERANCE"]
@@ -107,6 +108,9 @@ def to_profile(
     factor = _length_factor(raw, units, transforms)
     s = raw.lateral / factor
     z = raw.vertical / factor
+    s, z, lines, dropped = drop_duplicates(s, z, lines)
+    if dropped:
+        transforms.append(dropped)
 
     kind = _kind(raw, kind, s, z, transforms)
     z = _orient_vertical(raw, kind, z_direction, s, z, transforms)
@@ -141,6 +145,13 @@ def to_profile(
     )
 
 
+def _option_hint(key: str, *values: str) -> str:
+    """How to pass a reader option, in the API's, the command line's and a profile spec's words."""
+    flag = "--" + key.replace("_", "-")
+    choices = " or ".join(values)
+    return f"pass {key}={choices} ({flag} {values[0]}, or FILE:{key}={values[0]} where a profile is named)"
+
+
 def _written_in_frame(raw: RawProfile) -> bool:
     return raw.file_format == "text" and str(raw.header.get("frame", "")).startswith("profiles_db")
 
@@ -153,7 +164,8 @@ def _profile_as_written(raw: RawProfile, name: str | None) -> Profile:
         )
     inclination = raw.header.get("inclination")
     s, z = raw.lateral / raw.length_factor, raw.vertical / raw.length_factor
-    check_geometry(s, z, str(raw.path), raw.lines)
+    s, z, lines, dropped = drop_duplicates(s, z, raw.lines)
+    check_geometry(s, z, str(raw.path), lines)
     return Profile(
         name=name or raw.header.get("name") or raw.path.stem,
         kind=raw.kind,
@@ -164,7 +176,10 @@ def _profile_as_written(raw: RawProfile, name: str | None) -> Profile:
             "source": str(raw.path),
             "format": raw.file_format,
             "header": dict(raw.header),
-            "transforms": ["read as written by profiles_db (already in the profile frame)"],
+            "transforms": [
+                "read as written by profiles_db (already in the profile frame)",
+                *([dropped] if dropped else []),
+            ],
         },
     )
 
@@ -183,7 +198,7 @@ def _length_factor(raw: RawProfile, units: str | None, transforms: list[str]) ->
             raise ProfileOrientationError(
                 f"{raw.path}: the file declares {factor:g} length units per metre, which makes "
                 f"the profile {width:g} m wide (a wheel or rail is 5-500 mm wide); "
-                "pass units='mm' or units='m' to override"
+                f"{_option_hint('units', 'mm', 'm')} to override"
             )
         if factor != 1.0:
             transforms.append(f"lengths converted to m (file: {factor:g} units per m)")
@@ -197,7 +212,7 @@ def _length_factor(raw: RawProfile, units: str | None, transforms: list[str]) ->
     else:
         raise ProfileOrientationError(
             f"{raw.path}: cannot tell the length unit: the profile is {extent:g} units wide "
-            "(5-500 means mm, 0.005-0.5 means m); pass units='mm' or units='m'"
+            f"(5-500 means mm, 0.005-0.5 means m); {_option_hint('units', 'mm', 'm')}"
         )
     return factor
 
@@ -282,7 +297,7 @@ def _kind(raw: RawProfile, kind: str | None, s: np.ndarray, z: np.ndarray, trans
             return "rail"
     raise ProfileOrientationError(
         f"{raw.path}: cannot tell whether this is a wheel or a rail profile "
-        "(no flange and no rail head found); pass kind='wheel' or kind='rail'"
+        f"(no flange and no rail head found); {_option_hint('kind', 'wheel', 'rail')}"
     )
 
 
@@ -305,7 +320,7 @@ def _orient_vertical(raw, kind, z_direction, s, z, transforms) -> np.ndarray:
     if raw.z_up is None:
         raise ProfileOrientationError(
             f"{raw.path}: cannot tell which way z points: no {what} stands out and the "
-            "format has no convention; pass z_direction='up' or 'down'"
+            f"format has no convention; {_option_hint('z_direction', 'up', 'down')}"
         )
     transforms.append(f"z direction from the {raw.file_format} convention (no {what} stands out)")
     return z if raw.z_up else -z
@@ -364,8 +379,8 @@ def _rail_gauge_positive(raw, s, z, transforms) -> bool:
         return lone_side == "negative"
     raise ProfileOrientationError(
         f"{raw.path}: only one rail flank is measured and its distance from the top "
-        f"({lone * 1e3:.1f} mm) does not tell gauge from field side; pass side='negative' or "
-        "side='positive' (where the gauge face lies in the file)"
+        f"({lone * 1e3:.1f} mm) does not tell gauge from field side; {_option_hint('side', 'negative', 'positive')}, "
+        "where the gauge face lies in the file"
     )
 
 
@@ -388,8 +403,8 @@ def _wheel_origin(raw, s, z, lateral_origin, tape_offset, transforms):
             raise ProfileOrientationError(
                 f"{raw.path}: cannot tell where the wheel back face is: the innermost point lies "
                 f"{back * 1e3:.1f} mm from the file origin (expected about -70 mm for a file in the "
-                "tape-circle frame or 0 for one measured from the back face); pass "
-                "lateral_origin='tape-circle' or 'back-face'"
+                f"tape-circle frame or 0 for one measured from the back face); "
+                f"{_option_hint('lateral_origin', 'tape-circle', 'back-face')}"
             )
     if lateral_origin == "back-face":
         s = s - tape_offset
@@ -415,7 +430,10 @@ def _height_at(s: np.ndarray, z: np.ndarray, position: float, flange) -> float |
 
 def _inclination(raw: RawProfile, kind: str, inclination: float | None) -> float | None:
     if inclination is not None:
-        return float(inclination)
+        try:
+            return check_inclination(inclination)
+        except ValueError as error:
+            raise ProfileOrientationError(f"{raw.path}: {error}") from None
     comment = str(raw.header.get("comment", ""))
     declared = raw.header.get("inclination") or _first_group(_DECLARED_INCLINATION, comment)
     if declared is not None:
@@ -423,7 +441,7 @@ def _inclination(raw: RawProfile, kind: str, inclination: float | None) -> float
     if _SAYS_INCLINED.search(comment):
         raise ProfileOrientationError(
             f"{raw.path}: the file says the rail is already inclined ({comment!r}) but not by "
-            "how much; pass inclination= (e.g. 1/40) so the assembly does not incline it again"
+            f"how much; {_option_hint('inclination', '1/40', '1/20')} so the assembly does not incline it again"
         )
     return None
 

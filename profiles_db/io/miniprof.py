@@ -9,11 +9,14 @@ Three header styles occur and are all read:
   ``Sd Sh qR  (Sd/Sh/qR)`` on one line;
 * ``Key=Value`` lines (``Sd=``, ``XYPoints=``, ``ColumnDef=X,Y,A,C`` ...), some quoted.
 
-Data rows hold ``X Y [more columns]`` in mm; ``ColumnDef`` says which columns are X and
-Y. A leading ``"`` on a data row (MiniProf's mark for an edited point) is dropped and
-counted. MiniProf measures wheels from the wheel back face (X = 0) with Y = radius
-increase, and rails with Y up; the frame stage checks both against the shape. A ``%``
-ends the numbers of a row (``% dent`` remarks follow some rows) and is kept nowhere.
+Data rows hold ``X Y [more columns]`` in mm (``ColumnDef=X,Y,A,C`` adds angle and
+curvature columns, ``K`` a yield column); ``ColumnDef`` says which columns are X and Y,
+else they are the first two. A leading ``"`` on a data row (MiniProf's mark for an edited
+point) is dropped and counted. After the numbers, a ``"`` opens a remark (``-52.77 -27.86
+1.5735 -0.036 " zig-zag pattern``), kept with its line in the header's ``data_remarks``,
+and a ``%`` opens one kept nowhere (``% dent`` follows some rows). MiniProf measures
+wheels from the wheel back face (X = 0) with Y = radius increase, and rails with Y up; the
+frame stage checks both against the shape.
 """
 
 from __future__ import annotations
@@ -31,14 +34,32 @@ __all__ = ["read_miniprof"]
 _KIND_BY_SUFFIX = {".whl": "wheel", ".ban": "rail"}
 _FLANGE_LABEL = "(Sd/Sh/qR)"
 _NUMERIC_ROW = re.compile(r"^[\s\"]*[-+]?(\d|\.\d)")
+_ROW_FIX = 'fix or remove the line (a remark after the numbers opens with " or %)'
 
 
 def _unquote(line: str) -> str:
     return line.strip().strip('"').strip()
 
 
+def _split_row(line: str) -> tuple[str, bool, str]:
+    """A data row as ``(numbers, marked, remark)``.
+
+    ``marked``: the row opens with ``"`` (an edited point). The numbers end at the next ``"``
+    or ``%``; the text after a ``"`` (closing quote dropped) is the remark, after a ``%``
+    nothing is kept.
+    """
+    text = line.strip()
+    marked = text.startswith('"')
+    if marked:
+        text = text[1:]
+    cut = min((i for i in (text.find('"'), text.find("%")) if i >= 0), default=len(text))
+    rest = text[cut:]
+    remark = rest[1:].strip().strip('"').strip() if rest.startswith('"') else ""
+    return text[:cut].strip(), marked, remark
+
+
 def _is_numeric_row(line: str) -> bool:
-    text = _unquote(line)
+    text = _split_row(line)[0]
     if not text or not _NUMERIC_ROW.match(line):
         return False
     tokens = text.replace(",", " ").replace(";", " ").split()
@@ -61,7 +82,8 @@ def read_miniprof(path: str | Path) -> RawProfile:
     -------
     RawProfile
         X and Y columns in mm, header fields verbatim (``Sd``, ``Sh``, ``qR`` as floats
-        in mm where the file gives them).
+        in mm where the file gives them), and the rows' ``"`` remarks as ``data_remarks``
+        (``"line N: text"`` each).
 
     Raises
     ------
@@ -83,16 +105,17 @@ def read_miniprof(path: str | Path) -> RawProfile:
         _read_header_line(line, number, header)
 
     x_column, y_column = _xy_columns(header, path)
-    rows, lines, marked = [], [], 0
+    rows, lines, marked, remarks = [], [], 0, []
     for number, line in enumerate(text_lines[first_data:], start=first_data + 1):
-        text = _unquote(line.split("%", 1)[0])
+        text, is_marked, remark = _split_row(line)
         if not text:
             continue
-        if line.lstrip().startswith('"'):
-            marked += 1
-        values = parse_number_row(text, path, number, min_columns=max(x_column, y_column) + 1)
+        marked += is_marked
+        values = parse_number_row(text, path, number, min_columns=max(x_column, y_column) + 1, fix=_ROW_FIX)
         rows.append((values[x_column], values[y_column]))
         lines.append(number)
+        if remark:
+            remarks.append(f"line {number}: {remark}")
     if not rows:
         raise ProfileFormatError(f"{path}: no data rows after the MiniProf header")
     points = np.array(rows, dtype=np.float64)
@@ -101,6 +124,11 @@ def read_miniprof(path: str | Path) -> RawProfile:
         header["note.XYPoints"] = f"header says {declared} points, file holds {len(rows)}"
     if marked:
         header["note.marked_rows"] = f'{marked} data rows opened with a " mark'
+    if remarks:
+        header["data_remarks"] = remarks
+        header["note.data_remarks"] = (
+            f'{len(remarks)} data rows end in a " remark, kept in data_remarks, not read as numbers'
+        )
     return RawProfile(
         path=path,
         file_format="miniprof",

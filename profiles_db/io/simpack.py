@@ -8,6 +8,10 @@ comments the whole line; ``header.begin/end`` holds ``type`` (0 rail, 1 wheel);
 min < max), ``mirror.y``/``mirror.z`` (5), ``inversion`` (6), ``units.len.f`` (7, file
 length units per metre). SIMPACK's profile frame has z pointing down for a rail (depth
 below the top) and, for a wheel, z = radius increase.
+
+Every ``X.begin`` must be closed by its ``X.end``, innermost first: a file that ends with a
+block still open (a download or copy cut short) is refused as truncated, not read as a
+shorter profile.
 """
 
 from __future__ import annotations
@@ -58,26 +62,38 @@ def read_simpack(path: str | Path) -> RawProfile:
     Raises
     ------
     ProfileFormatError
-        No ``point.begin`` block, a non-numeric point row, or an unknown profile ``type``.
+        No ``point.begin`` block, a non-numeric point row, an unknown profile ``type``, an
+        ``X.end`` that closes no open ``X.begin``, or a file that ends inside a block
+        (truncated).
     """
     path = Path(path)
     header: dict[str, str | float] = {}
     rows: list[list[float]] = []
     lines: list[int] = []
-    section = None
-    for number, line in enumerate(read_text_lines(path), start=1):
+    text_lines = read_text_lines(path)
+    blocks: list[tuple[str, int]] = []  # the open blocks, innermost last: (name, line of X.begin)
+    last_line = max((n for n, line in enumerate(text_lines, start=1) if _strip_comment(line)), default=0)
+    cut_row = None  # the last line, a point row cut short by the truncation
+    for number, line in enumerate(text_lines, start=1):
         text = _strip_comment(line)
         if not text:
             continue
         lowered = text.lower()
+        section = blocks[-1][0] if blocks else None
         if lowered.endswith(".begin") and " " not in lowered:
-            section = lowered[: -len(".begin")]
+            blocks.append((lowered[: -len(".begin")], number))
             continue
         if lowered.endswith(".end") and " " not in lowered:
-            section = None if section != "point" else "spline"
+            _close_block(blocks, lowered[: -len(".end")], number, path)
             continue
         if section == "point":
-            rows.append(parse_number_row(text, path, number))
+            try:
+                rows.append(parse_number_row(text, path, number))
+            except ProfileFormatError:
+                if number < last_line:
+                    raise
+                cut_row = number  # reported below, with the block the file ends in
+                continue
             lines.append(number)
         elif "=" in text:
             key, value = text.split("=", 1)
@@ -85,6 +101,14 @@ def read_simpack(path: str | Path) -> RawProfile:
             header[prefix + key.strip()] = _parse_value(value)
         elif section is not None:
             raise ProfileFormatError(f"{path}: line {number}: unexpected text {text!r} in the {section} block")
+    if blocks:
+        missing = " and ".join(f"'{name}.end'" for name, _ in reversed(blocks))
+        name, opened = blocks[-1]
+        cut = "" if cut_row is None else f", its last row (line {cut_row}) cut short"
+        raise ProfileFormatError(
+            f"{path}: the file ends (line {len(text_lines)}) before {missing}: the '{name}.begin' block of "
+            f"line {opened} is never closed{cut}, so the file looks truncated; download or copy it again"
+        )
     if not rows:
         raise ProfileFormatError(
             f"{path}: no points found (a SIMPACK profile needs a 'point.begin' ... 'point.end' block of 'y z' rows)"
@@ -104,6 +128,17 @@ def read_simpack(path: str | Path) -> RawProfile:
     )
     _apply_processing(raw)
     return raw
+
+
+def _close_block(blocks: list[tuple[str, int]], name: str, number: int, path: Path) -> None:
+    """Close the innermost open block, which must be ``name``."""
+    if not blocks or blocks[-1][0] != name:
+        inside = f"the open '{blocks[-1][0]}.begin' block of line {blocks[-1][1]}" if blocks else "no open block"
+        raise ProfileFormatError(
+            f"{path}: line {number}: '{name}.end' does not close {inside}; "
+            "every 'X.begin' needs its 'X.end', innermost first"
+        )
+    blocks.pop()
 
 
 def _number(header: dict, key: str, path: Path, default: float | None) -> float | None:

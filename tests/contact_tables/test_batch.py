@@ -16,6 +16,7 @@ import pytest
 import xarray as xr
 
 import contact_tables as ct
+import profiles_db
 from contact_tables.batch import build_many, read_pairs
 from contact_tables.errors import AssemblyError
 from dynamics.cli import main
@@ -78,9 +79,8 @@ def test_a_batch_table_is_the_serial_table(dask_client, tmp_path, profile_dir):
     rows = [ct.batch.BatchRow("car7216", {"wheel": str(profile_dir / "Car7216_0001r.whl"), "rail": "60E1"},
                               {"flange_back": 1.358})]  # fmt: skip
     build_many(rows, tmp_path, client=dask_client, spec=SPEC, progress=False, **GRID)
-    from profiles_db.cli import resolve_profile
 
-    assembly = ct.Assembly(wheel=resolve_profile(str(profile_dir / "Car7216_0001r.whl")), rail="60E1",
+    assembly = ct.Assembly(wheel=profiles_db.resolve(str(profile_dir / "Car7216_0001r.whl")), rail="60E1",
                            flange_back=1.358)  # fmt: skip
     serial = ct.build_table(assembly, spec=SPEC, progress=False, **GRID)
     _tables_equal(ct.open_table(tmp_path / "car7216.nc"), serial)
@@ -123,6 +123,18 @@ def test_pairs_csv_errors_name_the_line_and_the_column(tmp_path):
     bad.write_text("id,wheel,rail\na,S1002,60E1\na,S1002,54E1\n")
     with pytest.raises(AssemblyError, match="duplicate id 'a'"):
         read_pairs(bad)
+
+
+def test_pairs_csv_profiles_take_reader_options_beside_the_csv(tmp_path, profile_dir):
+    # reference/rail-profiles.md 2.2: the Manchester benchmark's UIC60 file is already inclined 1:40
+    (tmp_path / "rails").mkdir()
+    (tmp_path / "rails" / "uic60.prr").write_bytes((profile_dir / "MBench_UIC60_v3.prr").read_bytes())
+    pairs = tmp_path / "pairs.csv"
+    pairs.write_text("id,wheel,rail,inclination\nmbench,S1002,rails/uic60.prr:inclination=1/40,1/40\n")
+    (row,) = read_pairs(pairs)
+    assert row.overrides == {"inclination": 0.025}
+    rail = profiles_db.resolve(row.profiles["rail"])
+    assert rail.inclination == 0.025 and rail.metadata["source"] == str(tmp_path / "rails" / "uic60.prr")
 
 
 def test_batch_command_line(tmp_path, capsys):

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+import os
+
+import numpy as np
 import pytest
+import xarray as xr
 
 import contact_tables as ct
+import profiles_db
 from dynamics.cli import main
 
 
@@ -92,3 +97,84 @@ def test_errors_are_one_line_messages(argv, message, capsys, tmp_path, monkeypat
     assert main(argv) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.nc").exists()
+
+
+_HUGE = ["--y", "-12:12:0.0001", "--psi", "-30:30:0.01"]  # 240001 x 6001 poses: hours of work if it started
+
+
+@pytest.mark.parametrize(
+    ("output", "message"),
+    [("missing/t.nc", "--output missing/t.nc: the folder missing does not exist; create it first"),
+     (".", "--output . is a folder; give a file name in it")],
+)  # fmt: skip
+def test_build_checks_its_output_before_any_work(output, message, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["build", "--wheel", "S1002", "--rail", "60E1", *_HUGE, "--no-progress", "-o", output]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_build_refuses_a_read_only_folder_before_any_work(capsys, tmp_path):
+    folder = tmp_path / "read-only"
+    folder.mkdir(mode=0o500)
+    assert main(["build", "--wheel", "S1002", "--rail", "60E1", *_HUGE, "-o", str(folder / "t.nc")]) == 2
+    assert f"cannot write in {folder} (Permission denied)" in capsys.readouterr().err
+
+
+def test_a_grid_the_memory_cannot_hold_is_refused_before_the_scan(capsys, tmp_path, monkeypatch):
+    # 240001 x 6001 poses x 3 slots x 1500 B = 6.5 TB against the 16 GiB said to be available
+    monkeypatch.setattr("profiles_db.io._memory.available_memory", lambda: 16 * 2**30)
+    assert main(["build", "--wheel", "S1002", "--rail", "60E1", *_HUGE, "-o", str(tmp_path / "t.nc")]) == 2
+    err = capsys.readouterr().err
+    needed = 240001 * 6001 * 3 * ct.build.PEAK_BYTES_PER_SLOT / 2**30  # the build's measured peak per slot
+    assert f"a table of 240001 x 6001 poses needs about {needed:.1f} GiB of memory and 16.0 GiB is available" in err
+    assert "use a coarser or narrower grid" in err and not list(tmp_path.iterdir())
+
+
+def test_grids_and_inclinations_out_of_any_wheelset_s_reach_are_refused(capsys, tmp_path):
+    assembly = ct.Assembly(wheel="S1002", rail="60E1")
+    with pytest.raises(ct.GridError, match=r"y grid reaches 12 m, beyond any wheelset's 0.1 m: the grid is in m \(SI"):
+        ct.build_table(assembly, y=np.linspace(-12.0, 12.0, 49), psi=[0.0], progress=False)  # millimetres
+    with pytest.raises(ct.GridError, match=r"psi grid reaches 0.5 rad, beyond any wheelset's 0.2 rad"):
+        ct.build_table(assembly, psi=np.linspace(-0.5, 0.5, 11), progress=False)  # --psi -500:500:100 (mrad)
+    # 1/4 for 1/40: reference/rail-profiles.md lists the inclinations in use, 1:20 and 1:40
+    assert main(["build", "--wheel", "S1002", "--rail", "60E1", "--inclination", "1/4", "-o",
+                 str(tmp_path / "t.nc")]) == 2  # fmt: skip
+    assert "inclination=0.25 (1:4) is steeper than any rail's inclination" in capsys.readouterr().err
+    with pytest.raises(ValueError, match=r"inclination=0.25 \(1:4\) is steeper"):
+        profiles_db.load("60E1", inclination=0.25)
+
+
+def test_build_prints_the_table_s_warnings(capsys, tmp_path):
+    # The measured wheel of car 7216 (../shared/profiles) has more gap minima than one slot
+    # holds: the build says so, as inspect does.
+    path = tmp_path / "one.nc"
+    assert main(["build", "--wheel", "measured-wheel-car7216", "--rail", "60E1", "--inclination", "1/40",
+                 "--psi", "0:0:1", "--candidates", "1", "--no-progress", "-o", str(path)]) == 0  # fmt: skip
+    built = capsys.readouterr().out
+    assert "warning     overflow: " in built
+    assert main(["inspect", str(path)]) == 0
+    inspected = capsys.readouterr().out
+    assert [line for line in built.splitlines() if line.startswith("warning")] == [
+        line for line in inspected.splitlines() if line.startswith("warning")
+    ]
+
+
+def test_inspect_fails_on_a_table_with_holes(table_path, capsys, tmp_path):
+    table = ct.open_table(table_path)
+    table["rolling_radius"][5, 1] = np.nan  # a touching contact without its radius
+    table.attrs["history"] += "; a hole punched by the test"
+    path = tmp_path / "holed.nc"
+    table.to_netcdf(path)
+    assert main(["inspect", str(path)]) == 1
+    assert "warning     holes: " in capsys.readouterr().out
+
+
+def test_a_netcdf_that_is_not_a_table_is_named_as_such(capsys, tmp_path):
+    path = tmp_path / "data.nc"
+    xr.Dataset({"x": ("t", np.arange(3.0))}).to_netcdf(path)
+    assert main(["inspect", str(path)]) == 2
+    assert f"{path}: not a contact table (no schema_version attribute); build one with" in capsys.readouterr().err
+    assert main(["inspect", str(tmp_path)]) == 2
+    assert f"{tmp_path}: a folder, not a contact table file" in capsys.readouterr().err

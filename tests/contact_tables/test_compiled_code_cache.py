@@ -13,7 +13,7 @@ import sys
 
 import numba
 
-from contact_tables._kernels._jit import SOURCES_STAMP, drop_stale_compiled_code
+from contact_tables._kernels._jit import SOURCES_STAMP, compile_notice, drop_stale_compiled_code
 
 
 def _package(root, name, source):
@@ -82,3 +82,43 @@ def test_caches_under_numba_cache_dir_are_checked_too(tmp_path, monkeypatch):
     (callee / "kernels.py").write_text("def callee(): return 2\n")
     drop_stale_compiled_code([package], [package, callee])
     assert sorted(path.suffix for path in cache.rglob("*.nb[ic]")) == []
+
+
+def test_an_empty_numba_cache_dir_is_stamped_so_its_new_caches_last(tmp_path, monkeypatch):
+    # The first import under a new NUMBA_CACHE_DIR finds no folder; numba then caches there.
+    # The next import must keep that code (it was compiled from the same sources).
+    package = _package(
+        tmp_path, "package", "import numba\n\n@numba.njit(cache=True)\ndef one():\n    return 1\n\none()\n"
+    )
+    (package / "__init__.py").write_text("")
+    cache = tmp_path / "new-numba-cache"
+    monkeypatch.setattr(numba.config, "CACHE_DIR", str(cache))
+    drop_stale_compiled_code([package], [package])  # the import, before any kernel exists
+    assert _compile_with_numba(tmp_path, cache) == [".nbc", ".nbi"]
+    drop_stale_compiled_code([package], [package])  # the next import: same sources
+    assert sorted(path.suffix for path in cache.rglob("*.nb[ic]")) == [".nbc", ".nbi"]
+
+
+def test_the_compile_notice_speaks_only_when_numba_compiles():
+    """A fresh kernel compiles inside the block: one notice with the estimate, then the time.
+
+    The same kernel called again is already compiled (as a kernel loaded from numba's cache
+    is): nothing is said.
+    """
+
+    @numba.njit
+    def twice(x):
+        return 2.0 * x
+
+    heard = []
+    with compile_notice("a moment", heard.append):
+        assert twice(1.5) == 3.0
+        assert twice(2.5) == 5.0  # same signature: no second compilation, no second notice
+    assert len(heard) == 2, heard
+    assert heard[0].startswith("compiling the numerical kernels for first use (a moment;")
+    assert heard[1].startswith("compiled in ") and heard[1].endswith(" s, cached")
+
+    heard.clear()
+    with compile_notice("a moment", heard.append):
+        assert twice(4.0) == 8.0
+    assert heard == []

@@ -106,3 +106,118 @@ def test_both_wheels_jumping_at_one_y_are_one_event():
         stepped = ct.delta_r_function(_cone_column(y_jump, 1e-4))
         either_side = stepped(np.array([y_jump - 0.5e-6, y_jump + 0.5e-6]))  # the jump records' values
         np.testing.assert_allclose(either_side, 2 * 0.05 * y_jump, rtol=0, atol=1e-15)
+
+
+def _restoring_then_not(g: float, a: float, b: float) -> DeltaR:
+    """delta_r = 2 g y for |y| < a and 2 g (y - b sign(y)) beyond: with b > a it jumps down at +-a
+    to 2 g (a - b) < 0 and does not restore again until |y| = b. Nodes 1 um apart, the jumps as
+    two nodes 1 um apart (as delta_r_function makes them)."""
+    inner = np.linspace(-a + 0.5e-6, a - 0.5e-6, 4000)
+    outer = np.linspace(a + 0.5e-6, 0.012, 10000)
+    y = np.concatenate([-outer[::-1], inner, outer])
+    delta_r = np.where(np.abs(y) < a, 2 * g * y, 2 * g * (y - b * np.sign(y)))
+    return DeltaR(y, delta_r)
+
+
+def test_delta_r_that_stops_restoring_leaves_amplitudes_without_a_motion():
+    # conicity-method.md, method A: a motion of energy C turns at y1 < y0 < y2 with S(y1) = S(y2) = C
+    # and C > S between them. Here (e r0 = 1) S = g y^2 for |y| < a and g a^2 + g ((|y| - b)^2 -
+    # (a - b)^2) beyond: it peaks at |y| = a, falls until |y| = b and regains g a^2 at |y| = 2 b - a.
+    # So no motion turns in a < |y| < 2 b - a: the amplitudes a .. 2 b - a (2 to 4 mm) have no
+    # wavelength and no conicity. Below a the motion is the cone's (Klingel: tan(gamma_e) = g); above
+    # 2 b - a it is two harmonic arcs: from the turning point A, y - b = (A - b) cos(w t) (w^2 = 2 g)
+    # reaches a after t1 = acos((a - b) / (A - b)) / w at speed v = w sqrt((A - b)^2 - (a - b)^2),
+    # then y = A' sin(w t) with A'^2 = a^2 + v^2 / w^2 reaches 0 after t2 = asin(a / A') / w; a
+    # quarter period is t1 + t2 and tan(gamma_e) = 2 pi^2 / period^2.
+    g, a, b = 0.05, 2e-3, 3e-3
+    dr = _restoring_then_not(g, a, b)
+    w = np.sqrt(2 * g)
+    amplitude = 5e-3
+    t1 = np.arccos((a - b) / (amplitude - b)) / w
+    t2 = np.arcsin(a / np.sqrt(a**2 + (amplitude - b) ** 2 - (a - b) ** 2)) / w
+    beyond = 2 * np.pi**2 / (4 * (t1 + t2)) ** 2
+
+    result = ct.conicity_result(dr, [1.5e-3, 2.2e-3, 3e-3, 3.8e-3, amplitude])
+    assert result.status.tolist() == [0, 3, 3, 3, 0]
+    np.testing.assert_allclose(result.conicity[[0, 4]], [g, beyond], rtol=1e-6)
+    assert np.isnan(result.conicity[1:4]).all()
+    assert np.isnan(ct.equivalent_conicity(dr, 3e-3))
+    reason = result.reason[2]
+    assert reason.startswith("no oscillation of this amplitude (EN 15302 method A)")
+    # The band where delta_r does not restore is a .. b on each side; the gap is a .. 2 b - a.
+    assert "y = -3.000..-2.000 mm (delta_r >= 0) and y = 2.000..3.000 mm (delta_r <= 0)" in reason
+    assert "amplitudes 2.000 to 4.000 mm have no kinematic wavelength" in reason
+    assert result.reason[0] == result.reason[4] == ""
+    (gap,) = dr.gaps
+    assert (gap.low, gap.high) == (pytest.approx(a, abs=1e-6), pytest.approx(2 * b - a, abs=1e-6))
+
+
+def test_nan_reasons_are_one_line_each_and_summarised_per_run():
+    dr = _restoring_then_not(0.05, 2e-3, 3e-3)
+    result = ct.conicity_result(dr, np.array([1e-3, 2.2e-3, 3e-3, 20e-3, -1e-3]))
+    assert result.status.tolist() == [0, 3, 3, 2, 1]
+    assert result.reason[3] == (
+        "amplitude 20.000 mm is beyond what the table supports (12.000 mm: the motion must stay inside "
+        "y = -12.000..12.000 mm); widen the y grid"
+    )
+    assert result.reason[4] == "amplitude -1 mm is not positive; give amplitudes > 0"
+    summary = result.nan_summary()
+    assert summary.startswith("NaN at 2.2 to 3 mm: no oscillation of this amplitude")
+    assert "; NaN at 20 mm: amplitude 20.000 mm is beyond" in summary
+    assert summary.endswith("; NaN at -1 mm: amplitude -1 mm is not positive; give amplitudes > 0")
+    for text in (*result.reason, summary):
+        assert "\n" not in text and "np." not in text and "float64" not in text
+    b = ct.conicity_result(dr, [20e-3], method="B")
+    assert b.reason == (
+        "y0 +- amplitude = -20.000..20.000 mm leaves the table's y = -12.000..12.000 mm; widen the y grid",
+    )
+    with pytest.raises(ValueError, match=r"^method='D'; use one of A, B, C$"):
+        ct.conicity_result(dr, 3e-3, method=np.str_("D"))
+
+
+@pytest.fixture(scope="module")
+def worn_rail_288_column():
+    """S1002 on the worn rail after 288 wear iterations (bundled, wear-simulation-rail-288), psi = 0.
+
+    The assembly's defaults, as ``wheelrail conicity --wheel S1002 --rail wear-simulation-rail-288``.
+    """
+    return ct.build_table(
+        ct.Assembly(wheel="S1002", rail="wear-simulation-rail-288"), ct.DEFAULT_Y, np.array([0.0]), progress=False
+    )
+
+
+def test_worn_rail_288_has_no_conicity_where_delta_r_stops_restoring(worn_rail_288_column):
+    # Method A (conicity-method.md): the same wheel on the same rail both sides makes delta_r odd
+    # (y0 = 0, S even), so a motion of amplitude A turns at +-A, and exists only if S(A) > S(y)
+    # for every 0 < y < A. The table's own delta_r, integrated by the trapezoid rule over its
+    # 0.1 mm nodes, says where that fails: 3 and 4 mm (delta_r < 0 from 2.8 to 3.6 mm, where the
+    # contact has jumped inwards), not 2 or 5 mm.
+    column = worn_rail_288_column.sel(psi=0.0)
+    y, delta_r = column["y"].values, column["delta_r"].values
+    assert np.allclose(delta_r, -delta_r[::-1], rtol=0, atol=1e-12)  # odd: y0 = 0
+    right = y >= -1e-12
+    s = np.concatenate([[0.0], np.cumsum(0.5 * (delta_r[right][1:] + delta_r[right][:-1]) * np.diff(y[right]))])
+
+    def has_motion(amplitude):
+        inside = y[right] < amplitude - 1e-12
+        return bool(np.interp(amplitude, y[right], s) > s[inside].max())
+
+    assert [has_motion(a) for a in (2e-3, 3e-3, 4e-3, 5e-3)] == [True, False, False, True]
+    result = ct.conicity_result(worn_rail_288_column, [2e-3, 3e-3, 4e-3, 5e-3])
+    assert result.status.tolist() == [0, 3, 3, 0]
+    assert np.isnan(result.conicity[1:3]).all() and (result.conicity[[0, 3]] > 0).all()
+    assert "delta_r <= 0" in result.reason[1] and "np." not in result.reason[1]
+    # The table built with the default amplitudes carries the reason where it stores NaN.
+    stored = worn_rail_288_column["equivalent_conicity"]
+    assert np.isnan(stored.sel(amplitude=[3e-3, 4e-3], method="nearest").values).all()
+    assert "mm: no oscillation of this amplitude (EN 15302 method A)" in stored.attrs["comment"]
+
+
+def test_the_conicity_command_prints_why_an_amplitude_has_none(worn_rail_288_column, capsys):
+    from dynamics.cli import main
+
+    assert main(["conicity", "--wheel", "S1002", "--rail", "wear-simulation-rail-288", "--amplitude", "2", "3"]) == 0
+    lines = capsys.readouterr().out.strip().splitlines()
+    reason = ct.conicity_result(worn_rail_288_column, [3e-3]).reason[0]  # the same column, built the same way
+    assert lines[0].startswith("amplitude  2.00 mm   tan(gamma_e) = 0.") and not lines[0].endswith(")")
+    assert lines[1] == f"amplitude  3.00 mm   tan(gamma_e) = nan   ({reason})" and "delta_r <= 0" in reason

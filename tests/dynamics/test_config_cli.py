@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import _thread
 import os
 import re
 import sys
 import textwrap
+import threading
 
 import numpy as np
 import pytest
@@ -126,6 +128,17 @@ def test_a_malformed_config_names_the_key_and_the_accepted_values(config, tmp_pa
     assert main(["simulate", str(config), "-o", str(tmp_path / "x.nc"), "--no-progress"]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_a_profile_file_in_the_config_takes_reader_options(config, profile_dir):
+    # reference/rail-profiles.md 2.2: the Manchester benchmark's UIC60 file is already inclined 1:40
+    (config.parent / "uic60.prr").write_bytes((profile_dir / "MBench_UIC60_v3.prr").read_bytes())
+    text = CONFIG.replace(
+        'rail = "60E1"\ninclination = 0.025', 'rail = "uic60.prr:inclination=1/40"\ninclination = "as-given"'
+    )
+    config.write_text(text)
+    table = load_config(config, progress=False).vehicle.table
+    assert "uic60" in table.attrs["rail_profile_left"]
 
 
 def test_a_missing_table_file_is_named(tmp_path):
@@ -265,3 +278,42 @@ def test_only_a_broken_standard_output_counts_as_a_stopped_reader(monkeypatch):
         assert not _stdout_reader_gone()
         reader.close()
         assert _stdout_reader_gone()
+
+
+def test_simulate_checks_its_outputs_before_building_the_table(config, tmp_path, capsys):
+    assert main(["simulate", str(config), "-o", str(tmp_path / "missing" / "run.nc"), "--no-progress"]) == 2
+    assert f"--output {tmp_path / 'missing' / 'run.nc'}: the folder {tmp_path / 'missing'} does not exist" in (
+        capsys.readouterr().err
+    )
+    assert main(["simulate", str(config), "-o", str(tmp_path / "run.nc"), "--plot", str(tmp_path / "no" / "p.png"),
+                 "--no-progress"]) == 2  # fmt: skip
+    assert "--plot" in capsys.readouterr().err
+    assert not (tmp_path / "cache").exists()  # no table was built, nothing was simulated
+
+
+def _interrupt_after(seconds: float) -> threading.Timer:
+    """Ctrl-C in the main thread after ``seconds`` (as the terminal would send it)."""
+    timer = threading.Timer(seconds, _thread.interrupt_main)
+    timer.start()
+    return timer
+
+
+def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys):
+    # A long fixed-step run interrupted after 1 s of wall time: the result up to then is kept
+    # and written, the command says so and exits 130 (128 + SIGINT).
+    config.write_text(CONFIG.replace("duration = 2.0", 'duration = 0.1\nintegrator = "rk4"'))
+    assert main(["simulate", str(config), "-o", str(tmp_path / "warm.nc"), "--no-progress"]) == 0  # table, kernels
+    config.write_text(CONFIG.replace("duration = 2.0", 'duration = 400.0\nintegrator = "rk4"'))
+    _interrupt_after(1.5)
+    assert main(["simulate", str(config), "-o", str(tmp_path / "run.nc"), "--no-progress"]) == 130
+    out = capsys.readouterr().out
+    result = xr.open_dataset(tmp_path / "run.nc")
+    end = result.attrs["event_time"]
+    assert result.attrs["event"] == "interrupted" and 0.0 < end < 400.0
+    assert float(result["time"][-1]) == pytest.approx(end, abs=1e-12)
+    assert "ended by interrupted" in out and f"interrupted: at t = {end:.3f} s: stopped by Ctrl-C" in out
+    # the rows are those of a run that was not interrupted (fixed steps: the same steps)
+    config.write_text(CONFIG.replace("duration = 2.0", f'duration = {end}\nintegrator = "rk4"'))
+    assert main(["simulate", str(config), "-o", str(tmp_path / "whole.nc"), "--no-progress"]) == 0
+    whole = xr.open_dataset(tmp_path / "whole.nc")
+    np.testing.assert_array_equal(result["lateral_displacement"].values, whole["lateral_displacement"].values)

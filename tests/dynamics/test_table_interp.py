@@ -207,6 +207,20 @@ def test_out_of_range_and_nan_raise_with_the_range(table):
         table.lookup(float("nan"), 0.0)
 
 
+def test_batch_queries_in_millimetres_are_refused(table):
+    reach = table.y[-1]
+    ys_mm = np.linspace(-5.0, 5.0, 11)  # meant as mm
+    with pytest.raises(
+        ValueError, match=rf"y queries reach 5 m, {5.0 / reach:.0f} times the table's \+-{reach:g} m: give y in m"
+    ):
+        table.touching_many(ys_mm, np.zeros(ys_mm.size))
+    with pytest.raises(ValueError, match=r"give psi in rad \(SI\), not mrad"):
+        table.touching_many(np.zeros(3), np.full(3, 5.0))  # 5 mrad as 5
+    # just beyond the table is out of range as before: NaN and the status, no error
+    beyond = table.touching_many(np.array([reach * 1.5]), np.zeros(1))
+    assert np.isnan(beyond["rolling_radius"]).all() and beyond["status"][0] != 0
+
+
 def test_open_validates_the_file(tmp_path, dataset):
     path = ct.write_table(dataset, tmp_path / "t.nc")
     assert dynamics.ContactTable.open(path).fields.shape == (Y.size, PSI.size, 2, 3, len(FIELDS))

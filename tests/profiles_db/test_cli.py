@@ -38,8 +38,29 @@ def test_check_reports_ok_and_refusals(tmp_path, profile_dir, capsys):
 
 def test_check_passes_reader_options(profile_dir, capsys):
     assert main(["profiles", "check", "--inclination", "1/40", str(profile_dir / "MBench_UIC60_v3.prr")]) == 0
+    assert main(["profiles", "check", str(profile_dir / "MBench_UIC60_v3.prr") + ":inclination=1/40"]) == 0
+    capsys.readouterr()
     assert main(["profiles", "check", str(profile_dir / "MBench_UIC60_v3.prr")]) == 1
-    assert "pass inclination=" in capsys.readouterr().out
+    refusal = capsys.readouterr().out
+    # the refusal names the option in every form a user can give it
+    assert "pass inclination=1/40 or 1/20 (--inclination 1/40, or FILE:inclination=1/40 where a profile" in refusal
+
+
+def test_reader_options_reach_every_command_that_names_a_profile(profile_dir, tmp_path, capsys):
+    # reference/rail-profiles.md 2.2: the Manchester benchmark's UIC60 file is already inclined 1:40
+    rail = str(profile_dir / "MBench_UIC60_v3.prr") + ":inclination=1/40"
+    assert main(["profiles", "show", rail]) == 0
+    assert "already inclined, tan = 0.025" in capsys.readouterr().out
+    assert main(["profiles", "plot", "S1002", rail, "-o", str(tmp_path / "p.png")]) == 0
+    assert main(["profiles", "plot", "--inclination", "1/40", str(profile_dir / "MBench_UIC60_v3.prr"), "-o",
+                 str(tmp_path / "q.png")]) == 0  # fmt: skip
+    assert main(["build", "--wheel", "S1002", "--rail", rail, "--inclination", "as-given", "--y", "-2:2:1",
+                 "--psi", "0:0:1", "--no-progress", "-o", str(tmp_path / "t.nc")]) == 0  # fmt: skip
+    # and a missing path or a folder is said to be one, not an unknown registry name
+    assert main(["profiles", "show", str(tmp_path / "missing.prr")]) == 2
+    assert f"{tmp_path / 'missing.prr'}: no such file" in capsys.readouterr().err
+    assert main(["profiles", "show", str(tmp_path)]) == 2
+    assert f"{tmp_path}: a folder, not a profile file" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".prw"])

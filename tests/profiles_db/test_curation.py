@@ -6,7 +6,15 @@ import numpy as np
 import pytest
 
 from profiles_db import ProfileGeometryError, load, load_file
-from profiles_db.curation import check_geometry, curvature, find_kinks, resample, smooth, smooth_curve
+from profiles_db.curation import (
+    check_geometry,
+    curvature,
+    drop_duplicates,
+    find_kinks,
+    resample,
+    smooth,
+    smooth_curve,
+)
 from profiles_db.profile import Profile
 
 
@@ -34,11 +42,54 @@ def test_too_few_points_are_refused(tmp_path):
         load_file(_write(tmp_path, ["-30,-10", "0,0", "30,-10"]), kind="rail", units="mm")
 
 
-def test_duplicated_point_is_refused(tmp_path):
+def test_repeated_points_are_dropped_and_recorded(tmp_path, profile_dir):
+    # A real MiniProf wheel with its data rows of file lines 11 and 400 each written three times
+    # (the copies land on lines 12, 13 and 403, 404): read as the original, the drop recorded.
+    original = profile_dir / "Car7216_0001r.whl"
+    lines = original.read_text().splitlines()
+    for number in (400, 11):  # the later line first, so the earlier line keeps its number
+        lines[number:number] = [lines[number - 1]] * 2
+    path = tmp_path / "Car7216_repeats.whl"
+    path.write_text("\n".join(lines) + "\n")
+    profile = load_file(path)
+    np.testing.assert_array_equal(profile.points, load_file(original).points)
+    assert "dropped 4 repeated point(s) (within 1 nm of the point before) at file line(s) 12, 13, 403, 404" in (
+        profile.transforms
+    )
+
+
+def test_repeated_points_in_a_csv_in_the_profile_frame_are_dropped(tmp_path):
     rows = _head_rows()
     rows.insert(20, rows[20])
+    header = "# kind: rail\n# units: mm\n# frame: profiles_db profile frame\ns_mm,z_mm\n"
+    profile = load_file(_write(tmp_path, rows, header=header))
+    assert len(profile) == 60  # _head_rows() holds 60 distinct points
+    # Line 26: the header's 4 lines, then point 21 (0-based 20) repeated.
+    assert profile.transforms[-1] == "dropped 1 repeated point(s) (within 1 nm of the point before) at file line(s) 26"
+
+
+def test_drop_duplicates_compares_with_the_last_point_kept():
+    # 0.4 nm after a repeat is still within 1 nm of the point kept; 10 nm is a distinct point.
+    s = np.array([0.0, 1e-3, 1e-3, 1e-3 + 0.4e-9, 2e-3, 2e-3 + 10e-9, 3e-3])
+    kept_s, kept_z, lines, note = drop_duplicates(s, np.zeros_like(s))
+    np.testing.assert_array_equal(kept_s, s[[0, 1, 4, 5, 6]])
+    assert lines is None
+    assert note == "dropped 2 repeated point(s) (within 1 nm of the point before) at point(s) 2, 3"
+    assert drop_duplicates(s[[0, 1, 4, 5, 6]], np.zeros(5))[3] is None
+
+
+def test_repeats_are_dropped_but_a_backward_step_is_still_refused():
+    # test_backward_step_is_refused's curve with a point repeated: the repeat goes, the 7 mm
+    # backward run stays and is refused.
+    s = np.concatenate([np.linspace(0, 10, 11), np.linspace(9, 3, 7), np.linspace(3.5, 20, 10)]) * 1e-3
+    z = np.concatenate([np.zeros(11), np.linspace(-1, -7, 7), np.linspace(-7.5, -20, 10)]) * 1e-3
+    s, z = np.insert(s, 5, s[5]), np.insert(z, 5, z[5])
     with pytest.raises(ProfileGeometryError, match="duplicates the point before it"):
-        load_file(_write(tmp_path, rows))
+        check_geometry(s, z, "backstep")  # the check alone still refuses a repeat
+    s, z, _, note = drop_duplicates(s, z)
+    assert note is not None and s.size == 28
+    with pytest.raises(ProfileGeometryError, match="runs back laterally by 7.00 mm"):
+        check_geometry(s, z, "backstep")
 
 
 def test_zigzag_is_refused():

@@ -131,7 +131,7 @@ def test_implausible_width_names_the_units_option(tmp_path):
     wheel = load("S1002")
     path = tmp_path / "micrometres.txt"
     path.write_text("\n".join(f"{s * 1e6:.3f} {z * 1e6:.3f}" for s, z in wheel.points) + "\n")
-    with pytest.raises(ProfileOrientationError, match="units='mm' or units='m'"):
+    with pytest.raises(ProfileOrientationError, match=r"pass units=mm or m \(--units mm, or FILE:units=mm where"):
         load_file(path)
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from profiles_db import ProfileOrientationError, load, load_file, parameters
+from profiles_db import ProfileFormatError, ProfileOrientationError, load, load_file, parameters
 from profiles_db.io import read_raw
 
 WHEEL_FILES = [
@@ -165,3 +165,100 @@ def test_registry_names_for_the_bundled_files_load():
     assert load("MBench-UIC60").inclination == pytest.approx(1 / 40)
     assert load("measured-wheel-car7216").kind == "wheel"
     assert load("worn-heavy-haul-high-rail").kind == "rail"
+
+
+def test_miniprof_remarks_after_the_numbers_are_kept_apart(tmp_path, profile_dir):
+    # whl_left_iter288.whl (ColumnDef=X,Y,A,C: four numbers a row) with '" remark' after the
+    # numbers of three rows, the first data row among them (the row after the file's one blank
+    # line), as in '-52.77 -27.86 1.5735 -0.036 " zig-zag pattern'.
+    original = profile_dir / "whl_left_iter288.whl"
+    lines = original.read_text().splitlines()
+    first = lines.index("") + 1  # 0-based index of the first data row
+    remarks = {first: "zig-zag pattern", first + 100: '"measured twice"', len(lines) - 1: "last point"}
+    for index, remark in remarks.items():
+        lines[index] += f' " {remark}'
+    path = tmp_path / "whl_remarks.whl"
+    path.write_text("\n".join(lines) + "\n")
+    raw = read_raw(path)
+    assert raw.header["data_remarks"] == [
+        f"line {first + 1}: zig-zag pattern",
+        f"line {first + 101}: measured twice",
+        f"line {len(lines)}: last point",
+    ]
+    x, y = (float(value) for value in lines[first].split()[:2])  # X, Y: the first two of its columns
+    assert (raw.lateral[0], raw.vertical[0], raw.line_of(0)) == (x, y, first + 1)
+    np.testing.assert_array_equal(load_file(path).points, load_file(original).points)
+
+
+def test_miniprof_two_column_marked_row_with_a_remark(tmp_path, profile_dir):
+    # MBench_UIC60_v3.ban: ColumnDef=X,Y, rows opened with MiniProf's '"' edit mark; one of them
+    # also carries a remark. It stays a marked row, and its X, Y are its two numbers.
+    original = profile_dir / "MBench_UIC60_v3.ban"
+    lines = original.read_text().splitlines()
+    index = next(i for i, line in enumerate(lines) if line.startswith('" '))
+    lines[index] += ' " zig-zag pattern'
+    path = tmp_path / "uic60_remark.ban"
+    path.write_text("\n".join(lines) + "\n")
+    raw, plain = read_raw(path), read_raw(original)
+    assert raw.header["data_remarks"] == [f"line {index + 1}: zig-zag pattern"]
+    assert raw.header["note.marked_rows"] == plain.header["note.marked_rows"]
+    k = list(raw.lines).index(index + 1)
+    assert (raw.lateral[k], raw.vertical[k]) == tuple(float(v) for v in lines[index].lstrip('" ').split()[:2])
+    np.testing.assert_array_equal(raw.lateral, plain.lateral)
+    np.testing.assert_array_equal(raw.vertical, plain.vertical)
+
+
+def test_miniprof_text_after_the_numbers_without_a_remark_mark_is_refused(tmp_path, profile_dir):
+    lines = (profile_dir / "whl_left_iter288.whl").read_text().splitlines()
+    row = lines.index("") + 101  # a data row, 0-based: the hundredth after the first
+    lines[row] += " zig-zag"
+    path = tmp_path / "unmarked.whl"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ProfileFormatError) as error:
+        read_raw(path)
+    message = str(error.value)
+    assert message.startswith(f"{path}: line {row + 1}: 'zig-zag' is not a number")
+    assert message.endswith('fix or remove the line (a remark after the numbers opens with " or %)')
+
+
+def _cut_simpack(tmp_path, profile_dir, keep_lines, last_line_text=None):
+    """MBench_S1002_v3.prw cut after its first ``keep_lines`` lines (the last one replaced)."""
+    lines = (profile_dir / "MBench_S1002_v3.prw").read_text().splitlines()[:keep_lines]
+    if last_line_text is not None:
+        lines[-1] = last_line_text
+    path = tmp_path / "cut.prw"
+    path.write_text("\n".join(lines) + "\n")
+    return path, lines
+
+
+def test_simpack_file_cut_inside_its_points_is_refused_as_truncated(tmp_path, profile_dir):
+    text = (profile_dir / "MBench_S1002_v3.prw").read_text().splitlines()
+    begin = next(i for i, line in enumerate(text) if line.strip() == "point.begin") + 1  # its 1-based line
+    path, _ = _cut_simpack(tmp_path, profile_dir, begin + 150)
+    with pytest.raises(ProfileFormatError) as error:
+        load_file(path)
+    assert str(error.value) == (
+        f"{path}: the file ends (line {begin + 150}) before 'point.end' and 'spline.end': the 'point.begin' "
+        f"block of line {begin} is never closed, so the file looks truncated; download or copy it again"
+    )
+
+
+def test_simpack_file_cut_inside_a_row_names_the_row(tmp_path, profile_dir):
+    text = (profile_dir / "MBench_S1002_v3.prw").read_text().splitlines()
+    row = next(i for i, line in enumerate(text) if line.strip() == "point.begin") + 100  # a point row, 0-based
+    path, lines = _cut_simpack(tmp_path, profile_dir, row + 1, last_line_text=text[row].split()[0])
+    with pytest.raises(ProfileFormatError, match=rf"its last row \(line {row + 1}\) cut short, so the file looks"):
+        load_file(path)
+
+
+def test_simpack_file_cut_after_point_end_is_refused_as_truncated(tmp_path, profile_dir):
+    text = (profile_dir / "MBench_S1002_v3.prw").read_text().splitlines()
+    end = next(i for i, line in enumerate(text) if line.strip() == "point.end") + 1
+    path, _ = _cut_simpack(tmp_path, profile_dir, end)
+    with pytest.raises(ProfileFormatError) as error:
+        load_file(path)
+    message = str(error.value)
+    assert message.startswith(f"{path}: the file ends (line {end}) before 'spline.end': the 'spline.begin' block")
+    assert "looks truncated" in message and "\n" not in message
+    # The complete file still reads.
+    assert load_file(profile_dir / "MBench_S1002_v3.prw").kind == "wheel"
