@@ -23,7 +23,7 @@ __all__ = ["main", "build_parser"]
 #: Exit code of a command stopped by Ctrl-C (128 + SIGINT, as shells report it).
 _INTERRUPTED = 130
 #: How long a command's first use compiles, measured from an empty cache on the development
-#: machine (2 cores): ``compile`` 230 s, a first ``build`` 67 s (then 4 s), a first ``simulate``
+#: machine (2 cores): ``compile`` 185 s, a first ``build`` 67 s (then 4 s), a first ``simulate``
 #: of examples/bogie_curve.toml 112 s. ``wheelrail compile`` (run by ``make install``) does it
 #: ahead. Commands not named take the simulation's estimate.
 _COMPILE_ESTIMATE = {
@@ -35,7 +35,7 @@ _COMPILE_ESTIMATE = {
     "conicity": "about 1 minute on 2 cores",
     "simulate": "about 2 minutes on 2 cores",
     "compare-bogies": "3 to 4 minutes on 2 cores",
-    "compile": "about 4 minutes on 2 cores",
+    "compile": "about 3 minutes on 2 cores",
 }
 
 

@@ -171,7 +171,7 @@ class ContactTable:
         before = table["jump_candidate_before"].transpose("psi", "side", "jump").values
         after = table["jump_candidate_after"].transpose("psi", "side", "jump").values
         present = np.isfinite(jump_y) & (before >= 0) & (after >= 0)
-        njumps = present.sum(axis=-1).astype(np.int64)
+        njumps = np.ascontiguousarray(present.sum(axis=-1), dtype=np.int64)  # C order: one compiled lookup
         y_grid = table["y"].values
         values = [jump_y, _renamed_jump_labels(before, jump_y, y_grid, renaming, 0),
                   _renamed_jump_labels(after, jump_y, y_grid, renaming, 1)]  # fmt: skip

@@ -299,11 +299,13 @@ def _interrupt_after(seconds: float) -> threading.Timer:
 
 
 def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys):
-    # A long fixed-step run interrupted after 1 s of wall time: the result up to then is kept
-    # and written, the command says so and exits 130 (128 + SIGINT).
-    config.write_text(CONFIG.replace("duration = 2.0", 'duration = 0.1\nintegrator = "rk4"'))
+    # A long fixed-step run interrupted after 1.5 s of wall time: the result up to then is kept
+    # and written, the command says so and exits 130 (128 + SIGINT). Its small steps make it
+    # take minutes on any machine, and its output rows few.
+    rk4 = 'integrator = "rk4"\ntime_step = 2e-5'
+    config.write_text(CONFIG.replace("duration = 2.0", f"duration = 0.01\n{rk4}"))
     assert main(["simulate", str(config), "-o", str(tmp_path / "warm.nc"), "--no-progress"]) == 0  # table, kernels
-    config.write_text(CONFIG.replace("duration = 2.0", 'duration = 400.0\nintegrator = "rk4"'))
+    config.write_text(CONFIG.replace("duration = 2.0", f"duration = 400.0\n{rk4}"))
     _interrupt_after(1.5)
     assert main(["simulate", str(config), "-o", str(tmp_path / "run.nc"), "--no-progress"]) == 130
     out = capsys.readouterr().out
@@ -313,7 +315,7 @@ def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys):
     assert float(result["time"][-1]) == pytest.approx(end, abs=1e-12)
     assert "ended by interrupted" in out and f"interrupted: at t = {end:.3f} s: stopped by Ctrl-C" in out
     # the rows are those of a run that was not interrupted (fixed steps: the same steps)
-    config.write_text(CONFIG.replace("duration = 2.0", f'duration = {end}\nintegrator = "rk4"'))
+    config.write_text(CONFIG.replace("duration = 2.0", f"duration = {end}\n{rk4}"))
     assert main(["simulate", str(config), "-o", str(tmp_path / "whole.nc"), "--no-progress"]) == 0
     whole = xr.open_dataset(tmp_path / "whole.nc")
     np.testing.assert_array_equal(result["lateral_displacement"].values, whole["lateral_displacement"].values)

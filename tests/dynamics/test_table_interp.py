@@ -501,3 +501,14 @@ def test_a_branch_born_between_nodes_carries_nothing_before_the_direct_search_fi
         if first_listed is None and valid[0].sum() > 1:
             first_listed = query
     assert first_listed == pytest.approx(born, abs=2e-6)
+
+
+def test_packed_arrays_are_c_ordered_for_both_table_kinds(table):
+    # numba compiles a kernel once per array layout: a Fortran-ordered array from one table
+    # kind would compile every lookup, model and integrator a second time for it.
+    single = ContactTable.from_dataset(
+        ct.build_single_wheel_table(ASSEMBLY, Y[::30], PSI[1:4], np.array([-0.005, 0.0, 0.005]), progress=False)
+    )
+    for kind, packed in (("wheelset", table), ("single-wheel", single)):
+        arrays = (*packed.kernel_args(), *packed.active_kernel_args())
+        assert all(array.flags.c_contiguous for array in arrays), kind
