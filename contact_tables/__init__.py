@@ -16,7 +16,7 @@ Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 """
 
 from . import batch, fleet
-from .assembly import Assembly
+from .assembly import Assembly, BuiltAssembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
 from .conicity import ConicityResult, DeltaR, conicity_result, delta_r_function, equivalent_conicity
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
@@ -29,6 +29,7 @@ __all__ = [
     "batch",
     "fleet",
     "Assembly",
+    "BuiltAssembly",
     "ScanSpec",
     "build_table",
     "build_single_wheel_table",

@@ -29,7 +29,7 @@ from profiles_db.profile import check_inclination
 
 from .errors import AssemblyError
 
-__all__ = ["Assembly", "RailPlacement", "SIDES"]
+__all__ = ["Assembly", "BuiltAssembly", "RailPlacement", "SIDES"]
 
 SIDES = ("left", "right")
 
@@ -263,3 +263,44 @@ class Assembly:
                 profile = getattr(self, f"{kind}_{side}")
                 data[f"{kind}_{side}"] = {"name": profile.name, "sha256": profile.sha256}
         return json.dumps(data, sort_keys=True)
+
+
+@dataclass(frozen=True)
+class BuiltAssembly:
+    """The assembly a table was built with, as its ``assembly`` attribute records it (:meth:`Assembly.to_json`).
+
+    The dimensions in SI; the profiles by name and sha256 only (``wheel_left`` ... are
+    ``{"name": ..., "sha256": ...}``). ``BuiltAssembly.of(table)`` reads a table's.
+    """
+
+    inclination: float | str
+    gauge: float
+    gauge_height: float
+    gauge_reference: str
+    flange_back: float
+    tape_offset: float
+    youngs_modulus: float
+    poisson_ratio: float
+    reference_load: float
+    solve_roll: bool
+    nominal_radius_left: float
+    nominal_radius_right: float
+    wheel_left: dict
+    wheel_right: dict
+    rail_left: dict
+    rail_right: dict
+
+    @classmethod
+    def from_json(cls, text: str) -> BuiltAssembly:
+        """Parse :meth:`Assembly.to_json`'s text."""
+        return cls(**json.loads(text))
+
+    @classmethod
+    def of(cls, table) -> BuiltAssembly:
+        """The assembly of a contact table (``xarray.Dataset``), from its ``assembly`` attribute."""
+        return cls.from_json(table.attrs["assembly"])
+
+    @property
+    def shear_modulus(self) -> float:
+        """G = E / (2 (1 + nu)) of wheel and rail. [Pa]"""
+        return self.youngs_modulus / (2.0 * (1.0 + self.poisson_ratio))

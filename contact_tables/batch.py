@@ -35,7 +35,7 @@ from profiles_db.io import atomic_output, prepare_output_folder
 from profiles_db.registry import parse_option_value, split_spec
 
 from .assembly import Assembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, _check_grid, build_table, builder_fingerprint, check_build_memory
+from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint, check_build_memory, check_grid
 from .diagnostics import table_warnings
 from .errors import AssemblyError
 from .io import write_table
@@ -222,8 +222,8 @@ def build_many(
     from dask.distributed import as_completed
 
     out_dir = prepare_output_folder(out_dir)
-    y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
-    psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
+    y = check_grid(DEFAULT_Y if y is None else y, "y", "m")
+    psi = check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     spec = spec or ScanSpec()
     check_build_memory(y.size * psi.size, spec.candidates, f"{y.size} x {psi.size}")  # each worker holds one
     client, owned = dask_client(client, scheduler, workers)

@@ -27,7 +27,16 @@ from .conicity import DEFAULT_AMPLITUDES, conicity_result
 from .errors import GridError
 from .hertz import hertz_ellipse, kalker_coefficients
 from .packing import CURVATURE_WAVELENGTH, PROMINENCE, RAIL_STEP, STATION_SPACING, PackedAssembly, pack
-from .schema import CANDIDATE_FLAGS, COORDINATES, SCHEMA_VERSION, STATUS_FLAGS, VARIABLES, validate, variable_attrs
+from .schema import (
+    CANDIDATE_FLAGS,
+    COORDINATES,
+    SCHEMA_VERSION,
+    STATUS_FLAGS,
+    VARIABLES,
+    touching,
+    validate,
+    variable_attrs,
+)
 
 __all__ = ["ScanSpec", "build_table", "builder_fingerprint", "DEFAULT_Y", "DEFAULT_PSI"]
 
@@ -94,7 +103,14 @@ GRID_LIMITS = {"y": 0.1, "psi": 0.2, "phi": 0.2}
 PEAK_BYTES_PER_SLOT = 1500
 
 
-def _check_grid(values, name: str, unit: str) -> np.ndarray:
+def check_grid(values, name: str, unit: str) -> np.ndarray:
+    """``values`` as a float64 grid, checked: finite, strictly increasing, within :data:`GRID_LIMITS` [``unit``].
+
+    Raises
+    ------
+    GridError
+        Naming the grid, the value and the fix (a grid in mm or mrad is named as such).
+    """
     array = np.asarray(values, dtype=np.float64).reshape(-1)
     if array.size == 0 or not np.all(np.isfinite(array)):
         raise GridError(f"{name} grid must be a non-empty array of finite numbers [{unit}]")
@@ -143,7 +159,7 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         "ends": np.full((ny, npsi, 2, k, search.N_END_FIELDS), np.nan),
     }
     chunk = chunk or 2 * thread_count()  # columns per kernel call: every thread busy, the bar still moves
-    bar = _progress(npsi, progress)
+    bar = progress_bar(npsi, progress)
     for start in range(0, npsi, chunk):
         part = slice(start, min(start + chunk, npsi))
         pieces = {
@@ -174,7 +190,8 @@ class _NoBar:
         pass
 
 
-def _progress(total: int, enabled: bool, unit: str = "psi column", desc: str = "contact table"):
+def progress_bar(total: int, enabled: bool, unit: str = "psi column", desc: str = "contact table"):
+    """A tqdm bar of ``total`` steps (``unit``), or one that shows nothing when not ``enabled``."""
     if not enabled:
         return _NoBar()
     from tqdm.auto import tqdm
@@ -229,14 +246,14 @@ def build_table(
     GridError
         A grid that is empty, not finite or not strictly increasing.
     """
-    y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
-    psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
+    y = check_grid(DEFAULT_Y if y is None else y, "y", "m")
+    psi = check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
     spec = scan_spec(spec, candidates)
     check_build_memory(y.size * psi.size, spec.candidates, f"{y.size} x {psi.size}")
     started = time.perf_counter()
     packed = pack_for_scan(assembly, spec)
     raw = run_scan(packed, y, psi, assembly, spec, progress)
-    table = _dataset(assembly, spec, y, psi, raw)
+    table = scan_dataset(assembly, spec, y, psi, raw)
     table.attrs["build_seconds"] = round(time.perf_counter() - started, 3)
     return validate(table)
 
@@ -262,7 +279,7 @@ def _jump_slots(raw: dict[str, np.ndarray]) -> int:
     return max(int(raw["njumps"].max()), 1)
 
 
-def _dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = True) -> xr.Dataset:
+def scan_dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool = True) -> xr.Dataset:
     """The raw scan as a schema Dataset; ``derived=False`` leaves out the conicity and the attributes."""
     cand = raw["cand"]
     valid = raw["valid"]
@@ -388,8 +405,6 @@ def max_touching_angle(table: xr.Dataset) -> float:
     A candidate that does not touch does not count: it can face the rail's near-vertical side
     far away (88.6 degrees on the measured wheel of car 7216, 7.7 mm from touching).
     """
-    from .plots import touching
-
     return float(touching(table, "contact_angle").max())  # NaN where no pose touches
 
 
@@ -410,7 +425,7 @@ def builder_fingerprint() -> str:
     return digest.hexdigest()
 
 
-def _software_version() -> str:
+def software_version() -> str:
     """The installed wheelrail version (package metadata; "unknown" in a source tree not installed)."""
     from importlib.metadata import PackageNotFoundError, version
 
@@ -461,9 +476,9 @@ def _global_attrs(assembly: Assembly, spec: ScanSpec, table: xr.Dataset) -> dict
         "title": f"Contact table {assembly.wheel_left.name} / {assembly.rail_left.name}",
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_table ({_software_version()})",
+        "history": f"built by contact_tables.build_table ({software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
     }
     for side in SIDES:

@@ -24,7 +24,6 @@ so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the gri
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 import tomllib
@@ -36,12 +35,13 @@ import numpy as np
 from profiles_db import ProfileError, UnknownProfileError, resolve
 from profiles_db.io import atomic_output, check_output, prepare_output_folder
 
-from .assembly import SIDES, Assembly
+from .assembly import SIDES, Assembly, BuiltAssembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
 from .conicity import conicity_result
 from .diagnostics import table_holes, table_warnings
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
+from .schema import touching
 from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 
 __all__ = ["register", "run", "add_cluster_options"]
@@ -345,8 +345,6 @@ _FLANGE_ANGLE = 0.35
 
 def _flanging_amplitudes(table, psi: float) -> list[int]:
     """Which of the 2, 3 and 4 mm headline amplitudes reach flange contact at ``psi`` [rad]."""
-    from .plots import touching
-
     angle = touching(table.sel(psi=psi), "contact_angle").max("side")
     y = np.abs(table["y"].values)
     return [mm for mm in (2, 3, 4) if np.nanmax(angle.values[y <= mm * 1e-3], initial=0.0) > _FLANGE_ANGLE]
@@ -383,12 +381,12 @@ def _inspect(args: argparse.Namespace) -> int:
         for kind in ("wheel", "rail"):
             key = f"{kind}_profile_{side}"
             print(f"{kind + ' ' + side:<11} {attrs[key]}  sha256 {attrs[key + '_sha256'][:16]}...")
-    assembly = json.loads(attrs["assembly"])
+    assembly = BuiltAssembly.of(table)
     print(
-        f"assembly    gauge {assembly['gauge'] * 1e3:.1f} mm at {assembly['gauge_height'] * 1e3:.0f} mm "
-        f"({assembly['gauge_reference']}), inclination {assembly['inclination']}, flange back "
-        f"{assembly['flange_back'] * 1e3:.1f} mm, radii {assembly['nominal_radius_left']:.4f}/"
-        f"{assembly['nominal_radius_right']:.4f} m, roll {'solved' if assembly['solve_roll'] else 'fixed at 0'}"
+        f"assembly    gauge {assembly.gauge * 1e3:.1f} mm at {assembly.gauge_height * 1e3:.0f} mm "
+        f"({assembly.gauge_reference}), inclination {assembly.inclination}, flange back "
+        f"{assembly.flange_back * 1e3:.1f} mm, radii {assembly.nominal_radius_left:.4f}/"
+        f"{assembly.nominal_radius_right:.4f} m, roll {'solved' if assembly.solve_roll else 'fixed at 0'}"
     )
     print(
         "conicity    "

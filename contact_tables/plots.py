@@ -1,6 +1,6 @@
 """Plots and listings of a contact table (matplotlib), for notebooks and the CLI.
 
-Every function takes a table (``xarray.Dataset`` of schema version 1) and draws on the
+Every function takes a contact table (an ``xarray.Dataset``, docs/contact_tables.md) and draws on the
 matplotlib ``Axes`` it is given; lengths are shown in mm, angles in rad.
 """
 
@@ -10,6 +10,7 @@ import numpy as np
 import xarray as xr
 
 from .assembly import SIDES
+from .schema import touching
 
 __all__ = [
     "jump_list",
@@ -22,13 +23,6 @@ __all__ = [
     "table_figure",
     "conicity_histogram",
 ]
-
-
-def touching(table: xr.Dataset, name: str) -> xr.DataArray:
-    """Values of ``name`` at the touching candidate of each pose and side, dims (y, psi, side)."""
-    index = table["active"].clip(min=0)
-    values = table[name].isel(candidate=index)
-    return values.where(table["active"] >= 0)
 
 
 def jump_list(table: xr.Dataset, psi: float | None = None) -> list[dict[str, float | str]]:

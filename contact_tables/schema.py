@@ -19,6 +19,7 @@ __all__ = [
     "STATUS_FLAGS",
     "validate",
     "variable_attrs",
+    "touching",
 ]
 
 SCHEMA_VERSION = 3
@@ -227,3 +228,13 @@ def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
         if values.size > 1 and not (values[1:] > values[:-1]).all():
             raise TableSchemaError(f"{source}: coordinate {name!r} is not strictly increasing")
     return ds
+
+
+def touching(table: xr.Dataset, name: str) -> xr.DataArray:
+    """Values of ``name`` at the touching candidate of each pose and side (``active``), dims (y, psi, side).
+
+    NaN where a side touches nowhere (``active`` < 0).
+    """
+    index = table["active"].clip(min=0)
+    values = table[name].isel(candidate=index)
+    return values.where(table["active"] >= 0)

@@ -33,15 +33,15 @@ from .build import (
     DEFAULT_PSI,
     DEFAULT_Y,
     ScanSpec,
-    _check_grid,
-    _dataset,
-    _progress,
-    _software_version,
     check_build_memory,
+    check_grid,
     max_touching_angle,
     pack_for_scan,
+    progress_bar,
     run_scan,
+    scan_dataset,
     scan_spec,
+    software_version,
 )
 from .errors import AssemblyError
 from .schema import SCHEMA_VERSION, SINGLE_WHEEL_COORDINATES, SINGLE_WHEEL_VARIABLES, validate, variable_attrs
@@ -112,9 +112,9 @@ def build_single_wheel_table(
     """
     if side not in SIDES:
         raise AssemblyError(f"side={side!r}; choose 'left' or 'right'")
-    y = _check_grid(DEFAULT_Y if y is None else y, "y", "m")
-    psi = _check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
-    phi = _check_grid(DEFAULT_PHI if phi is None else phi, "phi", "rad")
+    y = check_grid(DEFAULT_Y if y is None else y, "y", "m")
+    psi = check_grid(DEFAULT_PSI if psi is None else psi, "psi", "rad")
+    phi = check_grid(DEFAULT_PHI if phi is None else phi, "phi", "rad")
     spec = scan_spec(spec, candidates)
     check_build_memory(y.size * psi.size * phi.size, spec.candidates, f"{y.size} x {psi.size} x {phi.size}")
     started = time.perf_counter()
@@ -126,11 +126,11 @@ def build_single_wheel_table(
     wheel[:, search.ETA, :] -= centre
     packed = packed._replace(wheel=wheel, wheel_offset=np.zeros(2))
     track_y = centre + y
-    bar = _progress(phi.size, progress, unit="roll angle", desc="single-wheel table")
+    bar = progress_bar(phi.size, progress, unit="roll angle", desc="single-wheel table")
     layers = []
     for roll in phi:
         raw = run_scan(packed, track_y, psi, wheel_assembly, spec, fixed_roll=float(roll), sides=1, y_centred=centre)
-        layers.append(_single_layer(_dataset(wheel_assembly, spec, track_y, psi, raw, derived=False), y, centre))
+        layers.append(_single_layer(scan_dataset(wheel_assembly, spec, track_y, psi, raw, derived=False), y, centre))
         bar.update(1)
     bar.close()
     table = xr.concat(_same_jump_slots(layers), dim=xr.DataArray(phi, dims="phi", name="phi"), combine_attrs="drop")
@@ -188,9 +188,9 @@ def _attrs(assembly: Assembly, side: str, spec: ScanSpec, centre: float, table: 
         "wheel_centre_y": centre,
         "assembly": assembly.to_json(),
         "scan": json.dumps({**asdict(spec), "amplitudes": list(spec.amplitudes)}),
-        "software_version": _software_version(),
+        "software_version": software_version(),
         "created": datetime.now(UTC).isoformat(timespec="seconds"),
-        "history": f"built by contact_tables.build_single_wheel_table ({_software_version()})",
+        "history": f"built by contact_tables.build_single_wheel_table ({software_version()})",
         "conventions": "docs/conventions.md (track frame, profile frame, signs); schema docs/contact_tables.md",
         "jump_y_centred": json.dumps([round(float(v), 9) for v in jumps[np.isfinite(jumps)]]),
         "max_contact_angle": max_touching_angle(table),

@@ -9,7 +9,7 @@ gives its contact forces and Y/Q; :func:`creep_curves` puts every creep law thro
 creepage at a table's contact. The ``wheelrail`` command line lives in :mod:`dynamics.cli`.
 """
 
-from . import vehicle as presets
+from . import presets
 from .creep_curves import creep_curves
 from .errors import OutOfTableRangeError, TableMismatchError
 from .quasi_static import quasi_static

@@ -4,7 +4,7 @@ The schema (every value in SI units; paths relative to the config file)::
 
     [vehicle]
     model = "bogie"              # "wheelset", "bogie" or "articulated" (on a single-wheel table)
-    preset = "manchester-1"      # dynamics/presets/NAME.toml
+    preset = "manchester-1"      # dynamics/data/vehicles/NAME.toml
     car_body = true              # bogie: half car body on the secondary suspension
     independent_wheels = false   # true: each wheel on its own bearing (IRW pair, BI bogie)
     [vehicle.parameters]         # optional overrides of any VehicleParameters field

@@ -12,10 +12,10 @@ command line.
 
 from __future__ import annotations
 
-import json
-
 import numpy as np
 import xarray as xr
+
+from contact_tables import BuiltAssembly
 
 from .creep import CREEP_MODELS, creep_law, evaluate_batch
 from .table import ContactTable
@@ -62,10 +62,10 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
     codes = [creep_law(name) for name in laws]
     if not normal_load > 0.0 or not 0.0 < friction < 2.0:
         raise ValueError(f"need normal_load > 0 N and friction in (0, 2), got {normal_load} N, {friction}")
-    assembly = json.loads(table.attrs["assembly"])
-    shear_modulus = assembly["youngs_modulus"] / (2.0 * (1.0 + assembly["poisson_ratio"]))
+    assembly = BuiltAssembly.of(table)
+    shear_modulus = assembly.shear_modulus
     contact = table.touching(0.0, 0.0)
-    size = np.cbrt(normal_load / assembly["reference_load"])  # Hertz: the semi-axes grow as N^(1/3)
+    size = np.cbrt(normal_load / assembly.reference_load)  # Hertz: the semi-axes grow as N^(1/3)
     a, b = float(contact["semi_axis_a"][0]) * size, float(contact["semi_axis_b"][0]) * size
     c11, c22, c23, c33 = (float(contact[f"kalker_{name}"][0]) for name in ("c11", "c22", "c23", "c33"))
     mu_n = friction * normal_load

@@ -26,9 +26,9 @@ from tqdm.auto import tqdm
 from profiles_db.io import atomic_output, check_memory
 
 from ._kernels import events, integrate, models
-from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
-from .creep import creep_law
+from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
 from .errors import RunInterrupted
+from .model_inputs import jacobian, kernel_inputs
 from .table import OUT_OF_RANGE
 from .track import Track
 from .vehicle import Vehicle
@@ -42,7 +42,6 @@ __all__ = [
     "error_scales",
     "stable_step",
     "substep_map",
-    "kernel_inputs",
     "write_result",
     "nadal_limit",
 ]
@@ -140,28 +139,6 @@ RECORD_UNITS = {
 UNLOADED_NAN = ("rolling_radius", "s_wheel", "contact_angle", "flange_angle")
 
 
-def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float):
-    """The ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side` for a run."""
-    law = creep_law(creep)
-    if not 0.0 < friction < 2.0:
-        raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
-    p = vehicle.kernel_parameters(friction)
-    if vehicle.online is None:
-        sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
-    else:  # the same contact searched at every call (for comparisons)
-        from .online import online_source
-
-        sources = tuple(
-            online_source(vehicle.online, pose_slopes=vehicle.online_pose_slopes) for _ in range(vehicle.wheelsets)
-        )
-    failed_query = np.full(4, np.nan)  # shared: the run's last failed lookup
-    scratch = tuple(new_scratch(vehicle.table.candidates, failed_query) for _ in range(vehicle.wheelsets))
-    samples, start, step = track.sampled(end=end)
-    bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
-    bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
-    return p, sources, scratch, law, samples, start, step, bump_x, bump_f
-
-
 def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
     names = vehicle.state_names
     x = np.zeros(len(names))
@@ -199,8 +176,6 @@ def stable_step(vehicle: Vehicle, speed: float, creep: str = "polach", friction:
     step is ``2 / max|lambda|``, at most :data:`MAX_STEP` (accuracy). Stiff contact elsewhere
     in the table is left to sub-steps (:func:`substep_map`).
     """
-    from .stability import jacobian
-
     matrix = jacobian(vehicle, speed, creep=creep, friction=friction)
     radius = float(np.max(np.abs(np.linalg.eigvals(matrix))))
     return min(MAX_STEP, _STABLE_FRACTION / radius) if radius > 0 else MAX_STEP

@@ -12,38 +12,11 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-from ._kernels import models
-from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
-from .simulate import kernel_inputs
-from .track import Straight, Track
+from .model_inputs import STEP, jacobian
+from .simulate import RAMP_INTEGRATOR, simulate
 from .vehicle import Vehicle
 
 __all__ = ["jacobian", "least_damping", "linear_stability", "critical_speed", "limit_cycle_amplitudes"]
-
-#: Default central-difference step of every state entry: positions [m, rad] and rates [m s-1, rad s-1].
-STEP = 1e-7
-
-
-def jacobian(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3,
-             state: np.ndarray | None = None, step: float = STEP) -> np.ndarray:  # fmt: skip
-    """d(dx/dt)/dx of ``vehicle`` at ``speed`` on straight track, by central differences.
-
-    ``state`` defaults to the centred equilibrium (all zero); ``step`` is the perturbation of
-    each entry [m, rad, m s-1, rad s-1]. Raises ``ValueError`` if the perturbed states leave
-    the contact table.
-    """
-    if not (np.isfinite(step) and step > 0.0):
-        raise ValueError(f"step = {step}: the central-difference step must be a positive number (SI units)")
-    inputs = kernel_inputs(vehicle, Track([Straight(100.0)]), creep, friction, 100.0)
-    names = vehicle.state_names
-    x0 = np.zeros(len(names)) if state is None else np.asarray(state, dtype=float)
-    candidates = np.zeros((vehicle.wheelsets, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
-    wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
-    matrix = np.zeros((x0.size, x0.size))
-    code, entry = models.jacobian(inputs, x0, float(speed), float(step), matrix, candidates, wheels)
-    if code != models.EVENT_NONE:
-        raise ValueError(f"the linearisation about {names[entry]} left the contact table")
-    return matrix
 
 
 def _least_damping(values: np.ndarray) -> float:
@@ -170,8 +143,6 @@ def critical_speed(
         hunting at ``end_speed``, so it lies below).
         The critical speed of a ramp that found none is NaN.
     """
-    from .simulate import RAMP_INTEGRATOR, simulate
-
     if not start_speed > end_speed > 0.0 or not deceleration > 0.0:
         raise ValueError("need start_speed > end_speed > 0 and deceleration > 0 (m/s, m/s2)")
     rates = [deceleration, deceleration / 4.0] if check_ramp else [deceleration]

@@ -2,7 +2,7 @@
 
 :class:`VehicleParameters` holds one rail vehicle's masses, inertias, suspension and
 geometry in SI (a frozen dataclass: ``dataclasses.replace`` makes variants). Presets are
-TOML files in ``dynamics/presets/`` with their sources; :func:`load_preset` reads one.
+TOML files in ``dynamics/data/vehicles/`` with their sources; :func:`load_preset` reads one.
 :class:`Vehicle` pairs parameters with a model (``"wheelset"``: one wheelset on its primary
 suspension to a frame that follows the track; ``"bogie"``: two wheelsets and a bogie frame,
 optionally with a half car body; ``"articulated"``: the seed paper's articulated bogie BA, two
@@ -12,13 +12,14 @@ half-frames with a yaw joint, each carrying a pair of independent wheels) and a 
 from __future__ import annotations
 
 import dataclasses
-import json
 import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
+
+from contact_tables import BuiltAssembly
 
 from ._kernels import models
 from .errors import TableMismatchError
@@ -283,9 +284,9 @@ class Vehicle:
     def kernel_parameters(self, friction: float) -> models.ModelParameters:
         """The :class:`~dynamics._kernels.models.ModelParameters` the kernels take."""
         p = self.parameters
-        assembly = json.loads(self.table.attrs["assembly"])
-        radius_l, radius_r = assembly["nominal_radius_left"], assembly["nominal_radius_right"]
-        shear_modulus = assembly["youngs_modulus"] / (2.0 * (1.0 + assembly["poisson_ratio"]))
+        assembly = BuiltAssembly.of(self.table)
+        radius_l, radius_r = assembly.nominal_radius_left, assembly.nominal_radius_right
+        shear_modulus = assembly.shear_modulus
         centred = self.table.touching(0.0, 0.0)
         has_body = self.model != "wheelset" and self.car_body
         return models.ModelParameters(
@@ -325,14 +326,14 @@ class Vehicle:
             contact_half_distance=0.5 * float(centred["contact_y"][0] - centred["contact_y"][1]),
             shear_modulus=shear_modulus,
             friction=float(friction),
-            reference_load=float(assembly["reference_load"]),
+            reference_load=float(assembly.reference_load),
             radius_l=float(radius_l),
             radius_r=float(radius_r),
             rolling_radius=float(np.mean(centred["rolling_radius"])),
             free_spin=self.free_spin,
             with_contact_angle=self.with_contact_angle,
             with_spin=self.with_spin,
-            wheel_centre_offset=float(assembly["flange_back"] / 2.0 + assembly["tape_offset"]),
+            wheel_centre_offset=float(assembly.flange_back / 2.0 + assembly.tape_offset),
             articulation_stiffness=p.articulation_stiffness,
             articulation_damping=p.articulation_damping,
             steering_gain=p.steering_gain,
@@ -341,16 +342,16 @@ class Vehicle:
 
 def list_presets() -> list[str]:
     """Names of the bundled vehicle presets."""
-    folder = resources.files("dynamics") / "presets"
+    folder = resources.files("dynamics") / "data" / "vehicles"
     return sorted(entry.name.removesuffix(".toml") for entry in folder.iterdir() if entry.name.endswith(".toml"))
 
 
 def load_preset(name: str) -> VehicleParameters:
-    """Read the bundled preset ``name`` (``dynamics/presets/NAME.toml``)."""
+    """Read the bundled preset ``name`` (``dynamics/data/vehicles/NAME.toml``)."""
     available = list_presets()
     if name not in available:
         raise KeyError(f"unknown vehicle preset {name!r}; available: {', '.join(available)}")
-    text = (resources.files("dynamics") / "presets" / f"{name}.toml").read_text(encoding="utf-8")
+    text = (resources.files("dynamics") / "data" / "vehicles" / f"{name}.toml").read_text(encoding="utf-8")
     data = tomllib.loads(text)
     values = {"name": name, "source": data.get("source", "").strip()}
     known = {f.name for f in dataclasses.fields(VehicleParameters)}

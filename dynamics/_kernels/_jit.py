@@ -1,4 +1,4 @@
-"""The one place where numba options are set for dynamics kernels and creep laws.
+"""The one place where numba options are set for the dynamics kernels (the creep laws among them).
 
 Cached, GIL released, no fastmath (it would drop the NaN checks), and NumPy's error model:
 a division by zero gives inf or NaN, which the kernels report through their status, instead
@@ -25,9 +25,8 @@ from contact_tables._kernels._jit import drop_stale_compiled_code
 __all__ = ["jit", "jit_borrowing", "jit_borrowing_inline"]
 
 _HERE = Path(__file__).parent
-_CREEP = _HERE.parent / "creep"
-# The online stage's kernels call each other, the creep laws and the contact search's kernels.
-drop_stale_compiled_code([_HERE, _CREEP], [_HERE, _CREEP, Path(contact_tables._kernels.__file__).parent])
+# The online stage's kernels (the creep laws among them) call each other and the contact search's kernels.
+drop_stale_compiled_code([_HERE], [_HERE, Path(contact_tables._kernels.__file__).parent])
 
 _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 

@@ -352,13 +352,6 @@ def _blend_records(f00, f10, f01, f11, a, b, c, d, out):
 
 
 @jit_borrowing_inline
-def _blend_all(fields, i, i1, j, j1, side, k, a, b, c, d, out):
-    """Every field of branch ``k`` into ``out`` (NF,), as :func:`_blend` does one."""
-    _blend_records(fields[i, j, side, k], fields[i1, j, side, k], fields[i, j1, side, k], fields[i1, j1, side, k],
-                   a, b, c, d, out)  # fmt: skip
-
-
-@jit_borrowing_inline
 def lookup(
     y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, psi, out_fields, out_valid, out_active,
     out_pose, work,

@@ -440,7 +440,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 
     ``model`` is ``(p, sources, scratch, law, track, track_start, track_step, bump_x,
-    bump_f)`` (``dynamics.simulate.kernel_inputs``): the parameters, the contact's input per
+    bump_f)`` (``dynamics.model_inputs.kernel_inputs``): the parameters, the contact's input per
     wheelset (the packed table, or an online search's: :func:`dynamics._kernels.online.contact_at`),
     a work tuple per wheelset, the creep law's code, the track samples and the bump-stop curve.
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact

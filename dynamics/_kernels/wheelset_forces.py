@@ -21,7 +21,6 @@ import math
 
 import numpy as np
 
-from ..creep.laws import creep_forces
 from . import interp
 from ._jit import jit, jit_borrowing
 from .contact import (
@@ -33,6 +32,7 @@ from .contact import (
     share_normal_load,
     wear_number,
 )
+from .creep_laws import creep_forces
 from .online import contact_at
 
 #: Per-candidate results, last axis of the candidate record.

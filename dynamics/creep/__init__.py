@@ -23,7 +23,7 @@ import math
 import re
 from typing import NamedTuple
 
-from .laws import (
+from .._kernels.creep_laws import (
     FASTSIM,
     FASTSIM_ELEMENTS,
     FASTSIM_STRIPS,
@@ -83,7 +83,7 @@ __all__ = [
 
 
 class CreepLaw(NamedTuple):
-    """A creep law as the kernels take it: its code and its :data:`N_OPTIONS` options (``dynamics.creep.laws``).
+    """A creep law as the kernels take it (``_kernels.creep_laws``): its code and its :data:`N_OPTIONS` options.
 
     The options are a tuple of floats, not an array: the kernels take them by value, without
     the reference counting an array would cost at every call.

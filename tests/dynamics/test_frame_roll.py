@@ -120,7 +120,7 @@ def test_lateral_forces_roll_the_frame_only_away_from_the_steady_curve(table):
     # force balances of frame and body), at any state with the frame level (no roll moving
     # the springs' points).
     from dynamics._kernels import models
-    from dynamics.simulate import kernel_inputs
+    from dynamics.model_inputs import kernel_inputs
 
     track = dynamics.Track([dynamics.Curve(radius=-600.0, length=400.0, cant=0.15)])
     parameters = load_preset("manchester-1")

@@ -3,7 +3,7 @@
 The oracle re-implements, in plain numpy and independently of ``dynamics.creep``, Kalker's exact
 theory as discretised by the CONTACT method (shared/reference/rolling-contact.md, "1. Problem
 statement", "2. Discretisation"), for two elastically quasi-identical half-spaces. It is meant as
-the reference the project's approximate creep laws (``dynamics/creep/laws.py``) are checked
+the reference the project's approximate creep laws (``dynamics/_kernels/creep_laws.py``) are checked
 against later, in particular the sign and size of the spin moment ``Mz``.
 
 Conventions (those of ``dynamics.creep.kalker_linear``, kalker-hertz.md "2. Linear creep forces"):

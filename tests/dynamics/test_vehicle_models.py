@@ -253,3 +253,12 @@ def test_presets_carry_the_reference_values_and_their_sources():
         assert "dynamics-parameters.md" in preset.source
     with pytest.raises(KeyError, match="available: cooperrider, manchester-1"):
         load_preset("ice3")
+
+
+def test_the_presets_module_is_the_one_import_dynamics_presets_gives():
+    # The presets' TOML files live in dynamics/data/vehicles/: no folder shadows the module.
+    import importlib
+
+    module = importlib.import_module("dynamics.presets")
+    assert module is dynamics.presets and callable(module.bogie) and callable(module.articulated)
+    assert set(module.list_presets()) >= {"manchester-1", "cooperrider", "tram-bogie"}

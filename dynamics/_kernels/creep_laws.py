@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from .._kernels._jit import jit
+from ._jit import jit
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40

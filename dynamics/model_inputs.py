@@ -1,0 +1,68 @@
+"""What the model kernels take for a vehicle: the inputs of a run, and the linearisation from them.
+
+:func:`kernel_inputs` packs a :class:`~dynamics.vehicle.Vehicle`, a track, a creep law and the
+friction into the ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side`;
+:func:`jacobian` linearises the model about a state by central differences. Both the
+simulation driver (:mod:`dynamics.simulate`, which sizes RK4 steps from the linearisation)
+and the stability analyses (:mod:`dynamics.stability`) use them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ._kernels import models
+from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
+from .creep import creep_law
+from .track import Straight, Track
+from .vehicle import Vehicle
+
+__all__ = ["kernel_inputs", "jacobian", "STEP"]
+
+
+def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float):
+    """The ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side` for a run."""
+    law = creep_law(creep)
+    if not 0.0 < friction < 2.0:
+        raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
+    p = vehicle.kernel_parameters(friction)
+    if vehicle.online is None:
+        sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
+    else:  # the same contact searched at every call (for comparisons)
+        from .online import online_source
+
+        sources = tuple(
+            online_source(vehicle.online, pose_slopes=vehicle.online_pose_slopes) for _ in range(vehicle.wheelsets)
+        )
+    failed_query = np.full(4, np.nan)  # shared: the run's last failed lookup
+    scratch = tuple(new_scratch(vehicle.table.candidates, failed_query) for _ in range(vehicle.wheelsets))
+    samples, start, step = track.sampled(end=end)
+    bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
+    bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
+    return p, sources, scratch, law, samples, start, step, bump_x, bump_f
+
+
+#: Default central-difference step of every state entry: positions [m, rad] and rates [m s-1, rad s-1].
+STEP = 1e-7
+
+
+def jacobian(vehicle: Vehicle, speed: float, *, creep: str = "polach", friction: float = 0.3,
+             state: np.ndarray | None = None, step: float = STEP) -> np.ndarray:  # fmt: skip
+    """d(dx/dt)/dx of ``vehicle`` at ``speed`` on straight track, by central differences.
+
+    ``state`` defaults to the centred equilibrium (all zero); ``step`` is the perturbation of
+    each entry [m, rad, m s-1, rad s-1]. Raises ``ValueError`` if the perturbed states leave
+    the contact table.
+    """
+    if not (np.isfinite(step) and step > 0.0):
+        raise ValueError(f"step = {step}: the central-difference step must be a positive number (SI units)")
+    inputs = kernel_inputs(vehicle, Track([Straight(100.0)]), creep, friction, 100.0)
+    names = vehicle.state_names
+    x0 = np.zeros(len(names)) if state is None else np.asarray(state, dtype=float)
+    candidates = np.zeros((vehicle.wheelsets, 2, vehicle.table.candidates, len(CANDIDATE_FIELDS)))
+    wheels = np.zeros((vehicle.wheelsets, 2, len(WHEEL_FIELDS)))
+    matrix = np.zeros((x0.size, x0.size))
+    code, entry = models.jacobian(inputs, x0, float(speed), float(step), matrix, candidates, wheels)
+    if code != models.EVENT_NONE:
+        raise ValueError(f"the linearisation about {names[entry]} left the contact table")
+    return matrix
