@@ -24,17 +24,16 @@ __all__ = ["main", "build_parser"]
 _INTERRUPTED = 130
 #: How long a command's first use compiles, measured from an empty cache on the development
 #: machine (2 cores): ``compile`` 185 s, a first ``build`` 67 s (then 4 s), a first ``simulate``
-#: of examples/bogie_curve.toml 112 s. ``wheelrail compile`` (run by ``make install``) does it
-#: ahead. Commands not named take the simulation's estimate.
+#: of examples/bogie_curve.toml 112 s, a first ``compare-bogies`` 134 s. ``wheelrail compile``
+#: (run by ``make install``) does it ahead. The simulation commands not named take
+#: ``simulate``'s estimate; the profile commands and those that read a table (``inspect``,
+#: ``jumps``) compile nothing.
 _COMPILE_ESTIMATE = {
-    "profiles": "a few seconds",
     "build": "about 1 minute on 2 cores",
     "batch": "about 1 minute on 2 cores",
-    "inspect": "about 1 minute on 2 cores",
-    "jumps": "about 1 minute on 2 cores",
     "conicity": "about 1 minute on 2 cores",
     "simulate": "about 2 minutes on 2 cores",
-    "compare-bogies": "3 to 4 minutes on 2 cores",
+    "compare-bogies": "2 to 3 minutes on 2 cores",
     "compile": "about 3 minutes on 2 cores",
 }
 
