@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-import _thread
 import os
 import re
+import signal
 import sys
 import textwrap
 import threading
@@ -291,14 +291,27 @@ def test_simulate_checks_its_outputs_before_building_the_table(config, tmp_path,
     assert not (tmp_path / "cache").exists()  # no table was built, nothing was simulated
 
 
-def _interrupt_after(seconds: float) -> threading.Timer:
-    """Ctrl-C in the main thread after ``seconds`` (as the terminal would send it)."""
-    timer = threading.Timer(seconds, _thread.interrupt_main)
-    timer.start()
-    return timer
+@pytest.fixture
+def interrupt_after():
+    """Send this process SIGINT after a given time, as a terminal's Ctrl-C does.
+
+    SIGINT takes Python's own handler for the test (a ``wheelrail`` process has it; a library
+    an earlier test loaded may have set another), and gets back the one it had.
+    """
+    handler = signal.signal(signal.SIGINT, signal.default_int_handler)
+    timers = []
+
+    def start(seconds: float) -> None:
+        timers.append(threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT)))
+        timers[-1].start()
+
+    yield start
+    for timer in timers:
+        timer.cancel()
+    signal.signal(signal.SIGINT, handler)
 
 
-def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys):
+def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys, interrupt_after):
     # A long fixed-step run interrupted after 1.5 s of wall time: the result up to then is kept
     # and written, the command says so and exits 130 (128 + SIGINT). Its small steps make it
     # take minutes on any machine, and its output rows few.
@@ -306,7 +319,7 @@ def test_ctrl_c_keeps_the_rows_simulated_so_far(config, tmp_path, capsys):
     config.write_text(CONFIG.replace("duration = 2.0", f"duration = 0.01\n{rk4}"))
     assert main(["simulate", str(config), "-o", str(tmp_path / "warm.nc"), "--no-progress"]) == 0  # table, kernels
     config.write_text(CONFIG.replace("duration = 2.0", f"duration = 400.0\n{rk4}"))
-    _interrupt_after(1.5)
+    interrupt_after(1.5)
     assert main(["simulate", str(config), "-o", str(tmp_path / "run.nc"), "--no-progress"]) == 130
     out = capsys.readouterr().out
     result = xr.open_dataset(tmp_path / "run.nc")
