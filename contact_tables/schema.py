@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
+from ._kernels import flags
 from .errors import TableSchemaError
 
 __all__ = [
@@ -116,19 +117,22 @@ SINGLE_WHEEL_COORDINATES = {
     "phi": ("rad", "wheel roll angle about its centre, about +x"),
 }
 
-#: Bit flags of ``status`` (CF flag_masks / flag_meanings).
+#: Bit flags of ``status``, of ``flags`` and of ``jump_branch_ends`` (CF flag_masks /
+#: flag_meanings): the values of :mod:`contact_tables._kernels.flags`, by name.
 STATUS_FLAGS = {
-    "conformal": 1,
-    "overflow": 2,
-    "search_failed": 4,
-    "ill_conditioned": 8,
-    "edge": 16,
-    "no_contact": 32,
+    "conformal": flags.STATUS_CONFORMAL,
+    "overflow": flags.STATUS_OVERFLOW,
+    "search_failed": flags.STATUS_SEARCH_FAILED,
+    "ill_conditioned": flags.STATUS_ILL_CONDITIONED,
+    "edge": flags.STATUS_EDGE,
+    "no_contact": flags.STATUS_NO_CONTACT,
 }
-CANDIDATE_FLAGS = {"ill_conditioned": 1, "edge": 2, "conformal": 4}
-#: Bit flags of ``jump_branch_ends``: the branch touching before the jump does not continue past
-#: it (a fold: its minimum vanishes), the branch touching after it does not reach back before it.
-JUMP_END_FLAGS = {"before_branch_ends": 1, "after_branch_ends": 2}
+CANDIDATE_FLAGS = {
+    "ill_conditioned": flags.CANDIDATE_ILL_CONDITIONED,
+    "edge": flags.CANDIDATE_EDGE,
+    "conformal": flags.CANDIDATE_CONFORMAL,
+}
+JUMP_END_FLAGS = {"before_branch_ends": flags.JUMP_BEFORE_ENDS, "after_branch_ends": flags.JUMP_AFTER_ENDS}
 
 #: Table kinds (global attribute ``table_kind``).
 TABLE_KINDS = ("wheelset", "single_wheel")

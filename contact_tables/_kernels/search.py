@@ -38,6 +38,17 @@ import math
 import numpy as np
 
 from ._jit import jit, parallel_jit, prange
+from .flags import (
+    CANDIDATE_EDGE,
+    CANDIDATE_ILL_CONDITIONED,
+    JUMP_AFTER_ENDS,
+    JUMP_BEFORE_ENDS,
+    STATUS_EDGE,
+    STATUS_ILL_CONDITIONED,
+    STATUS_NO_CONTACT,
+    STATUS_OVERFLOW,
+    STATUS_SEARCH_FAILED,
+)
 
 # Row indices of the packed arrays.
 T, ETA, RAD, ET0, RT0, ET1, RT1, WKAPPA = 0, 1, 2, 3, 4, 5, 6, 7
@@ -67,20 +78,7 @@ N_JUMP_FIELDS = 18
 #: and its gap [m] and sharing weight [1] there (on the side where it exists).
 E_Y, E_GAP, E_WEIGHT = range(3)
 N_END_FIELDS = 3
-#: Jump-end bits (schema.JUMP_END_FLAGS; neither set: a crossing, both branches touch there).
-JUMP_BEFORE_ENDS = 1
-JUMP_AFTER_ENDS = 2
-# Status bits of a pose (CF flag_masks); CONFORMAL is set by the NumPy layer.
-STATUS_CONFORMAL = 1
-STATUS_OVERFLOW = 2
-STATUS_SEARCH_FAILED = 4
-STATUS_ILL_CONDITIONED = 8
-STATUS_EDGE = 16
-STATUS_NO_CONTACT = 32
 _UNSOLVED = STATUS_NO_CONTACT | STATUS_SEARCH_FAILED
-# Candidate flags (C_FLAG).
-FLAG_ILL_CONDITIONED = 1
-FLAG_EDGE = 2
 
 _GOLDEN = 0.3819660112501051
 _T_TOL = 1e-10  # arc-length tolerance of a refined minimum [m]
@@ -406,9 +404,9 @@ def describe_contact(wheel, side, wcount, woffset, rail, rstart, rstep, rcount, 
     row[C_KR] = rail_curvature(rail, side, rstart, rstep, rcount, y_track)
     candidate_flag = 0
     if flag == 1 or abs(slope) > STEEP_SLOPE or not ok:
-        candidate_flag |= FLAG_ILL_CONDITIONED
+        candidate_flag |= CANDIDATE_ILL_CONDITIONED
     if t - wheel[side, T, 0] < 1e-7 or wheel[side, T, wcount - 1] - t < 1e-7:
-        candidate_flag |= FLAG_EDGE
+        candidate_flag |= CANDIDATE_EDGE
     row[C_FLAG] = candidate_flag
     return candidate_flag
 
@@ -657,9 +655,9 @@ def solve_pose(
         best = _active(cand, side, ncand[side])
         if best >= 0:
             active_flag = int(cand[side, best, C_FLAG])
-            if active_flag & FLAG_ILL_CONDITIONED:
+            if active_flag & CANDIDATE_ILL_CONDITIONED:
                 status |= STATUS_ILL_CONDITIONED
-            if active_flag & FLAG_EDGE:
+            if active_flag & CANDIDATE_EDGE:
                 status |= STATUS_EDGE
     return phi, axle[0], axle[1], ncand, overflow, status
 

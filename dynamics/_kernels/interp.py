@@ -42,6 +42,8 @@ import math
 
 import numpy as np
 
+from contact_tables._kernels.flags import JUMP_AFTER_ENDS, JUMP_BEFORE_ENDS
+
 from ._jit import jit, jit_borrowing, jit_borrowing_inline
 
 #: Per-candidate fields, in the order of the last axis of ``fields``.
@@ -80,11 +82,9 @@ _JUMP_INDEX = tuple(FIELDS.index(name) for name in JUMP_FIELDS)
 #: Everything a jump record holds before/after the jump: the fields, then the pose (roll and
 #: this side's vertical displacement).
 JUMP_VALUES = (*JUMP_FIELDS, "roll_angle", "vertical_displacement")
-#: The last column: which touching branches end at the jump (bits, as the table's
-#: ``jump_branch_ends``; 0: a crossing).
+#: The last column: which touching branches end at the jump (the table's ``jump_branch_ends``
+#: bits, ``contact_tables._kernels.flags.JUMP_*_ENDS``; 0: a crossing).
 J_ENDS = 3 + 2 * len(JUMP_VALUES)
-BEFORE_ENDS = 1
-AFTER_ENDS = 2
 N_JUMP_COLUMNS = J_ENDS + 1
 _J_ROLL = len(JUMP_FIELDS)
 _J_HEIGHT = len(JUMP_FIELDS) + 1
@@ -255,7 +255,7 @@ def _cell_jump(y_grid, jumps, njumps, i, j, v, side, ncolumns, at_jump):
 def _end_shares(ends, weight):
     """``weight`` given to (the branch before ends, the branch after ends) by a record's end bits."""
     bits = int(ends)
-    return (weight if bits & BEFORE_ENDS else 0.0), (weight if bits & AFTER_ENDS else 0.0)
+    return (weight if bits & JUMP_BEFORE_ENDS else 0.0), (weight if bits & JUMP_AFTER_ENDS else 0.0)
 
 
 @jit_borrowing

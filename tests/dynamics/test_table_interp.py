@@ -7,6 +7,7 @@ import pytest
 
 import contact_tables as ct
 import dynamics
+from contact_tables._kernels.flags import JUMP_BEFORE_ENDS
 from dynamics import FIELDS, ContactTable, OutOfTableRangeError
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
@@ -268,20 +269,6 @@ def test_a_failed_pose_is_left_out_of_the_pose_interpolation(dataset):
         table.lookup(Y[iy], PSI[ip])
 
 
-def test_jump_end_bits_agree_between_schema_and_kernels():
-    # The jump_branch_ends flags are written by the contact_tables kernel and read by the
-    # dynamics kernels, which cannot import the schema (no xarray in kernels): one meaning.
-    from contact_tables._kernels import search
-    from contact_tables.schema import JUMP_END_FLAGS
-    from dynamics._kernels import interp
-
-    assert JUMP_END_FLAGS == {
-        "before_branch_ends": search.JUMP_BEFORE_ENDS,
-        "after_branch_ends": search.JUMP_AFTER_ENDS,
-    }
-    assert (interp.BEFORE_ENDS, interp.AFTER_ENDS) == (search.JUMP_BEFORE_ENDS, search.JUMP_AFTER_ENDS)
-
-
 def test_the_touching_lookup_returns_the_full_lookups_touching_candidate(table):
     # lookup_active takes a cell's sole touching branch from the node records without
     # comparing gaps (interp.SOLE_SHIFT); everywhere, jump cells included, it must return
@@ -455,7 +442,7 @@ def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_ju
     jumps, njumps = np.zeros((2, 2, 1, interp.N_JUMP_COLUMNS)), np.zeros((2, 2), dtype=np.int64)
     jumps[1, :, 0, :3] = (0.5e-4, 0, 1)  # y, branch before, branch after
     jumps[1, :, 0, 3 : interp.J_ENDS] = 5.0  # the recorded values at the jump
-    jumps[1, :, 0, interp.J_ENDS] = interp.BEFORE_ENDS
+    jumps[1, :, 0, interp.J_ENDS] = JUMP_BEFORE_ENDS
     njumps[1, :] = 1
     ends = np.full((2, 2, 2, k, len(interp.END_FIELDS)), np.nan)
     flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, ends)
