@@ -20,8 +20,8 @@ from .vehicle import Vehicle
 __all__ = ["kernel_inputs", "jacobian", "STEP"]
 
 
-def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float):
-    """The ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side` for a run."""
+def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float) -> models.ModelInputs:
+    """The :class:`~dynamics._kernels.models.ModelInputs` of a run: what the model kernels take."""
     law = creep_law(creep)
     if not 0.0 < friction < 2.0:
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
@@ -39,7 +39,10 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
     samples, start, step = track.sampled(end=end)
     bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
     bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
-    return p, sources, scratch, law, samples, start, step, bump_x, bump_f
+    return models.ModelInputs(
+        parameters=p, sources=sources, scratch=scratch, creep_law=law, track=samples, track_start=start,
+        track_step=step, bump_travel=bump_x, bump_force=bump_f,
+    )  # fmt: skip
 
 
 #: Default central-difference step of every state entry: positions [m, rad] and rates [m s-1, rad s-1].

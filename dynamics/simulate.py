@@ -541,7 +541,7 @@ class _Run:
         """The event that ended the run: a wheelset left its table (the run's last failed lookup), diverged, Ctrl-C."""
         event = {"kind": EVENTS[self.event], "time": self.event_time, "start": self.event_time, "wheelset": -1,
                  "side": "", "value": math.nan, "limit": math.nan, "unit": "", "problem": ""}  # fmt: skip
-        wheelset, y, psi, status = self.inputs[2][0][-1]  # shared by the wheelsets' scratch
+        wheelset, y, psi, status = self.inputs.scratch[0].failed_query  # shared by the wheelsets' scratch
         if self.event == models.EVENT_LEFT_TABLE and math.isfinite(status):
             table = self.vehicle.table
             event["wheelset"], event["problem"] = int(wheelset), table.query_problem(int(status), y, psi)

@@ -158,6 +158,20 @@ class ModelParameters(NamedTuple):
     steering_gain: float  # articulated: wheel yaw relative to its half-frame per articulation angle [1]
 
 
+class ModelInputs(NamedTuple):
+    """Everything the model kernels take for a run (``dynamics.model_inputs.kernel_inputs``)."""
+
+    parameters: ModelParameters
+    sources: tuple  # the contact's input per wheelset: a packed table's arrays, or an online search's
+    scratch: tuple  # a wheelset_forces.Scratch per wheelset
+    creep_law: object  # dynamics.creep.CreepLaw
+    track: np.ndarray  # (n, NT) track samples
+    track_start: float  # distance of the first sample [m]
+    track_step: float  # spacing of the samples [m]
+    bump_travel: np.ndarray  # bump-stop curve: travel [m] ...
+    bump_force: np.ndarray  # ... and force [N]
+
+
 @jit_borrowing
 def track_at(track, track_start, track_step, s, column):
     """A track column linearly interpolated at distance ``s`` [m] (held at the ends)."""
@@ -256,7 +270,7 @@ def wheelset_contact(
         p.contact_half_distance, out_candidates, out_wheels,
     )  # fmt: skip
     if status != interp.OK:
-        record_failed_query(scratch[-1], offset // N_WHEELSET, y, psi, status)
+        record_failed_query(scratch.failed_query, offset // N_WHEELSET, y, psi, status)
     return status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration
 
 
@@ -439,14 +453,16 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
 def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 
-    ``model`` is ``(p, sources, scratch, law, track, track_start, track_step, bump_x,
-    bump_f)`` (``dynamics.model_inputs.kernel_inputs``): the parameters, the contact's input per
-    wheelset (the packed table, or an online search's: :func:`dynamics._kernels.online.contact_at`),
-    a work tuple per wheelset, the creep law's code, the track samples and the bump-stop curve.
+    ``model`` is a :class:`ModelInputs` (``dynamics.model_inputs.kernel_inputs``): the
+    parameters, the contact's input per wheelset (the packed table, or an online search's:
+    :func:`dynamics._kernels.online.contact_at`), the work arrays per wheelset, the creep law,
+    the track samples and the bump-stop curve.
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).
     """
-    p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
+    p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
+    track, track_start, track_step = model.track, model.track_start, model.track_step
+    bump_x, bump_f = model.bump_travel, model.bump_force
     if p.model == MODEL_ARTICULATED:
         return _articulated(p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx,
                             s, speed, acceleration, out_candidates, out_wheels)  # fmt: skip
@@ -589,7 +605,8 @@ def quasi_static_sweep(model, ys, psi, speed, out_status, out_lateral, out_candi
     ``out_lateral`` (the lateral contact force [N]), ``out_candidates`` (n, 2, K, NC) and
     ``out_wheels`` (n, 2, NW), as a simulation records them; NaN where the status is not OK.
     """
-    p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f = model
+    p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
+    track, track_start, track_step = model.track, model.track_start, model.track_step
     x = np.zeros(N_WHEELSET)
     for q in range(ys.size):
         x[WS_Y], x[WS_PSI] = ys[q], psi

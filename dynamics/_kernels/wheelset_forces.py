@@ -18,6 +18,7 @@ contact normals.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -71,6 +72,19 @@ _F_WEIGHT = interp.FIELDS.index("sharing_weight")
 LOADED_SHARE = 0.01
 
 
+class Scratch(NamedTuple):
+    """Work arrays of one wheelset's contact (:func:`new_scratch`), rewritten at every evaluation."""
+
+    fields: np.ndarray  # (2, K, NF) interpolated fields
+    valid: np.ndarray  # (2, K) each candidate's share
+    active: np.ndarray  # (2,) touching candidate, int64
+    pose: np.ndarray  # (3 N_POSE,) pose values, their slopes by y and by psi
+    lookup_work: np.ndarray  # (3, NF) the lookup's work rows
+    #: (7, K) gap, cos and sin of the contact angle, stiffness, vertical per normal, N, N of the first share
+    per_candidate: np.ndarray
+    failed_query: np.ndarray  # (4,) the run's last failed lookup, shared by its wheelsets (record_failed_query)
+
+
 @jit
 def new_scratch(candidates, failed_query):
     """Work arrays for :func:`wheelset_forces` with ``candidates`` per side.
@@ -78,14 +92,13 @@ def new_scratch(candidates, failed_query):
     ``failed_query`` (4,), one array shared by all wheelsets of a run: the models write the
     last lookup that failed into it (:func:`record_failed_query`).
     """
-    return (
-        np.zeros((2, candidates, interp.N_FIELDS)),  # interpolated fields
+    return Scratch(
+        np.zeros((2, candidates, interp.N_FIELDS)),  # fields
         np.zeros((2, candidates)),  # valid
         np.zeros(2, dtype=np.int64),  # active
-        np.zeros(3 * interp.N_POSE),  # pose values, their slopes by y and by psi
-        np.zeros((3, interp.N_FIELDS)),  # lookup work
-        np.zeros((7, candidates)),  # gap, cos and sin of the contact angle, stiffness, vertical per normal, N,
-        # and N of the first share
+        np.zeros(3 * interp.N_POSE),  # pose
+        np.zeros((3, interp.N_FIELDS)),  # lookup_work
+        np.zeros((7, candidates)),  # per_candidate
         failed_query,
     )
 
@@ -263,7 +276,7 @@ def wheelset_forces(
     source : tuple
         The packed table (``ContactTable.kernel_args()``), or the packed assembly of an
         online search (:func:`dynamics._kernels.online.contact_at` picks by its type).
-    scratch : tuple
+    scratch : Scratch
         :func:`new_scratch`.
     law : tuple
         Creep law (``dynamics.creep.creep_law`` of its spec).
@@ -341,8 +354,9 @@ def wheelset_forces(
     suspension's ``M``: ``load_l - (M + H psi_dot) / (2 b)`` and ``load_r + (M + H psi_dot) /
     (2 b)``. In a left-hand curve (``psi_dot = V kappa > 0``) the outer, right wheel gains.
     """
-    fields, valid, active, pose, work, per_candidate, _ = scratch
-    status = contact_at(source, y, psi, fields, valid, active, pose, work)
+    fields, valid, active, pose = scratch.fields, scratch.valid, scratch.active, scratch.pose
+    per_candidate = scratch.per_candidate
+    status = contact_at(source, y, psi, fields, valid, active, pose, scratch.lookup_work)
     if status != interp.OK:
         return status, 0.0, 0.0, 0.0, 0.0, 0.0
     roll = pose[0]

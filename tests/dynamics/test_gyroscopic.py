@@ -63,7 +63,7 @@ def test_the_roll_rate_turns_the_spinning_wheelset_in_yaw(table):
     y_dot, track_roll_rate = 0.03, 4e-3
     (_, lateral, yaw, *_), wheels, scratch, _ = _forces(table, momentum, 2e-3, 1e-3, y_dot, 0.0, 0.0, track_roll_rate)
     (_, lateral_0, yaw_0, *_), wheels_0, _, _ = _forces(table, 0.0, 2e-3, 1e-3, y_dot, 0.0, 0.0, track_roll_rate)
-    pose = scratch[3]
+    pose = scratch.pose
     roll_rate = pose[interp.N_POSE] * y_dot + track_roll_rate
     assert pose[interp.N_POSE] > 0.0  # the left wheel rises as the wheelset moves left
     assert yaw - yaw_0 == pytest.approx(-momentum * roll_rate, rel=1e-9)
