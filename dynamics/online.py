@@ -14,6 +14,8 @@ import contact_tables
 from contact_tables._kernels import search
 from contact_tables.hertz import hertz_ellipse, kalker_coefficients
 
+from ._kernels.online import OnlineSource
+
 __all__ = ["online_source", "hertz_table"]
 
 
@@ -34,8 +36,8 @@ def hertz_table(assembly: contact_tables.Assembly, points: int = 4001) -> np.nda
 
 def online_source(
     assembly: contact_tables.Assembly, spec: contact_tables.ScanSpec | None = None, pose_slopes: bool = False
-) -> tuple:
-    """The ``source`` tuple of :func:`dynamics._kernels.online.online_contact` for ``assembly``.
+) -> OnlineSource:
+    """The :class:`~dynamics._kernels.online.OnlineSource` of ``assembly``: the input of its online contact search.
 
     ``pose_slopes``: also find the roll's and heights' slopes (two more searches a call), so
     that the roll and height rates enter the creepages as they do with a table.
@@ -43,7 +45,7 @@ def online_source(
     spec = contact_tables.ScanSpec() if spec is None else spec
     packed = contact_tables.pack(assembly)
     mean_radius = 0.5 * (assembly.radius("left") + assembly.radius("right"))
-    return (
+    return OnlineSource(
         packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
         packed.rail_count, float(spec.prominence), hertz_table(assembly), float(mean_radius),
         np.empty(packed.wheel.shape[2]), np.zeros((2, search.MAX_SCAN, search.N_FIELDS)), np.zeros(1),

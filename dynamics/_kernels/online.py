@@ -11,7 +11,10 @@ Hertz functions. Candidates come in the search's order (field side first), not r
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
+import numpy as np
+from numba.core import types
 from numba.extending import overload
 
 from contact_tables._kernels import search
@@ -29,6 +32,25 @@ _GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A,
 N_HERTZ = 7
 #: Forward-difference step of the online pose slopes: in y [m] and in psi [rad].
 SLOPE_STEP = 1e-6
+
+
+class OnlineSource(NamedTuple):
+    """What :func:`online_contact` searches with (``dynamics.online.online_source``)."""
+
+    wheel: np.ndarray  # the packed assembly (contact_tables.pack): wheels ...
+    wheel_count: np.ndarray
+    wheel_offset: np.ndarray
+    rail: np.ndarray  # ... and rails
+    rail_start: np.ndarray
+    rail_step: np.ndarray
+    rail_count: np.ndarray
+    prominence: float  # of a gap minimum to count as a candidate [m]
+    hertz: np.ndarray  # (n, N_HERTZ) Hertz and Kalker values against A / (A + B)
+    mean_radius: float  # of the two wheels [m]
+    gaps: np.ndarray  # work array of the search
+    candidates: np.ndarray  # (2, MAX_SCAN, N_FIELDS) work array of the search
+    roll: np.ndarray  # (1,) the roll's warm start, updated at each search [rad]
+    pose_slopes: bool  # also the pose's slopes by y and psi (two more searches)
 
 
 @jit_borrowing
@@ -54,14 +76,15 @@ def table_contact(source, y, psi, fields, valid, active, pose, work):
 def online_contact(source, y, psi, fields, valid, active, pose, work):
     """Search the contact at pose ``(y, psi)`` and fill the arrays as ``interp.lookup`` does.
 
-    ``source``: ``(wheel, wcount, woffset, rail, rstart, rstep, rcount, prominence, hertz,
-    mean_radius, gaps, candidates, roll, pose_slopes)`` (``dynamics.online.online_source``);
-    ``roll`` (1,) is the warm start of the roll, updated. With ``pose_slopes`` the pose's
+    ``source``: an :class:`OnlineSource` (``dynamics.online.online_source``); its ``roll``
+    (1,) is the warm start of the roll, updated. With ``pose_slopes`` the pose's
     slopes by y and psi (``pose[3:]``) are forward differences over :data:`SLOPE_STEP`
     (two more searches, warm-started like the first); without, they are 0.
     """
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, prominence, hertz, mean_radius, gaps, cand, roll = source[:13]
-    pose_slopes = source[13]
+    wheel, wcount, woffset, rail = source.wheel, source.wheel_count, source.wheel_offset, source.rail
+    rstart, rstep, rcount = source.rail_start, source.rail_step, source.rail_count
+    prominence, hertz, mean_radius = source.prominence, source.hertz, source.mean_radius
+    gaps, cand, roll, pose_slopes = source.gaps, source.candidates, source.roll, source.pose_slopes
     if not (math.isfinite(y) and math.isfinite(psi)):
         return interp.NOT_FINITE
     moved_y = moved_psi = (0.0, 0.0, 0.0)  # roll and axle heights at y + SLOPE_STEP, at psi + SLOPE_STEP
@@ -123,11 +146,6 @@ def online_contact(source, y, psi, fields, valid, active, pose, work):
     return interp.OK
 
 
-#: Length of the online search's packed input (``dynamics.online.online_source``); a packed
-#: table (``ContactTable.kernel_args()``) has 9 entries.
-ONLINE_SOURCE_LENGTH = 14
-
-
 def contact_at(source, y, psi, fields, valid, active, pose, work):
     """The contact at pose ``(y, psi)``: of a packed table, or of an online search's input.
 
@@ -140,7 +158,8 @@ def contact_at(source, y, psi, fields, valid, active, pose, work):
 
 @overload(contact_at, inline="always")
 def _contact_at(source, y, psi, fields, valid, active, pose, work):
-    provider = online_contact if len(source) == ONLINE_SOURCE_LENGTH else table_contact
+    searched = isinstance(source, types.BaseNamedTuple) and source.instance_class is OnlineSource
+    provider = online_contact if searched else table_contact
 
     def implementation(source, y, psi, fields, valid, active, pose, work):
         return provider(source, y, psi, fields, valid, active, pose, work)
