@@ -12,6 +12,8 @@ import json
 import numpy as np
 import xarray as xr
 
+from .schema import touching
+
 __all__ = ["table_warnings", "table_holes"]
 
 #: What each ``status`` bit means for the user, and what to do about it.
@@ -30,9 +32,7 @@ STATUS_ADVICE = {
 
 def table_holes(table: xr.Dataset) -> int:
     """Poses and sides without a touching contact's rolling radius (a lookup there fails)."""
-    index = table["active"].clip(min=0)
-    radius = table["rolling_radius"].isel(candidate=index).where(table["active"] >= 0)
-    return int(radius.isnull().sum())
+    return int(touching(table, "rolling_radius").isnull().sum())
 
 
 def table_warnings(table: xr.Dataset) -> list[str]:
