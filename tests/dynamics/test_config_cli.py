@@ -209,9 +209,12 @@ def test_the_irregular_track_example_loads_the_standard_spectrum(tmp_path, monke
         ('integrator = "euler"', "[run] integrator = 'euler'; accepted: auto, rk4, rk23, rosenbrock"),
         ('integrator = "rk23"\ntime_step = 0.001', "[run]: time_step is the rk4 step; integrator = 'rk23'"),
         ('integrator = "rosenbrock"\ntime_step = 0.001', "[run]: time_step is the rk4 step; integrator = 'rosenbrock'"),
+        ("stop_at_nadal = true", '[run] stop_at_nadal is now stop_on = ["flange_climb"]'),
+        ('stop_on = ["derailment"]', "[run] stop_on = ['derailment']: give a list of wheel_unloading, flange_climb"),
+        ("unloading_time = -1.0", "unloading_time must be >= 0 s, got -1.0"),
     ],
 )
-def test_the_integrator_is_checked(config, tmp_path, capsys, lines, message):
+def test_the_integrator_and_events_options_are_checked(config, tmp_path, capsys, lines, message):
     config.write_text(CONFIG.replace("[run]\n", f"[run]\n{lines}\n"))
     assert main(["simulate", str(config), "-o", str(tmp_path / "x.nc"), "--no-progress"]) == 2
     assert message in capsys.readouterr().err
@@ -222,21 +225,6 @@ def test_the_integrator_and_tolerance_reach_the_run(config):
     config.write_text(CONFIG.replace("[run]\n", '[run]\nintegrator = "rk23"\ntolerance = 1e-6\n'))
     options = simulate_options(load_config(config, progress=False))
     assert options["integrator"] == "rk23" and options["tolerance"] == 1e-6
-
-
-@pytest.mark.parametrize(
-    ("lines", "message"),
-    [
-        ("stop_at_nadal = true", '[run] stop_at_nadal is now stop_on = ["flange_climb"]'),
-        ('stop_on = ["derailment"]', "[run] stop_on = ['derailment']: give a list of wheel_unloading, flange_climb"),
-        ("unloading_time = -1.0", "unloading_time must be >= 0 s, got -1.0"),
-    ],
-)
-def test_the_events_options_are_checked(config, tmp_path, capsys, lines, message):
-    config.write_text(CONFIG.replace("[run]\n", f"[run]\n{lines}\n"))
-    assert main(["simulate", str(config), "-o", str(tmp_path / "x.nc"), "--no-progress"]) == 2
-    assert message in capsys.readouterr().err
-    assert not (tmp_path / "x.nc").exists()
 
 
 def test_simulate_prints_every_event_and_stops_where_the_config_says(config, tmp_path, capsys):
