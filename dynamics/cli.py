@@ -165,7 +165,7 @@ def _run_simulation(args: argparse.Namespace) -> int:
 
 def _write_outputs(args: argparse.Namespace, result, figure) -> None:
     """Write ``result`` to ``--output`` (NetCDF, atomically) and ``figure()`` to ``--plot``, where given."""
-    from .simulate import write_result
+    from .simulation.run import write_result
 
     if args.output:
         write_result(result, args.output)
@@ -191,7 +191,7 @@ def _simulate(args: argparse.Namespace) -> int:
     from . import plots
     from .config import load_config, simulate_options
     from .errors import RunInterrupted
-    from .simulate import event_lines, simulate, write_result
+    from .simulation.run import event_lines, simulate, write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     try:
@@ -224,8 +224,8 @@ def _quasi_static(args: argparse.Namespace) -> int:
     import numpy as np
 
     from . import plots
+    from .analyses.quasi_static import quasi_static
     from .config import load_config
-    from .quasi_static import quasi_static
 
     config = load_config(args.config, progress=not args.no_progress)
     table = config.vehicle.table
@@ -263,8 +263,8 @@ def _quasi_static(args: argparse.Namespace) -> int:
 
 def _creep_curves(args: argparse.Namespace) -> int:
     from . import plots
+    from .analyses.creep_curves import DIRECTIONS, creep_curves
     from .config import load_config
-    from .creep_curves import DIRECTIONS, creep_curves
 
     config = load_config(args.config, progress=not args.no_progress)
     laws = _law_specs(args.laws) if args.laws else None
@@ -288,11 +288,11 @@ def _creep_curves(args: argparse.Namespace) -> int:
 
 def _law_specs(text: str) -> list[str]:
     """Creep law specs from a comma-separated list, a spec's own comma-separated options kept with it."""
-    from .creep import CREEP_MODELS
+    from .creep import CREEP_LAWS
 
     specs: list[str] = []
     for part in text.split(","):
-        if specs and ":" in specs[-1] and "=" in part and part.partition(":")[0] not in CREEP_MODELS:
+        if specs and ":" in specs[-1] and "=" in part and part.partition(":")[0] not in CREEP_LAWS:
             specs[-1] += "," + part  # another option of the spec before
         else:
             specs.append(part)
@@ -301,8 +301,8 @@ def _law_specs(text: str) -> list[str]:
 
 def _critical_speed(args: argparse.Namespace) -> int:
     from . import plots
+    from .analyses.stability import critical_speed, linear_stability
     from .config import critical_speed_options, load_config
-    from .stability import critical_speed, linear_stability
 
     config = load_config(args.config, progress=not args.no_progress)
     options, speeds = critical_speed_options(config)
@@ -321,7 +321,7 @@ def _critical_speed(args: argparse.Namespace) -> int:
 
 def _print_nonlinear_critical_speed(attrs, start_speed: float, end_speed: float) -> None:
     """The ramps' nonlinear critical speed, or what to change where a ramp found none."""
-    from .stability import HUNTING_TO_THE_END, NO_LIMIT_CYCLE
+    from .analyses.stability import HUNTING_TO_THE_END, NO_LIMIT_CYCLE
 
     threshold = attrs["threshold"] * 1e3
     findings = attrs["ramp_findings"].split(",")
@@ -351,9 +351,9 @@ def _compare_bogies(args: argparse.Namespace) -> int:
     import time
 
     from . import plots
-    from .compare import compare_bogies, section_spans, summarise
+    from .analyses.compare import compare_bogies, section_spans, summarise
     from .config import load_config
-    from .simulate import write_result
+    from .simulation.run import write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     started = time.perf_counter()
@@ -385,9 +385,9 @@ def _compare_bogies(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
+    from .analyses.sweep import sweep
     from .config import load_config, sweep_options
-    from .simulate import write_result
-    from .sweep import sweep
+    from .simulation.run import write_result
 
     config = load_config(args.config, progress=not args.no_progress)
     options = sweep_options(config)
@@ -406,8 +406,8 @@ def _sweep(args: argparse.Namespace) -> int:
 
 def _linkage_sweep(args: argparse.Namespace, config) -> None:
     from . import plots
-    from .compare import linkage_sweep
-    from .simulate import write_result
+    from .analyses.compare import linkage_sweep
+    from .simulation.run import write_result
 
     parameter, _, listed = args.sweep.partition("=")
     try:

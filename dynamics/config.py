@@ -50,7 +50,7 @@ The schema (every value in SI units; paths relative to the config file)::
     unloading_time = 0.05        # ... for at least this long [s]
     integrator = "auto"          # "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
 
-    [comparison]                 # wheelrail compare-bogies (dynamics.compare)
+    [comparison]                 # wheelrail compare-bogies (dynamics.analyses.compare)
     bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
     directions = ["go", "back"]
 
@@ -91,12 +91,21 @@ import contact_tables
 from contact_tables.schema import SCHEMA_VERSION
 from profiles_db import resolve
 
-from .creep import ACCEPTED_SPECS, CREEP_MODELS, creep_law
+from .contact.table import ContactTable
+from .creep import CREEP_LAWS, accepted_specs, creep_law
 from .errors import ConfigError
-from .simulate import ADAPTIVE_INTEGRATORS, INTEGRATORS, STOP_EVENTS, UNLOADING_FRACTION, UNLOADING_TIME
-from .table import ContactTable
-from .track import ERRI_B176_ALIGNMENT, Curve, Irregularities, Straight, Track, erri_b176_alignment_psd, rational_psd
-from .vehicle import MODELS, Vehicle, VehicleParameters, list_presets, load_preset
+from .simulation.run import ADAPTIVE_INTEGRATORS, INTEGRATORS, STOP_EVENTS, UNLOADING_FRACTION, UNLOADING_TIME
+from .simulation.track import (
+    ERRI_B176_ALIGNMENT,
+    Curve,
+    Irregularities,
+    Straight,
+    Track,
+    erri_b176_alignment_psd,
+    rational_psd,
+)
+from .vehicles.registry import VEHICLE_MODELS
+from .vehicles.vehicle import Vehicle, VehicleParameters, list_presets, load_preset
 
 __all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "critical_speed_options", "sweep_options"]
 
@@ -241,8 +250,8 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
 def _vehicle(data: dict, table: ContactTable) -> Vehicle:
     _check_keys("vehicle", data, _SECTIONS["vehicle"])
     model = data.get("model", "bogie")
-    if model not in MODELS:
-        raise ConfigError(f"[vehicle] model = {model!r}; accepted: {', '.join(sorted(MODELS))}")
+    if model not in VEHICLE_MODELS:
+        raise ConfigError(f"[vehicle] model = {model!r}; accepted: {', '.join(sorted(VEHICLE_MODELS))}")
     preset = data.get("preset", "manchester-1")
     if preset not in list_presets():
         raise ConfigError(f"[vehicle] preset = {preset!r}; accepted: {', '.join(list_presets())}")
@@ -254,7 +263,7 @@ def _vehicle(data: dict, table: ContactTable) -> Vehicle:
         parameters = dataclasses.replace(parameters, **overrides)
     except (TypeError, ValueError) as error:
         raise ConfigError(f"[vehicle.parameters]: {error}") from None
-    options = {"car_body": bool(data.get("car_body", True))} if model != "wheelset" else {}
+    options = {"car_body": bool(data.get("car_body", True))} if VEHICLE_MODELS[model].car_body else {}
     options["independent_wheels"] = bool(data.get("independent_wheels", False))
     return Vehicle(parameters, model, table, **options)
 
@@ -326,8 +335,8 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     contact = data.get("contact", {})
     _check_keys("contact", contact, _SECTIONS["contact"])
     creep = contact.get("creep", "polach")
-    if str(creep).partition(":")[0] not in CREEP_MODELS:
-        raise ConfigError(f"[contact] creep = {creep!r}; accepted: {ACCEPTED_SPECS}")
+    if str(creep).partition(":")[0] not in CREEP_LAWS:
+        raise ConfigError(f"[contact] creep = {creep!r}; accepted: {accepted_specs()}")
     try:
         creep_law(creep)
     except ValueError as error:  # a bad option
@@ -336,12 +345,13 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     comparison = data.get("comparison", {})
     _check_keys("comparison", comparison, _SECTIONS["comparison"])
     vehicle_data = data.get("vehicle", {})
-    articulated = vehicle_data.get("model") == "articulated"
-    kinds = {"single_wheel" if articulated else "wheelset"}
+    # An unknown model is refused by _vehicle, with the accepted names.
+    kind = VEHICLE_MODELS.get(vehicle_data.get("model", "bogie"), VEHICLE_MODELS["bogie"]).table_kind
+    kinds = {kind}
     for bogie in comparison.get("bogies", []):
-        kinds.add("single_wheel" if bogie == "BA" else "wheelset")
+        kinds.add("single_wheel" if bogie == "BA" else "wheelset")  # the comparison's articulated bogie
     tables = {kind: _table(contact, base, progress, kind) for kind in sorted(kinds)}
-    vehicle = _vehicle(vehicle_data, tables["single_wheel" if articulated else "wheelset"])
+    vehicle = _vehicle(vehicle_data, tables[kind])
     track = _track(data.get("track", []), data.get("irregularities", {}), base)
     run = data.get("run", {})
     if "stop_at_nadal" in run:
@@ -418,7 +428,7 @@ def simulate_options(config: RunConfig) -> dict:
 
 
 def _stop_on(run: dict) -> tuple[str, ...]:
-    """``[run] stop_on``: the events that end a run (:data:`dynamics.simulate.STOP_EVENTS`)."""
+    """``[run] stop_on``: the events that end a run (:data:`dynamics.simulation.run.STOP_EVENTS`)."""
     stop_on = run.get("stop_on", ["left_table"])
     if isinstance(stop_on, str):
         stop_on = [stop_on]

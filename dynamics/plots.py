@@ -165,7 +165,7 @@ def _shade_curves(ax, spans) -> None:
 
 
 def comparison_figures(results: dict, spans) -> dict:
-    """Figures of a bogie comparison (:func:`dynamics.compare.compare_bogies`), by name.
+    """Figures of a bogie comparison (:func:`dynamics.analyses.compare.compare_bogies`), by name.
 
     ``"rolling_radius"``: per bogie and direction, the front and the rear wheelset's wheel
     radii against time (flange contact shows as excursions; the seed paper's figures 9-10).
@@ -296,7 +296,7 @@ def creep_curves_figure(curves: xr.Dataset):
     mu_n = curves.attrs["friction"] * curves.attrs["normal_load"]
     titles = {"longitudinal": ("longitudinal force", "xi_x"), "lateral": ("lateral force", "xi_y"),
               "spin": ("lateral force from spin", "spin")}  # fmt: skip
-    from .creep_curves import DIRECTIONS
+    from .analyses.creep_curves import DIRECTIONS
 
     for ax, (direction, name) in zip(axes, DIRECTIONS.items(), strict=True):
         for law in curves["law"].values:

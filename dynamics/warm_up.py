@@ -16,12 +16,12 @@ import numpy as np
 
 import contact_tables as ct
 
-from . import vehicle as presets
-from .creep_curves import creep_curves
-from .quasi_static import quasi_static
-from .simulate import simulate
-from .stability import least_damping
-from .table import ContactTable
+from .analyses.creep_curves import creep_curves
+from .analyses.quasi_static import quasi_static
+from .analyses.stability import least_damping
+from .contact.table import ContactTable
+from .simulation.run import simulate
+from .vehicles import vehicle as presets
 
 __all__ = ["warm_up"]
 

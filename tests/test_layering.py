@@ -44,7 +44,7 @@ def test_no_module_imports_one_that_imports_it_back():
 
 def test_no_two_parts_of_a_package_import_each_other():
     # A part: a subpackage (dynamics._kernels, dynamics.creep) or a top-level module
-    # (dynamics.simulate); each package's __init__, which gathers its parts, is left out.
+    # (dynamics.config); each package's __init__, which gathers its parts, is left out.
     import graphlib
 
     graph = _import_graph()

@@ -80,7 +80,7 @@ def main() -> int:
         figures[f"{name}_rk4_rtf"], figures[f"{name}_rk4_evaluations_per_s"] = rtf, evaluations
         figures[f"{name}_rk4_time_step_s"] = step
         figures[f"{name}_default_vs_rk4"] = figures[f"{name}_rtf"] / rtf
-    # RK4 at a fixed 2 ms step (no sub-steps): what its accuracy cap costs (see dynamics.simulate.MAX_STEP).
+    # RK4 at a fixed 2 ms step (no sub-steps): what its accuracy cap costs (see dynamics.simulation.run.MAX_STEP).
     figures["wheelset_rtf_2ms"] = _rtf(wheelset, args.duration, args.repeats, dt=2e-3)
     figures["bogie_rtf_2ms"] = _rtf(bogie, args.duration, args.repeats, dt=2e-3)
     hunting = dict(speed=60.0, duration=10.0, initial={"lateral_displacement": 3e-3})  # a 1.3 mm limit cycle

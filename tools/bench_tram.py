@@ -21,7 +21,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 from _report import report  # noqa: E402
 
-from dynamics.compare import compare_bogies  # noqa: E402
+from dynamics.analyses.compare import compare_bogies  # noqa: E402
 from dynamics.config import load_config  # noqa: E402
 
 CASE = Path(__file__).resolve().parents[1] / "examples" / "tram_comparison.toml"

@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 import contact_tables as ct  # noqa: E402
 import dynamics  # noqa: E402
 from dynamics.config import critical_speed_options, load_config, simulate_options  # noqa: E402
-from dynamics.vehicle import load_preset  # noqa: E402
+from dynamics.vehicles.vehicle import load_preset  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -107,7 +107,7 @@ def examples() -> tuple[list[str], dict]:
 
 
 def _tram() -> list[str]:
-    from dynamics.compare import compare_bogies, linkage_sweep, summarise
+    from dynamics.analyses.compare import compare_bogies, linkage_sweep, summarise
 
     previous = os.environ.get("WHEELRAIL_CACHE")
     with tempfile.TemporaryDirectory() as cache:
@@ -239,7 +239,7 @@ def creep_laws() -> tuple[list[str], dict]:
     oracle = importlib.util.module_from_spec(spec)
     sys.modules[spec.name] = oracle  # the module's dataclasses look themselves up there
     spec.loader.exec_module(oracle)
-    from dynamics.creep import CREEP_MODELS
+    from dynamics.creep import CREEP_LAWS
 
     errors = {name: ([], []) for name in ("shen_hedrick_elkins", "polach", "fastsim")}
     cases = 0
@@ -250,7 +250,7 @@ def creep_laws() -> tuple[list[str], dict]:
         for creepage, (_, exact_fy, exact_mz) in results:
             cases += 1
             for name, (force, moment) in errors.items():
-                _, fy, mz = CREEP_MODELS[name](a, b, *coefficients, oracle.G, oracle.MU, oracle.N, *creepage)
+                _, fy, mz = CREEP_LAWS[name].function(a, b, *coefficients, oracle.G, oracle.MU, oracle.N, *creepage)
                 force.append((fy - exact_fy) / mu_n)
                 moment.append((mz - exact_mz) / bound)
     lines = ["## Creep laws against Kalker's exact theory", "",

@@ -24,7 +24,7 @@ import xarray as xr
 
 import contact_tables as ct
 import dynamics
-from dynamics.table import ContactTable
+from dynamics.contact.table import ContactTable
 
 #: Attributes that record when, by what and how fast a result was made: not compared.
 PROVENANCE = {"created", "made", "wheelrail_version", "build_seconds", "builder_version", "wall_time", "run_seconds"}

@@ -9,7 +9,7 @@ a table: the reference), computes:
   In this band the tread's shallow second gap minimum takes or gives up its load, from
   zero, with its sharing weight (``contact_tables._kernels.search.sharing_weights``); a
   table interpolates the weight with the other fields, and fades the branch in from where
-  it begins inside its y-cell (``branch_end_y``; ``dynamics._kernels.interp.lookup``,
+  it begins inside its y-cell (``branch_end_y``; ``dynamics._kernels.contact.interp.lookup``,
   ``out_valid``);
 - the same force across the flange jump (6.0 to 6.6 mm, yaw 0): the online force steps
   there, where the touching flange-root minimum vanishes (a nearly conformal region,
@@ -43,7 +43,7 @@ from _report import report  # noqa: E402
 
 import contact_tables as ct  # noqa: E402
 import dynamics  # noqa: E402
-from dynamics.simulate import lateral_contact_force  # noqa: E402
+from dynamics.simulation.run import lateral_contact_force  # noqa: E402
 
 SPEED = 50.0  # [m s-1]
 SWEEP_Y = np.arange(-0.5e-3, 0.5e-3 + 1e-9, 2e-6)  # [m]

@@ -25,8 +25,10 @@ from contact_tables._kernels._jit import drop_stale_compiled_code
 __all__ = ["jit", "jit_borrowing", "jit_borrowing_inline"]
 
 _HERE = Path(__file__).parent
+#: This package and its subpackages (one per wing of ``dynamics``).
+_PACKAGES = [_HERE, *sorted(init.parent for init in _HERE.glob("*/__init__.py"))]
 # The online stage's kernels (the creep laws among them) call each other and the contact search's kernels.
-drop_stale_compiled_code([_HERE], [_HERE, Path(contact_tables._kernels.__file__).parent])
+drop_stale_compiled_code(_PACKAGES, [*_PACKAGES, Path(contact_tables._kernels.__file__).parent])
 
 _OPTIONS = {"cache": True, "nogil": True, "error_model": "numpy"}
 

@@ -1,15 +1,17 @@
-"""Creep laws: numba functions of one signature, chosen by name from :data:`CREEP_MODELS`.
+"""Creep laws: numba functions of one signature, chosen by name from the registry :data:`CREEP_LAWS`.
 
 Every law is ``law(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
 -> (fx, fy, mz)``: semi-axes [m], Kalker coefficients [1], G [Pa], friction coefficient [1],
 normal force [N], creepages [1, 1, m-1]; creep forces on the wheel in the contact plane [N]
 and the spin moment about the contact normal [N m], Kalker's signs (the forces oppose the
-creepages). The simulation kernels take a law as a :class:`CreepLaw` (its integer code and
+creepages). The simulation kernels take a built-in law as a :class:`CreepLaw` (its integer code and
 its options, :func:`creep_law` of its spec) and call :func:`creep_forces`, which branches to
 it: numba's on-disk cache does not find a kernel again in a new process when its arguments
-hold a function (docs/simulation.md, "Compile time").
+hold a function (docs/simulation.md, "Compile time"). A law added with
+:func:`register_creep_law` is one entry and its numba function; the kernels call that
+function directly (:class:`RegisteredCreepLaw`), compiled in each process that uses it.
 
-A spec is a name of :data:`CREEP_MODELS`, optionally with options after a colon:
+A spec is a name of :data:`CREEP_LAWS`, optionally with options after a colon:
 
 - ``"fastsim:grid=20x30"``: FASTSIM on 20 strips across the ellipse, 30 elements along each
   (``"fastsim"`` is 40 x 40);
@@ -21,9 +23,11 @@ A spec is a name of :data:`CREEP_MODELS`, optionally with options after a colon:
 
 import math
 import re
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import NamedTuple
 
-from .._kernels.creep_laws import (
+from .._kernels.creep.laws import (
     FASTSIM,
     FASTSIM_ELEMENTS,
     FASTSIM_STRIPS,
@@ -34,6 +38,7 @@ from .._kernels.creep_laws import (
     POLACH_DEFAULTS,
     POLACH_OPTIONS,
     SHEN_HEDRICK_ELKINS,
+    RegisteredCreepLaw,
     creep_forces,
     evaluate_batch,
     fastsim,
@@ -44,34 +49,16 @@ from .._kernels.creep_laws import (
     shen_hedrick_elkins,
 )
 
-#: Registry of creep laws by name.
-CREEP_MODELS = {
-    "kalker_linear": kalker_linear,
-    "shen_hedrick_elkins": shen_hedrick_elkins,
-    "polach": polach,
-    "fastsim": fastsim,
-}
-#: The laws' integer codes (:class:`CreepLaw`).
-CREEP_CODES = {
-    "kalker_linear": KALKER_LINEAR,
-    "shen_hedrick_elkins": SHEN_HEDRICK_ELKINS,
-    "polach": POLACH,
-    "fastsim": FASTSIM,
-}
-#: What a creep law spec may be, for error messages.
-ACCEPTED_SPECS = (
-    f"{', '.join(CREEP_MODELS)}, fastsim:grid=STRIPSxELEMENTS (default {FASTSIM_STRIPS}x{FASTSIM_ELEMENTS}) or "
-    "polach:ka=..,ks=..,a=..,b=.. (any of them; default ka=1,ks=1,a=1,b=0)"
-)
-
 __all__ = [
-    "ACCEPTED_SPECS",
+    "CREEP_LAWS",
+    "CreepLawEntry",
     "MAX_FASTSIM_GRID",
-    "CREEP_MODELS",
-    "CREEP_CODES",
     "CreepLaw",
+    "RegisteredCreepLaw",
+    "accepted_specs",
     "creep_law",
     "creep_forces",
+    "register_creep_law",
     "kalker_linear",
     "shen_hedrick_elkins",
     "polach",
@@ -83,7 +70,7 @@ __all__ = [
 
 
 class CreepLaw(NamedTuple):
-    """A creep law as the kernels take it (``_kernels.creep_laws``): its code and its :data:`N_OPTIONS` options.
+    """A built-in creep law as the kernels take it (``_kernels.creep.laws``): its code and its four options.
 
     The options are a tuple of floats, not an array: the kernels take them by value, without
     the reference counting an array would cost at every call.
@@ -93,22 +80,100 @@ class CreepLaw(NamedTuple):
     options: tuple[float, float, float, float]
 
 
-def creep_law(spec: str) -> CreepLaw:
-    """The kernels' :class:`CreepLaw` of a spec (module docstring).
+@dataclass(frozen=True)
+class CreepLawEntry:
+    """One creep law of :data:`CREEP_LAWS`.
+
+    Attributes
+    ----------
+    name : str
+        The law's name in specs, TOML files and the command line.
+    function : numba function
+        ``law(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+        -> (fx, fy, mz)`` (module docstring), with the default options if the law has any.
+    summary : str
+        One line for listings and error messages.
+    code : int or None
+        A built-in law's code in the kernels' dispatch (:class:`CreepLaw`); ``None`` for a
+        registered law, which the kernels call as :class:`RegisteredCreepLaw`.
+    options : callable or None
+        ``options(spec, text) -> tuple of floats`` parses the text after the colon of a spec;
+        ``None``: the law takes no options.
+    defaults : tuple of float
+        The options of a spec without a colon.
+    accepted : str
+        How the law's specs are written, for error messages.
+    """
+
+    name: str
+    function: Callable
+    summary: str
+    code: int | None = None
+    options: Callable[[str, str], tuple[float, ...]] | None = None
+    defaults: tuple[float, ...] = ()
+    accepted: str = ""
+
+    def law(self, spec: str, text: str | None) -> CreepLaw | RegisteredCreepLaw:
+        """The kernels' law of this entry, ``text`` the options after the colon (``None``: no colon)."""
+        if text is not None and self.options is None:
+            raise ValueError(f"creep law {spec!r}: {self.name} takes no options; accepted: {accepted_specs()}")
+        if self.code is None:
+            return RegisteredCreepLaw(self.function)
+        options = self.defaults if text is None else self.options(spec, text)
+        return CreepLaw(self.code, tuple(float(v) for v in options) + (0.0,) * (N_OPTIONS - len(options)))
+
+
+#: The creep laws by name: the four built in, then any :func:`register_creep_law` added.
+CREEP_LAWS: dict[str, CreepLawEntry] = {}
+
+
+def accepted_specs() -> str:
+    """What a creep law spec may be, for error messages: every name, then the forms with options."""
+    forms = " or ".join(sorted(entry.accepted for entry in CREEP_LAWS.values() if entry.accepted))
+    return ", ".join([*CREEP_LAWS, forms] if forms else CREEP_LAWS)
+
+
+def creep_law(spec: str) -> CreepLaw | RegisteredCreepLaw:
+    """The kernels' law of a spec (module docstring).
 
     Raises ``ValueError`` naming the spec and what is accepted.
     """
     name, colon, text = str(spec).partition(":")
-    if name not in CREEP_MODELS:
-        raise ValueError(f"unknown creep law {spec!r}; accepted: {ACCEPTED_SPECS}")
-    options = ()
-    if name == "fastsim":
-        options = _fastsim_grid(spec, text) if colon else (FASTSIM_STRIPS, FASTSIM_ELEMENTS)
-    elif name == "polach":
-        options = _polach_options(spec, text) if colon else POLACH_DEFAULTS
-    elif colon:
-        raise ValueError(f"creep law {spec!r}: {name} takes no options; accepted: {ACCEPTED_SPECS}")
-    return CreepLaw(CREEP_CODES[name], tuple(float(v) for v in options) + (0.0,) * (N_OPTIONS - len(options)))
+    if name not in CREEP_LAWS:
+        raise ValueError(f"unknown creep law {spec!r}; accepted: {accepted_specs()}")
+    return CREEP_LAWS[name].law(str(spec), text if colon else None)
+
+
+def register_creep_law(name: str, function: Callable, summary: str) -> CreepLawEntry:
+    """Add a creep law to :data:`CREEP_LAWS`: usable by name wherever a law is named from then on.
+
+    Parameters
+    ----------
+    name : str
+        Lower-case letters, digits and underscores, starting with a letter; not a law's already.
+    function : numba function
+        ``numba.njit``-compiled ``law(a, b, c11, c22, c23, c33, shear_modulus, friction, normal,
+        xi_x, xi_y, spin) -> (fx, fy, mz)``, in the units and signs of the module docstring. A
+        registered law takes no options.
+    summary : str
+        One line saying what the law is.
+
+    Returns
+    -------
+    CreepLawEntry
+        The new entry. The kernels that take the law are compiled in each process that uses
+        it (numba's cache cannot key on a function, so each such process also adds a few MB of
+        kernels to numba's cache folder that no later one finds); the built-in laws' stay cached.
+    """
+    if not re.fullmatch(r"[a-z][a-z0-9_]*", str(name)):
+        raise ValueError(f"creep law name {name!r}: lower-case letters, digits and underscores, starting with a letter")
+    if name in CREEP_LAWS:
+        raise ValueError(f"creep law {name!r} is registered already; choose another name")
+    if getattr(function, "py_func", None) is None:
+        raise TypeError(f"creep law {name!r}: compile the function with numba.njit (the kernels call it directly)")
+    entry = CreepLawEntry(name, function, summary)
+    CREEP_LAWS[name] = entry
+    return entry
 
 
 def _fastsim_grid(spec: str, text: str) -> tuple[int, int]:
@@ -144,3 +209,33 @@ def _polach_options(spec: str, text: str) -> tuple[float, ...]:
     if not 0.0 < ratio <= 1.0 or decay < 0.0:
         raise ValueError(f"creep law {spec!r}: needs 0 < a <= 1 and b >= 0 [s/m], got a={ratio}, b={decay}")
     return k_adhesion, k_slip, ratio, decay
+
+
+for _entry in (
+    CreepLawEntry("kalker_linear", kalker_linear, "Kalker's linear theory, unsaturated", KALKER_LINEAR),
+    CreepLawEntry(
+        "shen_hedrick_elkins",
+        shen_hedrick_elkins,
+        "Kalker's linear forces saturated after Shen, Hedrick and Elkins (1983)",
+        SHEN_HEDRICK_ELKINS,
+    ),  # fmt: skip
+    CreepLawEntry(
+        "polach",
+        polach,
+        "Polach's law (1999), with his 2005 options for traction",
+        POLACH,
+        _polach_options,
+        POLACH_DEFAULTS,
+        "polach:ka=..,ks=..,a=..,b=.. (any of them; default ka=1,ks=1,a=1,b=0)",
+    ),  # fmt: skip
+    CreepLawEntry(
+        "fastsim",
+        fastsim,
+        "Kalker's FASTSIM on a grid of strips and elements",
+        FASTSIM,
+        _fastsim_grid,
+        (FASTSIM_STRIPS, FASTSIM_ELEMENTS),
+        f"fastsim:grid=STRIPSxELEMENTS (default {FASTSIM_STRIPS}x{FASTSIM_ELEMENTS})",
+    ),  # fmt: skip
+):
+    CREEP_LAWS[_entry.name] = _entry

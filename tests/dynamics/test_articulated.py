@@ -2,7 +2,7 @@
 
 References: the wheelset table of the same profiles translated without roll (EN 15302's
 mode, whose wheels sit at (y, 0, 0)) for the packed single-wheel table; the model's own
-kinematic definition (``dynamics._kernels.models._articulated``) for the wheel poses; and,
+kinematic definition (``dynamics._kernels.vehicles.models._articulated``) for the wheel poses; and,
 for the straight-track behaviour, the paper's finding that a small change of the linkage
 re-stabilises the bogie (measured here, frozen tram preset: steering gain 0 flanges most of
 the time on a straight with irregularities, -0.5 keeps the wheel pairs parallel and runs on
@@ -20,10 +20,10 @@ import pytest
 import contact_tables as ct
 import dynamics
 from dynamics import FIELDS
+from dynamics.analyses.stability import least_damping
 from dynamics.errors import TableMismatchError
-from dynamics.stability import least_damping
-from dynamics.track import Irregularities, rational_psd
-from dynamics.vehicle import load_preset
+from dynamics.simulation.track import Irregularities, rational_psd
+from dynamics.vehicles.vehicle import load_preset
 
 TRAM = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40, nominal_radius=0.30)
 Y = np.round(np.arange(-120, 121) * 1e-4, 12)

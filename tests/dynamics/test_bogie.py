@@ -57,8 +57,8 @@ def test_a_ramp_that_misses_the_critical_speed_says_which_way(bogie):
     # Neither has a critical speed, and each says which way it lies.
     below = dynamics.critical_speed(bogie, start_speed=45.0, end_speed=40.0, check_ramp=False, progress=False)
     above = dynamics.critical_speed(bogie, start_speed=70.0, end_speed=60.0, check_ramp=False, progress=False)
-    assert below.attrs["ramp_findings"] == dynamics.stability.NO_LIMIT_CYCLE
-    assert above.attrs["ramp_findings"] == dynamics.stability.HUNTING_TO_THE_END
+    assert below.attrs["ramp_findings"] == dynamics.analyses.stability.NO_LIMIT_CYCLE
+    assert above.attrs["ramp_findings"] == dynamics.analyses.stability.HUNTING_TO_THE_END
     assert np.isnan(below.attrs["nonlinear_critical_speed"]) and np.isnan(above.attrs["nonlinear_critical_speed"])
 
 
@@ -119,7 +119,7 @@ def test_wheel_forces_are_continuous_through_the_jumps(table, psi, start):
     # jump (it did, in a 300 m curve, before the branches leaving a jump cell were continued).
     # Continuity test: halving the sampling step halves the largest step of a continuous
     # function (Lipschitz), while a discontinuity keeps it.
-    from dynamics.simulate import lateral_contact_force
+    from dynamics.simulation.run import lateral_contact_force
 
     vehicle = dynamics.presets.wheelset("manchester-1", table)
 

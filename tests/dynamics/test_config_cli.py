@@ -173,7 +173,8 @@ alignment_psd = {amplitude = 2e-7, omega_c = 0.82, omega_r = 0.02}
 def test_config_names_the_standard_alignment_spectrum(config):
     config.write_text(CONFIG + '\n[irregularities]\nseed = 3\nalignment_psd = "ore-b176-high"\n')
     named = load_config(config, progress=False).track.irregularities
-    # The same track as the ORE B176 high level's constants given by hand (dynamics.track.ERRI_B176_ALIGNMENT).
+    # The same track as the ORE B176 high level's constants given by hand
+    # (dynamics.simulation.track.ERRI_B176_ALIGNMENT).
     config.write_text(CONFIG + "\n[irregularities]\nseed = 3\n"
                       "alignment_psd = {amplitude = 6.125e-7, omega_c = 0.8246, omega_r = 0.0206}\n")  # fmt: skip
     np.testing.assert_array_equal(named.alignment, load_config(config, progress=False).track.irregularities.alignment)

@@ -8,7 +8,7 @@ import scipy.optimize
 
 import contact_tables as ct
 from dynamics import FIELDS, ContactTable
-from dynamics._kernels.contact import creepages, share_normal_load
+from dynamics._kernels.contact.kinematics import creepages, share_normal_load
 
 
 def _rotation(psi, phi, theta):

@@ -5,7 +5,7 @@ A wheelset held at a pose (no lateral, yaw or roll motion) and moving forward at
 wheels spinning about the axle, must therefore show v . n = 0 at every contact, whatever the
 spin: the wheel is a surface of revolution, so its normal lies in the plane of the axle and
 the contact point, and the spin moves the point across that plane. The simulator's lever
-arms (``dynamics._kernels.wheelset_forces.contact_point``) are checked here against that law,
+arms (``dynamics._kernels.vehicles.wheelset_forces.contact_point``) are checked here against that law,
 with the velocity ``V e_x + Omega e_axle x p`` and the normal computed in the test, on
 tables (interpolated poses, tread and flange, yaw up to +-30 mrad, both sides), on a
 single-wheel table and on the online search; and at table nodes against the table's own
@@ -24,10 +24,10 @@ from hypothesis import strategies as st
 import contact_tables as ct
 import dynamics
 from dynamics import FIELDS
-from dynamics._kernels.contact import axle_direction
-from dynamics._kernels.online import online_contact
-from dynamics._kernels.wheelset_forces import contact_point
-from dynamics.online import online_source
+from dynamics._kernels.contact.kinematics import axle_direction
+from dynamics._kernels.contact.online import online_contact
+from dynamics._kernels.vehicles.wheelset_forces import contact_point
+from dynamics.contact.online import online_source
 
 SPEED = 30.0  # [m s-1]
 YAW_LIMIT = 0.03  # [rad]

@@ -16,7 +16,7 @@ import xarray as xr
 import contact_tables as ct
 import dynamics
 from dynamics.cli import main
-from dynamics.creep import CREEP_MODELS
+from dynamics.creep import CREEP_LAWS
 
 FRICTION = 0.3
 
@@ -53,7 +53,7 @@ def test_the_saturating_laws_stay_within_mu_n_and_reach_it(table):
     mu_n = FRICTION * load
     gradient = np.pi / 4 * 5.0
     polach_at_5 = 2 / np.pi * (gradient / (1 + gradient**2) + np.arctan(gradient))
-    for law in set(CREEP_MODELS) - {"kalker_linear"}:
+    for law in set(CREEP_LAWS) - {"kalker_linear"}:
         one = curves.sel(law=law)
         resultant = np.hypot(one["creep_force_x"], one["creep_force_y"])
         assert float(resultant.max()) <= mu_n * (1 + 1e-9), law

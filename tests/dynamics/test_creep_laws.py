@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from dynamics.creep import (
-    CREEP_MODELS,
+    CREEP_LAWS,
     MAX_FASTSIM_GRID,
     CreepLaw,
     creep_forces,
@@ -50,7 +50,7 @@ def test_small_creepage_forces_equal_kalker_linear(name, creepage):
     # the linear one: not compared.
     compared = 3 if name != "fastsim" else 2
     linear = np.array(kalker_linear(*CONTACT, *creepage)[:compared])
-    got = np.array(CREEP_MODELS[name](*CONTACT, *creepage)[:compared])
+    got = np.array(CREEP_LAWS[name].function(*CONTACT, *creepage)[:compared])
     scale = np.abs(linear[:2]).max()
     np.testing.assert_allclose(got[:2], linear[:2], rtol=0, atol=1e-3 * scale)
     if compared == 3:
@@ -62,17 +62,17 @@ def test_forces_saturate_at_mu_n(name):
     mu_n = CONTACT[7] * CONTACT[8]
     rng = np.random.default_rng(0)
     for creepage in rng.normal(0, 0.01, size=(200, 3)) * np.array([1, 1, 20]):
-        fx, fy, _ = CREEP_MODELS[name](*CONTACT, *creepage)
+        fx, fy, _ = CREEP_LAWS[name].function(*CONTACT, *creepage)
         assert np.hypot(fx, fy) <= mu_n * (1 + 1e-12)
-    fx, _, _ = CREEP_MODELS[name](*CONTACT, 0.5, 0.0, 0.0)  # full sliding: the whole patch slips
+    fx, _, _ = CREEP_LAWS[name].function(*CONTACT, 0.5, 0.0, 0.0)  # full sliding: the whole patch slips
     # Polach's resultant 2/pi (eps/(1+eps^2) + atan eps) approaches 1 as 1 - 4/(3 pi eps^3): 1.2e-7 here.
     assert fx == pytest.approx(-mu_n, rel=1e-6 if name == "polach" else 1e-9)
 
 
-@pytest.mark.parametrize("name", list(CREEP_MODELS))
+@pytest.mark.parametrize("name", list(CREEP_LAWS))
 def test_spin_gives_lateral_force_of_kalkers_sign(name):
     # Kalker's convention (kalker-hertz.md 2): fy = -G a b sqrt(ab) C23 spin for spin alone.
-    _, fy, _ = CREEP_MODELS[name](*CONTACT, 0.0, 0.0, 0.1)
+    _, fy, _ = CREEP_LAWS[name].function(*CONTACT, 0.0, 0.0, 0.1)
     assert fy < 0.0
 
 
@@ -88,14 +88,14 @@ def _driver(law, creepages):
 
 def test_laws_pass_to_a_jitted_driver_as_arguments():
     creepages = np.full((3, 3), 1e-6)
-    for law in CREEP_MODELS.values():
+    for law in (entry.function for entry in CREEP_LAWS.values()):
         assert _driver(law, creepages) == pytest.approx(3 * law(*CONTACT, 1e-6, 1e-6, 1e-6)[0], rel=1e-12)
 
 
 def test_linear_law_dissipates_exactly_the_quadratic_form():
     # With Kalker's linear law the C23 coupling terms cancel in fx xi_x + fy xi_y + mz spin (C32 = -C23),
     # so the dissipated power is V G [a b C11 xi_x^2 + a b C22 xi_y^2 + (a b)^2 C33 spin^2] >= 0.
-    from dynamics._kernels.contact import dissipated_power, wear_number
+    from dynamics._kernels.contact.kinematics import dissipated_power, wear_number
 
     a, b, c11, c22, c23, c33, g = CONTACT[:7]
     rng = np.random.default_rng(5)
@@ -143,7 +143,7 @@ def test_fastsim_follows_the_simplified_theory_in_closed_form(saturation):
     a, b, c11, _, _, _, shear_modulus, friction, normal = CONTACT
     creepage = saturation * friction * normal / (shear_modulus * a * b * c11)
     reference = _simplified_theory_longitudinal_force(creepage)
-    fx = CREEP_MODELS["fastsim"](*CONTACT, creepage, 0.0, 0.0)[0]
+    fx = CREEP_LAWS["fastsim"].function(*CONTACT, creepage, 0.0, 0.0)[0]
     assert fx < 0.0  # opposes the creepage
     assert abs(fx) == pytest.approx(reference, rel=1e-2)
 
@@ -177,12 +177,12 @@ def test_polach_stays_within_a_few_per_cent_of_fastsim(direction):
         assert polach(*CONTACT, *creepage)[direction] == pytest.approx(reference, abs=0.05 * mu_n)
 
 
-@pytest.mark.parametrize("name", sorted(CREEP_MODELS))
+@pytest.mark.parametrize("name", sorted(CREEP_LAWS))
 def test_each_code_runs_its_own_law(name):
     # The simulation kernels call a law by its code and options (creep_forces): every law's
     # spec must give exactly the named law's forces, at a creepage where the four laws differ.
     creepage = (2e-3, -1.5e-3, 0.3)
-    assert creep_forces(creep_law(name), *CONTACT, *creepage, 30.0) == CREEP_MODELS[name](*CONTACT, *creepage)
+    assert creep_forces(creep_law(name), *CONTACT, *creepage, 30.0) == CREEP_LAWS[name].function(*CONTACT, *creepage)
 
 
 @pytest.mark.parametrize("saturation", [0.1, 0.5, 1.0, 2.0])

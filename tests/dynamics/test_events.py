@@ -11,9 +11,9 @@ import pytest
 import contact_tables as ct
 import dynamics
 from dynamics import plots
-from dynamics.simulate import event_lines
-from dynamics.track import Curve, Straight, Track
-from dynamics.vehicle import load_preset
+from dynamics.simulation.run import event_lines
+from dynamics.simulation.track import Curve, Straight, Track
+from dynamics.vehicles.vehicle import load_preset
 
 GRAVITY = 9.80665  # standard gravity [m s-2]
 PRESET = load_preset("manchester-1")  # reference/dynamics-parameters.md, Manchester benchmark vehicle 1

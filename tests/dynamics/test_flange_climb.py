@@ -7,8 +7,8 @@ import pytest
 
 import contact_tables as ct
 from dynamics import FIELDS, ContactTable
-from dynamics._kernels.contact import axle_direction, creepages, share_normal_load
-from dynamics._kernels.wheelset_forces import contact_point
+from dynamics._kernels.contact.kinematics import axle_direction, creepages, share_normal_load
+from dynamics._kernels.vehicles.wheelset_forces import contact_point
 from dynamics.creep import shen_hedrick_elkins
 
 SHEAR_MODULUS = 8.0e10  # steel [Pa]

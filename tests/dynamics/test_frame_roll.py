@@ -16,7 +16,7 @@ import pytest
 
 import contact_tables as ct
 import dynamics
-from dynamics.vehicle import load_preset
+from dynamics.vehicles.vehicle import load_preset
 
 TWIST = 3e-3  # cross level per metre of track (1 in 333), m/m
 
@@ -119,8 +119,8 @@ def test_lateral_forces_roll_the_frame_only_away_from_the_steady_curve(table):
     # inertia (the frame's and body's lateral accelerations relative to the track; the lateral
     # force balances of frame and body), at any state with the frame level (no roll moving
     # the springs' points).
-    from dynamics._kernels import models
-    from dynamics.model_inputs import kernel_inputs
+    from dynamics._kernels.vehicles import models
+    from dynamics.simulation.inputs import kernel_inputs
 
     track = dynamics.Track([dynamics.Curve(radius=-600.0, length=400.0, cant=0.15)])
     parameters = load_preset("manchester-1")

@@ -17,8 +17,8 @@ import pytest
 
 import contact_tables as ct
 import dynamics
-from dynamics._kernels import interp
-from dynamics._kernels.wheelset_forces import (
+from dynamics._kernels.contact import interp
+from dynamics._kernels.vehicles.wheelset_forces import (
     CANDIDATE_FIELDS,
     W_VERTICAL,
     WHEEL_FIELDS,
@@ -26,7 +26,7 @@ from dynamics._kernels.wheelset_forces import (
     wheelset_forces,
 )
 from dynamics.creep import creep_law
-from dynamics.vehicle import load_preset
+from dynamics.vehicles.vehicle import load_preset
 
 SPEED = 50.0  # m/s
 

@@ -15,8 +15,7 @@ import scipy.integrate
 
 import contact_tables as ct
 import dynamics
-from dynamics._kernels import integrate
-from dynamics.simulate import AUTO_INTEGRATOR, RAMP_INTEGRATOR
+from dynamics._kernels.simulation import integrate
 
 START = {"lateral_displacement": 3e-3}
 
@@ -45,7 +44,7 @@ def _auto_against_rk4(vehicle, duration=1.0):
     reference = dynamics.simulate(vehicle, dt=2.5e-4, **run)
     adaptive = dynamics.simulate(vehicle, **run)
     fixed = dynamics.simulate(vehicle, integrator="rk4", **run)
-    assert adaptive.attrs["integrator"] == AUTO_INTEGRATOR[vehicle.model]
+    assert adaptive.attrs["integrator"] == vehicle.description.integrator
     assert fixed.attrs["integrator"] == "rk4"
     return adaptive, fixed, _lateral_error(adaptive, reference), _lateral_error(fixed, reference)
 
@@ -86,7 +85,7 @@ def test_records_inside_long_steps_are_as_close_as_records_that_end_steps(wheels
     run = dict(speed=50.0, duration=4.0, initial=START)
     reference = dynamics.simulate(wheelset, dt=2.5e-4, **run)
     long_steps = dynamics.simulate(wheelset, integrator="rosenbrock", **run)
-    monkeypatch.setattr(sys.modules["dynamics.simulate"], "ADAPTIVE_MAX_STEP", 0.01)  # the default output step
+    monkeypatch.setattr(sys.modules["dynamics.simulation.run"], "ADAPTIVE_MAX_STEP", 0.01)  # the default output step
     ending_on_rows = dynamics.simulate(wheelset, integrator="rosenbrock", **run)
     assert long_steps.attrs["time_step"] > 0.01 > ending_on_rows.attrs["time_step"]
     for name in ("lateral_displacement", "normal_force", "creep_force_y", "lateral_force"):
@@ -166,7 +165,7 @@ def test_critical_speed_ramps_take_rk23_where_a_bogie_hunts(table):
     run = dict(speed=60.0, duration=1.0, initial=START)
     rk23, rosenbrock = (dynamics.simulate(bogie, integrator=name, **run) for name in ("rk23", "rosenbrock"))
     assert rk23.attrs["evaluations"] < rosenbrock.attrs["evaluations"]
-    assert RAMP_INTEGRATOR["bogie"] == "rk23"
+    assert bogie.description.ramp_integrator == "rk23"
 
 
 @pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])

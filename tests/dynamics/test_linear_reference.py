@@ -39,7 +39,7 @@ from scipy.optimize import brentq, fsolve
 import contact_tables as ct
 import dynamics
 import profiles_db
-from dynamics.vehicle import load_preset
+from dynamics.vehicles.vehicle import load_preset
 
 GRAVITY = 9.80665  # [m s-2]
 SIDES = ("left", "right")

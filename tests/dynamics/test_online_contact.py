@@ -11,9 +11,9 @@ import pytest
 import contact_tables as ct
 import dynamics
 from dynamics import ContactTable
-from dynamics._kernels import interp, online
-from dynamics.online import online_source
-from dynamics.simulate import lateral_contact_force
+from dynamics._kernels.contact import interp, online
+from dynamics.contact.online import online_source
+from dynamics.simulation.run import lateral_contact_force
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
 Y_GRID = np.round(np.arange(2.8e-3, 3.31e-3, 1e-4), 12)  # no jump between 2.8 and 3.3 mm at psi 0 [m]

@@ -15,9 +15,9 @@ import xarray as xr
 
 import contact_tables as ct
 import dynamics
+from dynamics.analyses.quasi_static import quasi_static
 from dynamics.cli import main
-from dynamics.quasi_static import quasi_static
-from dynamics.simulate import nadal_limit
+from dynamics.simulation.run import nadal_limit
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
 YAW = 0.005  # nose to the left, into the left rail [rad]

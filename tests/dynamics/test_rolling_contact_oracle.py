@@ -792,14 +792,14 @@ def test_every_saturating_laws_spin_moment_is_bounded_and_has_the_exact_sign(rat
     # is off by 8 % of the bound rms over this grid (7 % over the grid it was fitted on), and has the wrong sign in
     # 2 of the 320 cases between 5 and 10 % (a/b = 10, xi_hat 0.4, eta_hat = spin_hat = +-0.25: +0.067 against
     # -0.061, the oracle -0.052 on a grid three times finer in x).
-    from dynamics.creep import CREEP_MODELS
+    from dynamics.creep import CREEP_LAWS
 
     (a, b, *coefficients), cases = _law_cases(ratio)
     bound = 3 * MU * N * ellipse_perimeter(a, b) / 32
     signs_checked = 0
     for creepage, (_, _, exact_mz) in cases:
         for name in SATURATING_LAWS:
-            fx, fy, mz = CREEP_MODELS[name](a, b, *coefficients, G, MU, N, *creepage)
+            fx, fy, mz = CREEP_LAWS[name].function(a, b, *coefficients, G, MU, N, *creepage)
             assert abs(mz) <= bound * (1 + 1e-12), (name, creepage)
             assert math.hypot(fx, fy) <= MU * N * (1 + 1e-12), (name, creepage)
             if abs(exact_mz) > 0.1 * bound:
@@ -833,7 +833,7 @@ def test_the_reported_spin_cases_are_bounded():
     # oracle reproduces -0.814 (module docstring); every saturating law now stays below the full-slip bound
     # (1.205 mu N c) with the exact sign, and within 15 % of the exact moment here.
     from contact_tables.hertz import kalker_coefficients
-    from dynamics.creep import CREEP_MODELS
+    from dynamics.creep import CREEP_LAWS
 
     a, b, shear_modulus, friction, normal, spin = 4e-3, 20e-3, 82e9, 0.3, 82e3, 0.3386
     coefficients = kalker_coefficients(np.array(a), np.array(b), 0.28)
@@ -843,6 +843,6 @@ def test_the_reported_spin_cases_are_bounded():
     assert exact == pytest.approx(-0.814, abs=0.01)
     bound = 3 * friction * normal * ellipse_perimeter(a, b) / 32 / scale
     for name in SATURATING_LAWS:
-        mz = CREEP_MODELS[name](a, b, *cij, shear_modulus, friction, normal, 0.0, 0.0, spin)[2] / scale
+        mz = CREEP_LAWS[name].function(a, b, *cij, shear_modulus, friction, normal, 0.0, 0.0, spin)[2] / scale
         assert -bound <= mz < 0.0
         assert mz == pytest.approx(exact, rel=0.15), name

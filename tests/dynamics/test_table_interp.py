@@ -273,7 +273,7 @@ def test_the_touching_lookup_returns_the_full_lookups_touching_candidate(table):
     # lookup_active takes a cell's sole touching branch from the node records without
     # comparing gaps (interp.SOLE_SHIFT); everywhere, jump cells included, it must return
     # exactly what the full lookup returns for its touching candidate.
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     rng = np.random.default_rng(8)
     ys, psis = rng.uniform(Y[0], Y[-1], 20_000), rng.uniform(PSI[0], PSI[-1], 20_000)
@@ -300,7 +300,7 @@ def _one_cell(gaps, valid, ends=None):
     (2, K, 3), optional: per psi column and branch, where in the cell it begins or ends, its
     gap and sharing weight there (NaN: nowhere).
     """
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     k = gaps.shape[-1]
     valid = np.broadcast_to(valid[:, :, None, :], (2, 2, 2, k)).astype(np.float64).copy()
@@ -335,7 +335,7 @@ def _one_cell(gaps, valid, ends=None):
     ],
 )
 def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_gaps, other_valid, sole):
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     tread = np.array([[0.0, 0.0], [5e-4, 5e-4]])  # branch 0: gap 0 at y = 0, 0.5 mm at y = 0.1 mm
     gaps = np.stack([tread, np.array(other_gaps)], axis=-1)
@@ -353,7 +353,7 @@ def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_g
 
 def _check_touching_lookup(arrays, touching_fields, sole):
     """The touching lookup equals the full lookup's touching candidate all over the one cell; ``sole`` there if >= 0."""
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends = arrays
     for y in np.linspace(0.0, 1e-4, 11):
@@ -379,7 +379,7 @@ def test_a_branch_born_inside_a_cell_is_absent_before_its_recorded_start_and_fad
     # 0) and 0.04 mm (column 1), its gap there 8 um and its sharing weight 0. Before its start
     # it has no share; from there its share grows linearly to the column's weight at the node,
     # and its gap and sharing weight run linearly from their values at the start to the node's.
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     tread = np.zeros((2, 2))
     gaps = np.stack([tread, np.full((2, 2), 6e-6)], axis=-1)
@@ -428,7 +428,7 @@ def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_ju
     # no weight, so branch 1 touches; the full lookup still moves it towards its values at the
     # jump (the gap closes there), which the touching lookup used to skip (gap 2.0e-4 against
     # 1.2e-4 m at y = 0.02 mm; this test failed there).
-    from dynamics._kernels import interp
+    from dynamics._kernels.contact import interp
 
     y_grid, psi_grid, k = np.array([0.0, 1e-4]), np.array([0.0, 1e-3]), 2
     valid = np.zeros((2, 2, 2, k))
@@ -467,8 +467,8 @@ def test_a_branch_born_between_nodes_carries_nothing_before_the_direct_search_fi
     # records where (branch_end_y); the lookup gives it no share before that, where it used to
     # fade it in from y = 0 (share 0.5 at 0.05 mm). The online search, warm-started along y as a
     # simulation would be, first lists it within 2 um of the recorded place.
-    from dynamics._kernels.online import online_contact
-    from dynamics.online import online_source
+    from dynamics._kernels.contact.online import online_contact
+    from dynamics.contact.online import online_source
 
     y = np.round(np.arange(-20, 21) * 1e-4, 12)
     dataset = ct.build_table(ASSEMBLY, y=y, psi=np.array([0.0]), progress=False)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import dynamics
-from dynamics.simulate import _sliding_mean
+from dynamics.simulation.run import _sliding_mean
 
 
 def test_curve_ramps_curvature_and_cant_linearly_over_the_clothoids():

@@ -21,8 +21,8 @@ import pytest
 import xarray as xr
 
 import dynamics
+from dynamics.analyses.compare import compare_bogies, reverse_track, section_spans, summarise
 from dynamics.cli import main
-from dynamics.compare import compare_bogies, reverse_track, section_spans, summarise
 from dynamics.config import load_config
 
 CASE = Path(__file__).resolve().parents[2] / "examples" / "tram_comparison.toml"
@@ -98,7 +98,7 @@ def test_wheelset_bogie_dissipates_clearly_more_in_the_curves(comparison):
 
 
 def test_reverse_track_mirrors_the_curves_and_the_irregularities():
-    from dynamics.track import Irregularities, rational_psd
+    from dynamics.simulation.track import Irregularities, rational_psd
 
     sections = [dynamics.Straight(30.0), dynamics.Curve(radius=-50.0, length=20.0, cant=0.05, transition=10.0),
                 dynamics.Straight(40.0)]  # fmt: skip

@@ -16,7 +16,7 @@ import pytest
 import contact_tables as ct
 import dynamics
 import profiles_db
-from dynamics.vehicle import load_preset
+from dynamics.vehicles.vehicle import load_preset
 
 CONE = 0.05  # cone slope of the kinematic-oscillation wheel [1]
 
@@ -231,7 +231,7 @@ def test_yaw_free_wheelset_settles_at_pure_rolling_in_a_1200_m_curve():
 
 def test_presets_carry_the_reference_values_and_their_sources():
     # dynamics-parameters.md (b) Manchester vehicle 1 and (a1) Cooperrider (DYTSI).
-    from dynamics.vehicle import list_presets
+    from dynamics.vehicles.vehicle import list_presets
 
     assert {"manchester-1", "cooperrider"} <= set(list_presets())
     manchester = load_preset("manchester-1")
@@ -255,10 +255,10 @@ def test_presets_carry_the_reference_values_and_their_sources():
         load_preset("ice3")
 
 
-def test_the_presets_module_is_the_one_import_dynamics_presets_gives():
+def test_dynamics_presets_is_the_vehicles_presets_module():
     # The presets' TOML files live in dynamics/data/vehicles/: no folder shadows the module.
     import importlib
 
-    module = importlib.import_module("dynamics.presets")
+    module = importlib.import_module("dynamics.vehicles.presets")
     assert module is dynamics.presets and callable(module.bogie) and callable(module.articulated)
     assert set(module.list_presets()) >= {"manchester-1", "cooperrider", "tram-bogie"}

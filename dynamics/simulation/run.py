@@ -1,11 +1,11 @@
 """Time simulation of a vehicle on a track: :func:`simulate` -> ``xarray.Dataset``.
 
-The run integrates the model's equations (:mod:`dynamics._kernels.models`) with fixed-step
+The run integrates the model's equations (:mod:`dynamics._kernels.vehicles.models`) with fixed-step
 RK4, the adaptive Bogacki-Shampine pair or the adaptive Rosenbrock-W method ROS34PW2
-(:mod:`dynamics._kernels.integrate`, which says when each) and records positions, contact
+(:mod:`dynamics._kernels.simulation.integrate`, which says when each) and records positions, contact
 forces per wheel and candidate, creepages, Y/Q with its 2 m sliding mean and Nadal's limit,
 the track-shift force, flange contact, wear number and dissipated power. It watches its
-output rows for wheel unloading and flange climb (:mod:`dynamics._kernels.events`): each is
+output rows for wheel unloading and flange climb (:mod:`dynamics._kernels.simulation.events`): each is
 reported, and ends the run where asked (``stop_on``); leaving the table or a diverging state
 always ends it. Everything up to that moment is in the result, the events too
 (:func:`event_lines` describes them).
@@ -25,13 +25,14 @@ from tqdm.auto import tqdm
 
 from profiles_db.io import atomic_output, check_memory
 
-from ._kernels import events, integrate, models
-from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
-from .errors import RunInterrupted
-from .model_inputs import jacobian, kernel_inputs
-from .table import OUT_OF_RANGE
+from .._kernels.simulation import events, integrate
+from .._kernels.vehicles import models
+from .._kernels.vehicles.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
+from ..contact.table import OUT_OF_RANGE
+from ..errors import RunInterrupted
+from ..vehicles.vehicle import Vehicle
+from .inputs import jacobian, kernel_inputs
 from .track import Track
-from .vehicle import Vehicle
 
 __all__ = [
     "simulate",
@@ -75,26 +76,10 @@ MAX_STEP = 1e-3
 
 #: The integrators of :func:`simulate`.
 INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
-#: The adaptive integrators' codes for :func:`dynamics._kernels.integrate.run_adaptive`.
+#: The adaptive integrators' codes for :func:`dynamics._kernels.simulation.integrate.run_adaptive`.
 _ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate.ROSENBROCK}
 #: The integrators that size their steps from ``tolerance`` (and refuse ``dt``).
 ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
-#: ``"auto"`` without ``dt``: the adaptive integrator per model, the one with the fewest
-#: evaluations at RK4's accuracy over runs that settle (10 s on straight track from 3 mm, a
-#: curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
-AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rosenbrock", "articulated": "rk23"}
-#: The integrator of :func:`dynamics.critical_speed`'s runs, which hunt: there RK23 takes the
-#: fewer evaluations for a bogie (docs/dynamics_report.md, "Integration").
-RAMP_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
-#: Default tolerance per adaptive integrator and model: over the first 2 s on straight track
-#: from 3 mm (the wheelset at 20 and 50 m/s, the bogie at 30, 50 and 60 m/s) its runs stay at
-#: least as close to RK4 at 0.25 ms as RK4 at its automatic step (the bogie's with a margin:
-#: docs/simulation.md, "Integration"). The articulated bogie keeps the bogie's values from
-#: before the candidates' sharing weights. Measured: docs/dynamics_report.md. [1]
-ADAPTIVE_TOLERANCE = {
-    "rk23": {"wheelset": 3e-7, "bogie": 4e-7, "articulated": 3e-6},
-    "rosenbrock": {"wheelset": 1e-7, "bogie": 2e-7, "articulated": 1e-6},
-}
 #: Adaptive integrators: first and smallest step, and the largest. A step up to one output
 #: step long ends on the next output row it reaches; a longer one (the Rosenbrock method's,
 #: once the motion is smooth) runs past rows, which are interpolated. Measured with the
@@ -145,7 +130,7 @@ def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
     for key, value in (initial or {}).items():
         if key in names:
             matched = [names.index(key)]
-        elif vehicle.model != "wheelset" and key in models.WHEELSET_STATE:
+        elif vehicle.wheelsets > 1 and key in models.WHEELSET_STATE:
             matched = [names.index(f"{key}_{w}") for w in range(2)]  # both wheelsets ...
             for whole in (f"frame_{key}", f"articulation_{key}"):
                 if whole in names:
@@ -153,8 +138,8 @@ def _initial_state(vehicle: Vehicle, initial: dict | None) -> np.ndarray:
         else:
             raise ValueError(f"unknown initial state {key!r}; the {vehicle.model} model has {', '.join(names)}")
         x[matched] = float(value)
-    if vehicle.model == "articulated":  # the pairs follow the articulation point and the half-frames
-        x = models.consistent_articulated_state(x, vehicle.parameters.half_wheelbase)
+    if vehicle.description.dependent_state is not None:  # e.g. the articulated bogie's pairs follow its half-frames
+        x = vehicle.description.dependent_state(x, vehicle.parameters.half_wheelbase)
     return x
 
 
@@ -211,7 +196,7 @@ def quasi_static_rows(
     """The first wheelset's contact at rest at each lateral displacement ``ys`` [m], yaw ``yaw`` [rad].
 
     The wheelset at rest relative to the frame moving at ``speed`` [m s-1] on straight track,
-    its wheels spinning at rolling speed (:func:`dynamics._kernels.models.quasi_static_sweep`).
+    its wheels spinning at rolling speed (:func:`dynamics._kernels.vehicles.models.quasi_static_sweep`).
     Returns the lookup statuses (n,), the lateral contact force (n,) [N], and the candidates'
     (n, 2, K, len(CANDIDATE_FIELDS)) and wheels' (n, 2, len(WHEEL_FIELDS)) records; NaN rows
     where a pose is outside the table.
@@ -280,7 +265,7 @@ def simulate(
         Initial state by name (``"lateral_displacement"`` [m], ``"yaw_angle"`` [rad], or any
         name of ``vehicle.state_names``); for the bogie, the first two displace the whole bogie.
     creep : str
-        Creep law: a name of :data:`dynamics.creep.CREEP_MODELS`, with options if it has any
+        Creep law: a name of :data:`dynamics.creep.CREEP_LAWS`, with options if it has any
         (``"fastsim:grid=20x30"``, ``"polach:ka=1,ks=0.4,a=0.4,b=0.6"``: :func:`dynamics.creep.creep_law`).
     friction : float
         Wheel/rail friction coefficient.
@@ -291,8 +276,8 @@ def simulate(
         the Bogacki-Shampine 3(2) pair with error control (``tolerance``);
         ``"rosenbrock"``: the Rosenbrock-W method ROS34PW2 with error control, linearly
         implicit, so that the stiff spin modes do not bound its step; ``"auto"``: ``"rk4"``
-        with ``dt``, else :data:`AUTO_INTEGRATOR` of the vehicle's model (fewest
-        evaluations for the same accuracy, measured: :mod:`dynamics._kernels.integrate`).
+        with ``dt``, else the ``integrator`` of the vehicle's model (fewest
+        evaluations for the same accuracy, measured: :mod:`dynamics._kernels.simulation.integrate`).
     dt : float, optional
         RK4 step [s]: the classical RK4 at this step, no sub-steps; default
         :func:`stable_step` at the lowest speed of the run (shortened so that
@@ -301,7 +286,7 @@ def simulate(
     tolerance : float, optional
         ``"rk23"``, ``"rosenbrock"``: the largest local error per step, as a fraction of
         each state's :func:`error_scales` (1 m, 1 rad, ...); default
-        :data:`ADAPTIVE_TOLERANCE` of the integrator and the vehicle's model. [1]
+        the ``tolerances`` of the vehicle's model (``vehicle.description``). [1]
     output_step : float
         Time between output rows [s] (``"rk4"``: rounded to whole steps). The events are
         watched at these rows: the 2 m climb window wants several (with ``"flange_climb"`` in
@@ -346,7 +331,7 @@ def simulate(
     if integrator not in INTEGRATORS:
         raise ValueError(f"unknown integrator {integrator!r}; choose one of {', '.join(INTEGRATORS)}")
     if integrator == "auto":
-        integrator = AUTO_INTEGRATOR[vehicle.model] if dt is None else "rk4"
+        integrator = vehicle.description.integrator if dt is None else "rk4"
     if integrator in _ADAPTIVE_METHODS and dt is not None:
         raise ValueError(
             f"dt is the rk4 step; the {integrator} integrator sizes its steps from tolerance: give one of the two"
@@ -356,7 +341,7 @@ def simulate(
                             unloading_time)  # fmt: skip
     run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, watch, progress)
     if integrator in _ADAPTIVE_METHODS:
-        default = ADAPTIVE_TOLERANCE[integrator][vehicle.model]
+        default = vehicle.description.tolerances[integrator]
         settings = run.adaptive(integrator, default if tolerance is None else tolerance)
     else:
         settings = run.rk4(dt, creep, friction)
@@ -368,7 +353,7 @@ def simulate(
 
 
 def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on, unloading_fraction, unloading_time):
-    """The events' ``limits`` and ``stop_on`` arrays for the kernels (:mod:`dynamics._kernels.events`)."""
+    """The events' ``limits`` and ``stop_on`` arrays for the kernels (:mod:`dynamics._kernels.simulation.events`)."""
     if isinstance(stop_on, str):
         stop_on = (stop_on,)
     unknown = [name for name in stop_on if name not in STOP_EVENTS]
@@ -465,7 +450,7 @@ class _Run:
         return min(float(self.out_time[rows - 1] - self.out_time[0]), self.duration) if rows > 0 else 0.0
 
     def rk4(self, dt: float | None, creep: str, friction: float) -> dict:
-        """Fixed-step RK4 (:func:`dynamics._kernels.integrate.run`); returns the run's settings."""
+        """Fixed-step RK4 (:func:`dynamics._kernels.simulation.integrate.run`); returns the run's settings."""
         vehicle, speed = self.vehicle, self.speed
         final_speed = speed + self.acceleration * self.duration
         if dt is None:  # the stable step, shortened to divide the output step, sub-steps where the contact is stiff
@@ -488,7 +473,7 @@ class _Run:
         return self._settings("rk4", dt, int(substeps.max()))
 
     def adaptive(self, integrator: str, tolerance: float) -> dict:
-        """``"rk23"`` or ``"rosenbrock"`` (:func:`dynamics._kernels.integrate.run_adaptive`); returns the settings."""
+        """``"rk23"`` or ``"rosenbrock"`` (``integrate.run_adaptive``); returns the settings."""
         if not tolerance > 0.0:
             raise ValueError(f"tolerance must be > 0, got {tolerance}")
         n_records = math.ceil(self.duration / self.output_step - 1e-9)
@@ -566,7 +551,7 @@ def nadal_limit(flange_angle, friction):
 
 def _describe(event: dict, vehicle: Vehicle, limits: np.ndarray, unloading_fraction: float) -> str:
     """An event in words: which wheel, when, its value against its limit (unloading: the lowest load)."""
-    unit = "wheel pair" if vehicle.model == "articulated" else "wheelset"
+    unit = vehicle.description.unit
     wheel = f"{unit} {event['wheelset']} {event['side']}".rstrip()
     when = f"t = {event['time']:.3f} s"
     if event["kind"] == "wheel_unloading":
@@ -613,14 +598,14 @@ def _dataset(vehicle, time, state, candidates, wheels, run_events, run, track):
     for n, name in enumerate(models.WHEELSET_STATE):
         columns = [names.index(c) for c in per_wheelset[n]]
         data[name] = (("time", "wheelset"), state[:, columns], {"units": state_units[name]})
-    if vehicle.model == "articulated":
+    if vehicle.description.pairs_at_centre:
         a = vehicle.parameters.half_wheelbase
         for w, x_w in enumerate((a, -a)):
             curvature = track.design(distance + x_w)[0]
             data["lateral_displacement"][1][:, w] -= 0.5 * curvature * x_w**2
             data["yaw_angle"][1][:, w] -= curvature * x_w
     for name in names[vehicle.wheelsets * models.N_WHEELSET :]:
-        if vehicle.model != "wheelset" and (vehicle.car_body or not name.startswith("body")):
+        if vehicle.description.car_body and (vehicle.car_body or not name.startswith("body")):
             unit = "rad" if name.endswith("angle") else ("rad s-1" if name.endswith("rate") else "m")
             unit = "m s-1" if "velocity" in name else unit
             data[name] = ("time", state[:, names.index(name)], {"units": unit})

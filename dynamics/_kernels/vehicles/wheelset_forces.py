@@ -6,7 +6,7 @@ to the rails, shares each wheel's vertical load among its candidates
 candidate and sums the forces into the lateral force, the yaw moment and each wheel's moment
 about the axle (track axes, wheelset centre). :func:`wheel_forces` does this for one wheel
 about a given reference point (the articulated bogie's wheels, which share no axle).
-Frames and signs: ``docs/conventions.md`` and :mod:`dynamics._kernels.contact`.
+Frames and signs: ``docs/conventions.md`` and :mod:`dynamics._kernels.contact.kinematics`.
 
 The wheelset's roll and height follow the table (quasi-static vertical equilibrium); their
 rates, from the table's slopes and the lateral and yaw rates, enter the creepages (the
@@ -22,9 +22,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import interp
-from ._jit import jit, jit_borrowing
-from .contact import (
+from .._jit import jit, jit_borrowing
+from ..contact import interp
+from ..contact.kinematics import (
     _NORMAL_Y,
     axle_direction,
     creepages_of,
@@ -33,8 +33,8 @@ from .contact import (
     share_normal_load,
     wear_number,
 )
-from .creep_laws import creep_forces
-from .online import contact_at
+from ..contact.online import contact_at
+from ..creep.laws import creep_forces
 
 #: Per-candidate results, last axis of the candidate record.
 CANDIDATE_FIELDS = (
@@ -121,7 +121,7 @@ def contact_point(f, side, sd, cd, y_ref, axle_height, ax, ay, az):
     ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle; the
     reference point at track lateral position ``y_ref`` and height ``axle_height``; ``(ax, ay,
     az)`` the axle direction. The wheel's point lies a vertical ``gap`` above the rail's
-    (``contact_y``, ``contact_z``); its track-x lever arm is :func:`dynamics._kernels.contact.lever_arm`.
+    (``contact_y``, ``contact_z``); its track-x lever arm is :func:`dynamics._kernels.contact.kinematics.lever_arm`.
     """
     py = f[_F_CONTACT_Y] - y_ref
     pz = f[_F_CONTACT_Z] + f[interp.F_GAP] - axle_height
@@ -236,7 +236,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
         f = fields[k]
         out = out_candidates[k]
         sd, cd = (sines[k], cosines[k]) if with_contact_angle else (0.0, 1.0)
-        # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact
+        # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact.kinematics
         force_x = out[C_FX]
         force_y = normal[k] * sign * sd + out[C_FY] * cd
         force_z = normal[k] * cd - out[C_FY] * sign * sd
@@ -275,7 +275,7 @@ def wheelset_forces(
     ----------
     source : tuple
         The packed table (``ContactTable.kernel_args()``), or the packed assembly of an
-        online search (:func:`dynamics._kernels.online.contact_at` picks by its type).
+        online search (:func:`dynamics._kernels.contact.online.contact_at` picks by its type).
     scratch : Scratch
         :func:`new_scratch`.
     law : tuple

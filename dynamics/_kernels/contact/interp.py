@@ -1,6 +1,6 @@
 """Jump-aware interpolation of a packed contact table (numba kernels).
 
-Layout (built by :class:`dynamics.table.ContactTable`): ``fields`` (ny, npsi, 2, K, NF) holds
+Layout (built by :class:`dynamics.contact.table.ContactTable`): ``fields`` (ny, npsi, 2, K, NF) holds
 the per-candidate table variables named in :data:`FIELDS`; ``valid`` (ny, npsi, 2, K) is 1.0
 where a candidate (branch) exists; ``pose`` (ny, npsi, 3) holds roll and the two sides'
 vertical displacements; ``jumps`` (npsi, 2, J, N_JUMP_COLUMNS) holds ``(y, label_before,
@@ -44,7 +44,7 @@ import numpy as np
 
 from contact_tables._kernels.flags import JUMP_AFTER_ENDS, JUMP_BEFORE_ENDS
 
-from ._jit import jit, jit_borrowing, jit_borrowing_inline
+from .._jit import jit, jit_borrowing, jit_borrowing_inline
 
 #: Per-candidate fields, in the order of the last axis of ``fields``.
 FIELDS = (

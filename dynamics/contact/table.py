@@ -2,7 +2,7 @@
 
 ``ContactTable.open(path)`` (or ``.from_dataset(ds)``) validates the table with
 :func:`contact_tables.open_table` / the schema, and packs it into contiguous float64 arrays
-that :mod:`dynamics._kernels.interp` takes directly. Interpolation rules: see that module.
+that :mod:`dynamics._kernels.contact.interp` takes directly. Interpolation rules: see that module.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ import xarray as xr
 import contact_tables
 from contact_tables.schema import validate
 
-from ._kernels import interp
-from .errors import OutOfTableRangeError, TableMismatchError
+from .._kernels.contact import interp
+from ..errors import OutOfTableRangeError, TableMismatchError
 
 __all__ = ["ContactTable", "FIELDS"]
 
@@ -50,20 +50,20 @@ class ContactTable:
         Roll [rad] and vertical displacement of the left and right sides [m].
     jumps : ndarray of shape (npsi, 2, J, N_JUMP_COLUMNS)
         ``(y [m], candidate before, candidate after)``, the values of
-        :data:`dynamics._kernels.interp.JUMP_VALUES` before/after each jump and which
-        branches end there (see :mod:`dynamics._kernels.interp`).
+        :data:`dynamics._kernels.contact.interp.JUMP_VALUES` before/after each jump and which
+        branches end there (see :mod:`dynamics._kernels.contact.interp`).
     njumps : ndarray of shape (npsi, 2)
         Jumps per column and side.
     ends : ndarray of shape (ny, npsi, 2, K, 3)
         At node i, for a branch that begins or ends between nodes i and i + 1: where, and
-        its gap and sharing weight there (:data:`dynamics._kernels.interp.END_FIELDS`); NaN
+        its gap and sharing weight there (:data:`dynamics._kernels.contact.interp.END_FIELDS`); NaN
         elsewhere.
     touching_fields : ndarray of shape (ny, npsi, 2, NF)
         Each node's touching candidate's fields per side
-        (:func:`dynamics._kernels.interp.node_touching`).
+        (:func:`dynamics._kernels.contact.interp.node_touching`).
     flags : ndarray of shape (ny, npsi), int
         Which nodes have a contact, which y-cells hold a jump and which cells have one
-        touching branch throughout (:func:`dynamics._kernels.interp.node_flags`).
+        touching branch throughout (:func:`dynamics._kernels.contact.interp.node_flags`).
     attrs : dict
         The table's global attributes (provenance, assembly JSON, headline numbers).
     """
@@ -226,11 +226,11 @@ class ContactTable:
         return np.where(touches.any(axis=(0, 1)), angles.max(axis=(0, 1)), np.nan)
 
     def kernel_args(self) -> tuple:
-        """Arrays in the order :func:`dynamics._kernels.interp.lookup` takes them."""
+        """Arrays in the order :func:`dynamics._kernels.contact.interp.lookup` takes them."""
         return self.y, self.psi, self.fields, self.valid, self.pose, self.jumps, self.njumps, self.flags, self.ends
 
     def active_kernel_args(self) -> tuple:
-        """Arrays in the order :func:`dynamics._kernels.interp.lookup_active` takes them."""
+        """Arrays in the order :func:`dynamics._kernels.contact.interp.lookup_active` takes them."""
         return (self.y, self.psi, self.fields, self.valid, self.touching_fields, self.jumps, self.njumps, self.flags,
                 self.ends)  # fmt: skip
 
@@ -329,7 +329,7 @@ class ContactTable:
         """:meth:`touching` at many poses at once (arrays of equal shape); fields shaped (n, 2).
 
         Queries out of range get NaN fields and active candidate -1 and are listed in
-        ``status`` (0 = ok, see :mod:`dynamics._kernels.interp`), instead of raising; queries
+        ``status`` (0 = ok, see :mod:`dynamics._kernels.contact.interp`), instead of raising; queries
         :data:`UNIT_SLIP` times beyond the table (millimetres for metres) raise ``ValueError``.
         """
         ys = np.ascontiguousarray(np.ravel(y), dtype=np.float64)

@@ -22,7 +22,7 @@ import math
 
 import numpy as np
 
-from ._jit import jit_borrowing
+from .._jit import jit_borrowing
 
 #: Sign of the lateral normal component by side (0 left, 1 right).
 _NORMAL_Y = (-1.0, 1.0)

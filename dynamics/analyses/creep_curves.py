@@ -3,7 +3,7 @@
 :func:`creep_curves` takes the touching contact of a table's centred wheelset (its semi-axes
 scaled to the normal load as N^(1/3), its Kalker coefficients, the assembly's shear modulus)
 and sweeps pure longitudinal creepage, pure lateral creepage and pure spin through every law
-of :data:`dynamics.creep.CREEP_MODELS`. The creepages are given in units of each direction's
+of :data:`dynamics.creep.CREEP_LAWS`. The creepages are given in units of each direction's
 *saturation creepage*, where Kalker's linear force reaches mu N (longitudinal
 ``mu N / (G a b C11)``, lateral ``mu N / (G a b C22)``, spin ``mu N / (G (a b)^1.5 C23)``),
 so that the laws' knees and limits compare at a glance. ``wheelrail creep-curves`` is its
@@ -17,8 +17,8 @@ import xarray as xr
 
 from contact_tables import BuiltAssembly
 
-from .creep import CREEP_MODELS, creep_law, evaluate_batch
-from .table import ContactTable
+from ..contact.table import ContactTable
+from ..creep import CREEP_LAWS, creep_law, evaluate_batch
 
 __all__ = ["creep_curves", "DIRECTIONS"]
 
@@ -39,7 +39,7 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
     friction : float
         Friction coefficient mu. [1]
     laws : sequence of str, optional
-        Creep law specs (names in :data:`dynamics.creep.CREEP_MODELS`, or
+        Creep law specs (names in :data:`dynamics.creep.CREEP_LAWS`, or
         ``"fastsim:grid=20x30"``: :func:`dynamics.creep.creep_law`); default every law.
     points : int
         Creepages per sweep, from 0 to ``up_to`` saturation creepages.
@@ -58,7 +58,7 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
         the forces oppose the creepages); attrs: the contact (semi-axes, Kalker coefficients,
         shear modulus, normal load, friction).
     """
-    laws = list(CREEP_MODELS) if laws is None else list(laws)
+    laws = list(CREEP_LAWS) if laws is None else list(laws)
     codes = [creep_law(name) for name in laws]
     if not normal_load > 0.0 or not 0.0 < friction < 2.0:
         raise ValueError(f"need normal_load > 0 N and friction in (0, 2), got {normal_load} N, {friction}")

@@ -9,10 +9,13 @@ the Polach law.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
-from ._jit import jit
+from .._jit import jit
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
@@ -270,10 +273,10 @@ def evaluate_batch(law, a, b, c11, c22, c23, c33, shear_modulus, friction, norma
         out[k, 2] = mz
 
 
-#: Integer codes of the laws. The simulation kernels take a law as ``(code, options)``
-#: (``dynamics.creep.CreepLaw``; numba's on-disk cache cannot find a kernel again whose
-#: arguments hold a function), ``options`` a tuple of :data:`N_OPTIONS` floats: for Polach
-#: :data:`POLACH_OPTIONS`, for FASTSIM its grid (strips, elements).
+#: Integer codes of the built-in laws (``dynamics.creep.CREEP_LAWS``). The simulation kernels
+#: take a built-in law as ``(code, options)`` (``dynamics.creep.CreepLaw``), ``options`` a
+#: tuple of :data:`N_OPTIONS` floats: for Polach :data:`POLACH_OPTIONS`, for FASTSIM its grid
+#: (strips, elements). A code is the law's own: a law added later takes a new one.
 KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
 N_OPTIONS = 4
 #: Polach's options, in the order of ``options``, and their defaults: the 1999 model.
@@ -281,13 +284,46 @@ POLACH_OPTIONS = ("ka", "ks", "a", "b")
 POLACH_DEFAULTS = (1.0, 1.0, 1.0, 0.0)
 
 
+class RegisteredCreepLaw(NamedTuple):
+    """A creep law registered at run time (``dynamics.creep.register_creep_law``): its numba function.
+
+    The kernels call ``function`` directly, chosen by this type when numba compiles them.
+    numba's on-disk cache cannot key on a function, so kernels taking one are compiled again
+    in each process (the built-in laws, taken by code, are not).
+    """
+
+    function: object
+
+
 @jit
 def creep_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
-    """The creep law ``law = (code, options)`` at creepages ``(xi_x, xi_y, spin)`` and rolling ``speed`` [m s-1].
+    """The creep ``law`` at creepages ``(xi_x, xi_y, spin)`` and rolling ``speed`` [m s-1].
 
-    Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports non-finite
+    ``law``: a built-in law ``(code, options)`` or a :class:`RegisteredCreepLaw`. Returns
+    ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports non-finite
     forces instead of using none).
     """
+    return _law_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed)
+
+
+def _law_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+    """:func:`creep_forces` of a registered or a built-in law, chosen by the type of ``law``. Jitted code only."""
+    raise NotImplementedError("_law_forces is called from jitted code only")
+
+
+@overload(_law_forces, inline="always")
+def _law_forces_by_type(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+    if isinstance(law, types.BaseNamedTuple) and law.instance_class is RegisteredCreepLaw:
+
+        def registered(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+            return law.function(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+
+        return registered
+    return _built_in_law
+
+
+def _built_in_law(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+    """A built-in law by its code and options (the implementation of :func:`_law_forces` for them)."""
     code, options = law
     if code == POLACH:
         return polach_extended(options[0], options[1], options[2], options[3], speed, a, b, c11, c22, c23, c33,

@@ -21,14 +21,12 @@ import numpy as np
 
 from contact_tables import BuiltAssembly
 
-from ._kernels import models
-from .errors import TableMismatchError
-from .table import ContactTable
+from .._kernels.vehicles import models
+from ..contact.table import ContactTable
+from ..errors import TableMismatchError
+from .registry import VehicleModel, vehicle_model
 
-__all__ = ["VehicleParameters", "Vehicle", "load_preset", "list_presets", "wheelset", "bogie", "articulated", "MODELS"]
-
-#: Vehicle models by name.
-MODELS = {"wheelset": models.MODEL_WHEELSET, "bogie": models.MODEL_BOGIE, "articulated": models.MODEL_ARTICULATED}
+__all__ = ["VehicleParameters", "Vehicle", "load_preset", "list_presets", "wheelset", "bogie", "articulated"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +53,7 @@ class VehicleParameters:
     primary_vertical_stiffness : float
         Per axlebox [N m-1]; 0, the default, leaves roll out (the wheel loads are the
         quasi-static ones). With it, the bogie frame rolls and the primary springs' roll
-        moment shifts load between each wheelset's wheels (``dynamics._kernels.models``).
+        moment shifts load between each wheelset's wheels (``dynamics._kernels.vehicles.models``).
     primary_vertical_damping : float
         Per axlebox. [N s m-1]
     frame_mass : float
@@ -217,7 +215,7 @@ class Vehicle:
     ----------
     parameters : VehicleParameters
     model : str
-        ``"wheelset"``, ``"bogie"`` or ``"articulated"`` (see :data:`MODELS`).
+        ``"wheelset"``, ``"bogie"`` or ``"articulated"`` (:data:`dynamics.vehicles.registry.VEHICLE_MODELS`).
     table : ContactTable
         Contact table of every wheelset; for ``"articulated"`` a single-wheel table
         (``ContactTable.open`` of ``contact_tables.build_single_wheel_table``'s output), whose
@@ -238,7 +236,7 @@ class Vehicle:
         A wheel is flanging when a loaded contact has a larger contact angle. [rad]
     online : contact_tables.Assembly, optional
         Search the contact of this assembly at every evaluation instead of interpolating the
-        table (for comparisons: :mod:`dynamics.online`); the table still gives the nominal
+        table (for comparisons: :mod:`dynamics.contact.online`); the table still gives the nominal
         geometry.
     online_pose_slopes : bool
         With ``online``: find the roll's and heights' slopes too (three searches an
@@ -259,38 +257,42 @@ class Vehicle:
     online_pose_slopes: bool = False
 
     def __post_init__(self):
-        if self.model not in MODELS:
-            raise ValueError(f"unknown vehicle model {self.model!r}; choose one of {sorted(MODELS)}")
-        if (self.model == "articulated") != self.table.single_wheel:
-            needed = "a single-wheel" if self.model == "articulated" else "a wheelset"
+        description = vehicle_model(self.model)
+        if (description.table_kind == "single_wheel") != self.table.single_wheel:
+            needed = "a single-wheel" if description.table_kind == "single_wheel" else "a wheelset"
             raise TableMismatchError(
                 f"the {self.model} model takes {needed} table; {self.table.attrs.get('title', 'this table')} is "
                 f"a {self.table.attrs.get('table_kind')} table (contact_tables.build_table builds wheelset tables, "
                 "build_single_wheel_table single-wheel ones)"
             )
-        if self.model == "articulated":
+        if not description.wheels_on_axles:
             object.__setattr__(self, "independent_wheels", True)  # its wheels have no axle
+
+    @property
+    def description(self) -> VehicleModel:
+        """The model's :class:`~dynamics.vehicles.registry.VehicleModel`."""
+        return vehicle_model(self.model)
 
     @property
     def state_names(self) -> tuple[str, ...]:
         """Names of the model's state entries."""
-        return models.state_names(MODELS[self.model])
+        return self.description.state_names
 
     @property
     def wheelsets(self) -> int:
         """Number of wheelsets in the model."""
-        return 1 if self.model == "wheelset" else 2
+        return self.description.wheelsets
 
     def kernel_parameters(self, friction: float) -> models.ModelParameters:
-        """The :class:`~dynamics._kernels.models.ModelParameters` the kernels take."""
+        """The :class:`~dynamics._kernels.vehicles.models.ModelParameters` the kernels take."""
         p = self.parameters
         assembly = BuiltAssembly.of(self.table)
         radius_l, radius_r = assembly.nominal_radius_left, assembly.nominal_radius_right
         shear_modulus = assembly.shear_modulus
         centred = self.table.touching(0.0, 0.0)
-        has_body = self.model != "wheelset" and self.car_body
+        has_body = self.description.car_body and self.car_body
         return models.ModelParameters(
-            model=MODELS[self.model],
+            model=self.description.code,
             wheelset_mass=p.wheelset_mass,
             wheelset_yaw_inertia=p.wheelset_yaw_inertia,
             wheelset_spin_inertia=p.wheelset_spin_inertia,

@@ -19,11 +19,12 @@ import math
 import numpy as np
 import xarray as xr
 
-from .config import RunConfig, simulate_options
-from .simulate import simulate
+from ..config import RunConfig, simulate_options
+from ..simulation.run import simulate
+from ..simulation.track import Curve, Irregularities, Straight, Track
+from ..vehicles.registry import VEHICLE_MODELS
+from ..vehicles.vehicle import Vehicle
 from .stability import least_damping
-from .track import Curve, Irregularities, Straight, Track
-from .vehicle import Vehicle
 
 __all__ = [
     "BOGIES",
@@ -36,11 +37,11 @@ __all__ = [
     "linkage_sweep",
 ]
 
-#: Bogie variants by the paper's names: the model, the contact table it runs on, and options.
+#: Bogie variants by the paper's names: the vehicle model and its options.
 BOGIES = {
-    "BW": ("bogie", "wheelset", {"independent_wheels": False}),  # two rigid wheelsets
-    "BI": ("bogie", "wheelset", {"independent_wheels": True}),  # independent wheels, axle bridges, rigid frame
-    "BA": ("articulated", "single_wheel", {}),  # two half-frames with a yaw joint and a steering linkage
+    "BW": ("bogie", {"independent_wheels": False}),  # two rigid wheelsets
+    "BI": ("bogie", {"independent_wheels": True}),  # independent wheels, axle bridges, rigid frame
+    "BA": ("articulated", {}),  # two half-frames with a yaw joint and a steering linkage
 }
 DIRECTIONS = ("go", "back")
 
@@ -49,7 +50,8 @@ def bogie_vehicle(config: RunConfig, name: str, parameters=None) -> Vehicle:
     """The configuration's vehicle as the bogie variant ``name`` of :data:`BOGIES`."""
     if name not in BOGIES:
         raise ValueError(f"unknown bogie {name!r}; accepted: {', '.join(BOGIES)}")
-    model, kind, options = BOGIES[name]
+    model, options = BOGIES[name]
+    kind = VEHICLE_MODELS[model].table_kind
     if kind not in config.tables:
         raise ValueError(f"{config.path}: no {kind.replace('_', '-')} table for {name}; list it in [comparison] bogies")
     return Vehicle(parameters or config.vehicle.parameters, model, config.tables[kind],
@@ -119,8 +121,8 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
     dict
         ``{(bogie, direction): result Dataset}`` with the coordinate ``track_distance`` [m].
     """
-    if config.vehicle.model == "wheelset":
-        raise ValueError(f"{config.path}: the comparison needs [vehicle] model = 'bogie', not 'wheelset'")
+    if config.vehicle.wheelsets < 2:
+        raise ValueError(f"{config.path}: the comparison needs [vehicle] model = 'bogie', not {config.vehicle.model!r}")
     bogies = list(config.comparison.get("bogies", BOGIES) if bogies is None else bogies)
     directions = list(config.comparison.get("directions", DIRECTIONS) if directions is None else directions)
     unknown = [name for name in bogies if name not in BOGIES]

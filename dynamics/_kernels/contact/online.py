@@ -4,7 +4,7 @@ For comparisons only (``tools/bench_dynamics.py``): every call runs the contact_
 search kernel (:func:`contact_tables._kernels.search.solve_pose`) at the pose, then Hertz
 semi-axes, stiffness and Kalker coefficients from a fine 1-D table over the curvature
 ratio ``A / (A + B)`` (at ``A + B = 1 m-1``; semi-axes scale as ``(A + B)^(-1/3)``, the
-stiffness as ``(A + B)^(-1/2)``), built by ``dynamics.online`` with the contact_tables
+stiffness as ``(A + B)^(-1/2)``), built by ``dynamics.contact.online`` with the contact_tables
 Hertz functions. Candidates come in the search's order (field side first), not renamed.
 """
 
@@ -19,8 +19,8 @@ from numba.extending import overload
 
 from contact_tables._kernels import search
 
+from .._jit import jit, jit_borrowing
 from . import interp
-from ._jit import jit, jit_borrowing
 
 _GAP, _NORMAL_GAP, _X, _Y, _Z, _S_WHEEL, _S_RAIL, _RADIUS, _ANGLE, _KW, _KR, _A, _B, _K, _C11, _WEIGHT = (
     interp.FIELDS.index(name)
@@ -35,7 +35,7 @@ SLOPE_STEP = 1e-6
 
 
 class OnlineSource(NamedTuple):
-    """What :func:`online_contact` searches with (``dynamics.online.online_source``)."""
+    """What :func:`online_contact` searches with (``dynamics.contact.online.online_source``)."""
 
     wheel: np.ndarray  # the packed assembly (contact_tables.pack): wheels ...
     wheel_count: np.ndarray
@@ -76,7 +76,7 @@ def table_contact(source, y, psi, fields, valid, active, pose, work):
 def online_contact(source, y, psi, fields, valid, active, pose, work):
     """Search the contact at pose ``(y, psi)`` and fill the arrays as ``interp.lookup`` does.
 
-    ``source``: an :class:`OnlineSource` (``dynamics.online.online_source``); its ``roll``
+    ``source``: an :class:`OnlineSource` (``dynamics.contact.online.online_source``); its ``roll``
     (1,) is the warm start of the roll, updated. With ``pose_slopes`` the pose's
     slopes by y and psi (``pose[3:]``) are forward differences over :data:`SLOPE_STEP`
     (two more searches, warm-started like the first); without, they are 0.

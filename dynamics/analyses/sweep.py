@@ -22,10 +22,10 @@ import xarray as xr
 
 from contact_tables.batch import close_owned, dask_client
 
-from .simulate import event_lines, simulate
+from ..simulation.run import event_lines, simulate
+from ..simulation.track import Track
+from ..vehicles.vehicle import Vehicle
 from .stability import critical_speed, least_damping, linear_stability
-from .track import Track
-from .vehicle import Vehicle
 
 __all__ = ["sweep", "ANALYSES"]
 

@@ -1,6 +1,6 @@
 """Online contact search for the vehicle models, in place of a table (for comparisons).
 
-:func:`online_source` packs an assembly for :func:`dynamics._kernels.online.online_contact`,
+:func:`online_source` packs an assembly for :func:`dynamics._kernels.contact.online.online_contact`,
 which searches the contact at every call. It exists to measure what the tables save
 (``tools/bench_dynamics.py``) and, with the pose slopes, as the table-free reference of
 ``tools/table_convergence.py``; simulations use tables.
@@ -14,7 +14,7 @@ import contact_tables
 from contact_tables._kernels import search
 from contact_tables.hertz import hertz_ellipse, kalker_coefficients
 
-from ._kernels.online import OnlineSource
+from .._kernels.contact.online import OnlineSource
 
 __all__ = ["online_source", "hertz_table"]
 
@@ -23,7 +23,7 @@ def hertz_table(assembly: contact_tables.Assembly, points: int = 4001) -> np.nda
     """Semi-axes, stiffness and Kalker coefficients against ``A / (A + B)`` at ``A + B = 1 m-1``.
 
     Rows over ``A / (A + B)`` from 0 to 1 (ends nudged inside), columns as
-    :data:`dynamics._kernels.online.N_HERTZ` says; at the assembly's reference load.
+    :data:`dynamics._kernels.contact.online.N_HERTZ` says; at the assembly's reference load.
     """
     ratio = np.clip(np.linspace(0.0, 1.0, points), 1e-4, 1.0 - 1e-4)
     a, b, stiffness = hertz_ellipse(ratio, 1.0 - ratio, assembly.reference_load, assembly.youngs_modulus,
@@ -37,7 +37,7 @@ def hertz_table(assembly: contact_tables.Assembly, points: int = 4001) -> np.nda
 def online_source(
     assembly: contact_tables.Assembly, spec: contact_tables.ScanSpec | None = None, pose_slopes: bool = False
 ) -> OnlineSource:
-    """The :class:`~dynamics._kernels.online.OnlineSource` of ``assembly``: the input of its online contact search.
+    """The ``OnlineSource`` of ``assembly`` (``dynamics._kernels.contact.online``): its online search's input.
 
     ``pose_slopes``: also find the roll's and heights' slopes (two more searches a call), so
     that the roll and height rates enter the creepages as they do with a table.

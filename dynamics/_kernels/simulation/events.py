@@ -1,6 +1,6 @@
 """Wheel unloading and flange climb, watched at a run's output rows (numba kernels).
 
-The integrators (:mod:`dynamics._kernels.integrate`) call :func:`watch_row` on every output
+The integrators (:mod:`dynamics._kernels.simulation.integrate`) call :func:`watch_row` on every output
 row they write, in order:
 
 - **wheel unloading**: a wheel's vertical force Q below ``limits[UNLOADING_LOAD]`` [N] at
@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import math
 
-from ._jit import jit_borrowing
-from .models import EVENT_FLANGE_CLIMB, EVENT_NONE, EVENT_WHEEL_UNLOADING
-from .wheelset_forces import W_LATERAL, W_VERTICAL
+from .._jit import jit_borrowing
+from ..vehicles.models import EVENT_FLANGE_CLIMB, EVENT_NONE, EVENT_WHEEL_UNLOADING
+from ..vehicles.wheelset_forces import W_LATERAL, W_VERTICAL
 
 #: Entries of :func:`watch_row`'s ``limits``: the unloading load [N] and time [s], the climb
 #: window [m], Nadal's limit of the left and the right wheels [1].

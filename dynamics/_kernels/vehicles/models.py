@@ -38,7 +38,7 @@ Gyroscopic moments of the wheelsets' spin: the yaw equation takes ``-H phi_dot``
 the spinning parts' angular momentum about the axle, ``phi_dot`` the wheelset's absolute
 roll rate, from the table's roll slopes and the track's roll rate), and the wheel loads
 carry the roll moment ``-H psi_dot`` (``psi_dot`` the absolute yaw rate):
-:func:`dynamics._kernels.wheelset_forces.wheelset_forces`. The articulated bogie leaves
+:func:`dynamics._kernels.vehicles.wheelset_forces.wheelset_forces`. The articulated bogie leaves
 them out (its wheels do not roll).
 """
 
@@ -49,10 +49,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from . import interp
-from ._jit import jit, jit_borrowing
-from .contact import axle_direction
-from .online import contact_at
+from .._jit import jit, jit_borrowing
+from ..contact import interp
+from ..contact.kinematics import axle_direction
+from ..contact.online import contact_at
 from .wheelset_forces import new_scratch, record_failed_query, wheel_forces, wheelset_forces
 
 GRAVITY = 9.80665  # [m s-2]
@@ -97,7 +97,7 @@ T_KAPPA, T_THETA, T_ALIGN = range(len(TRACK_COLUMNS))
 
 #: Events of a run: the right-hand side stops it where a wheelset leaves its table, the
 #: integrators where the state diverges; wheel unloading and flange climb are watched at the
-#: output rows (:mod:`dynamics._kernels.events`) and stop it where asked.
+#: output rows (:mod:`dynamics._kernels.simulation.events`) and stop it where asked.
 EVENT_NONE = 0
 EVENT_LEFT_TABLE = 1
 EVENT_DIVERGED = 2
@@ -107,7 +107,7 @@ EVENT_INTERRUPTED = 5  # the caller asked the run to stop (Ctrl-C)
 
 
 class ModelParameters(NamedTuple):
-    """Model parameters as the kernels take them (SI). Built by ``dynamics.vehicle``."""
+    """Model parameters as the kernels take them (SI). Built by ``dynamics.vehicles.vehicle``."""
 
     model: int
     wheelset_mass: float
@@ -159,7 +159,7 @@ class ModelParameters(NamedTuple):
 
 
 class ModelInputs(NamedTuple):
-    """Everything the model kernels take for a run (``dynamics.model_inputs.kernel_inputs``)."""
+    """Everything the model kernels take for a run (``dynamics.simulation.inputs.kernel_inputs``)."""
 
     parameters: ModelParameters
     sources: tuple  # the contact's input per wheelset: a packed table's arrays, or an online search's
@@ -453,9 +453,9 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
 def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """Time derivative ``dx`` of the state ``x`` at distance ``s`` [m] and speed ``speed`` [m s-1].
 
-    ``model`` is a :class:`ModelInputs` (``dynamics.model_inputs.kernel_inputs``): the
+    ``model`` is a :class:`ModelInputs` (``dynamics.simulation.inputs.kernel_inputs``): the
     parameters, the contact's input per wheelset (the packed table, or an online search's:
-    :func:`dynamics._kernels.online.contact_at`), the work arrays per wheelset, the creep law,
+    :func:`dynamics._kernels.contact.online.contact_at`), the work arrays per wheelset, the creep law,
     the track samples and the bump-stop curve.
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).

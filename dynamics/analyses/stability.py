@@ -12,9 +12,9 @@ import numpy as np
 import xarray as xr
 from scipy.optimize import brentq
 
-from .model_inputs import STEP, jacobian
-from .simulate import RAMP_INTEGRATOR, simulate
-from .vehicle import Vehicle
+from ..simulation.inputs import STEP, jacobian
+from ..simulation.run import simulate
+from ..vehicles.vehicle import Vehicle
 
 __all__ = ["jacobian", "least_damping", "linear_stability", "critical_speed", "limit_cycle_amplitudes"]
 
@@ -146,7 +146,7 @@ def critical_speed(
     if not start_speed > end_speed > 0.0 or not deceleration > 0.0:
         raise ValueError("need start_speed > end_speed > 0 and deceleration > 0 (m/s, m/s2)")
     rates = [deceleration, deceleration / 4.0] if check_ramp else [deceleration]
-    integrator = RAMP_INTEGRATOR[vehicle.model]
+    integrator = vehicle.description.ramp_integrator
     curves, criticals, findings = [], [], []
     for rate in rates:
         settled = simulate(vehicle, speed=start_speed, duration=settle_time, creep=creep, friction=friction,

@@ -15,10 +15,10 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from ._kernels import interp
-from .errors import OutOfTableRangeError
-from .simulate import nadal_limit, quasi_static_rows, record_variables, wheel_checks
-from .vehicle import Vehicle
+from .._kernels.contact import interp
+from ..errors import OutOfTableRangeError
+from ..simulation.run import nadal_limit, quasi_static_rows, record_variables, wheel_checks
+from ..vehicles.vehicle import Vehicle
 
 __all__ = ["quasi_static"]
 

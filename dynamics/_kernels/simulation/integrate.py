@@ -35,9 +35,9 @@ import math
 
 import numpy as np
 
-from ._jit import jit, jit_borrowing
+from .._jit import jit, jit_borrowing
+from ..vehicles.models import EVENT_DIVERGED, EVENT_INTERRUPTED, EVENT_NONE, N_WHEELSET, right_hand_side
 from .events import watch_row
-from .models import EVENT_DIVERGED, EVENT_INTERRUPTED, EVENT_NONE, N_WHEELSET, right_hand_side
 
 
 @jit_borrowing
@@ -93,14 +93,14 @@ def run(
 ):  # fmt: skip
     """Integrate ``n_steps`` RK4 steps of ``dt`` from state ``x`` (updated in place) at time ``t0``.
 
-    ``model`` is the tuple :func:`dynamics._kernels.models.right_hand_side` takes. The speed
+    ``model`` is the tuple :func:`dynamics._kernels.vehicles.models.right_hand_side` takes. The speed
     is ``v0 + acceleration (t - t0)`` and the distance ``s0 + ...`` accordingly. Where the
     contact is laterally stiff (two-point contact, the flange) a step is taken as several
     sub-steps: ``substeps`` (int array) gives their number per bin of a wheelset's lateral
     displacement (:func:`_substeps_needed`); a step that ends where more are needed than it
     took is taken again with those. Every ``record_every`` steps (and at the start) the
     time, state and contact details go into the next row of the ``out_*`` arrays, and the row
-    is watched for wheel unloading and flange climb (:func:`dynamics._kernels.events.watch_row`
+    is watched for wheel unloading and flange climb (:func:`dynamics._kernels.simulation.events.watch_row`
     with ``limits``, ``stop_on``, ``unloading`` and ``out_events``); an event that ends the
     run keeps its row. ``stop[0]`` set (by another thread) ends the run at the next row with
     ``EVENT_INTERRUPTED``.

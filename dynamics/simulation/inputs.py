@@ -1,27 +1,27 @@
 """What the model kernels take for a vehicle: the inputs of a run, and the linearisation from them.
 
-:func:`kernel_inputs` packs a :class:`~dynamics.vehicle.Vehicle`, a track, a creep law and the
-friction into the ``model`` tuple of :func:`dynamics._kernels.models.right_hand_side`;
+:func:`kernel_inputs` packs a :class:`~dynamics.vehicles.vehicle.Vehicle`, a track, a creep law and the
+friction into the ``model`` tuple of :func:`dynamics._kernels.vehicles.models.right_hand_side`;
 :func:`jacobian` linearises the model about a state by central differences. Both the
-simulation driver (:mod:`dynamics.simulate`, which sizes RK4 steps from the linearisation)
-and the stability analyses (:mod:`dynamics.stability`) use them.
+simulation driver (:mod:`dynamics.simulation.run`, which sizes RK4 steps from the linearisation)
+and the stability analyses (:mod:`dynamics.analyses.stability`) use them.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ._kernels import models
-from ._kernels.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
-from .creep import creep_law
+from .._kernels.vehicles import models
+from .._kernels.vehicles.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS, new_scratch
+from ..creep import creep_law
+from ..vehicles.vehicle import Vehicle
 from .track import Straight, Track
-from .vehicle import Vehicle
 
 __all__ = ["kernel_inputs", "jacobian", "STEP"]
 
 
 def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, end: float) -> models.ModelInputs:
-    """The :class:`~dynamics._kernels.models.ModelInputs` of a run: what the model kernels take."""
+    """The :class:`~dynamics._kernels.vehicles.models.ModelInputs` of a run: what the model kernels take."""
     law = creep_law(creep)
     if not 0.0 < friction < 2.0:
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
@@ -29,7 +29,7 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
     if vehicle.online is None:
         sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
     else:  # the same contact searched at every call (for comparisons)
-        from .online import online_source
+        from ..contact.online import online_source
 
         sources = tuple(
             online_source(vehicle.online, pose_slopes=vehicle.online_pose_slopes) for _ in range(vehicle.wheelsets)

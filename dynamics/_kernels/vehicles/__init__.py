@@ -1,0 +1,1 @@
+"""Vehicle-model kernels: the forces on a wheelset from its contacts, and each model's right-hand side."""

@@ -1,0 +1,7 @@
+"""The vehicles: their parameters in SI, the bundled presets, and how a vehicle becomes the kernels' record.
+
+:class:`~dynamics.vehicles.vehicle.Vehicle` pairs a model (a wheelset, a bogie, an
+articulated bogie) and its :class:`~dynamics.vehicles.vehicle.VehicleParameters` with a
+contact table; :mod:`dynamics.vehicles.presets` reads the TOML presets in
+``dynamics/data/vehicles/``. The models' equations: ``dynamics._kernels.vehicles``.
+"""

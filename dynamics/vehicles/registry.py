@@ -1,0 +1,142 @@
+"""The vehicle models, one description each: what the driver, config, command line and comparison read.
+
+A model's equations are in ``dynamics._kernels.vehicles.models`` under its code; everything
+else about it (its state, wheelsets, the table it takes, its integrators and their
+tolerances, whether it carries a car body) is its :class:`VehicleModel` in
+:data:`VEHICLE_MODELS`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from types import MappingProxyType
+
+import numpy as np
+
+from .._kernels.vehicles import models
+
+__all__ = ["VehicleModel", "VEHICLE_MODELS", "vehicle_model"]
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """One vehicle model.
+
+    Attributes
+    ----------
+    name : str
+        The model's name (``Vehicle.model``, ``[vehicle] model`` in TOML).
+    code : int
+        Its code in the kernels (``ModelParameters.model``).
+    summary : str
+        One line: what the model is.
+    wheelsets : int
+        Wheelsets (wheel pairs) the kernels compute contacts for.
+    table_kind : str
+        The contact table it takes: ``"wheelset"`` or ``"single_wheel"`` (a table's
+        ``table_kind``).
+    unit : str
+        What one of its wheelsets is called in messages: ``"wheelset"`` or ``"wheel pair"``.
+    integrator : str
+        The adaptive integrator ``integrator="auto"`` takes without ``dt``: the one with the
+        fewest evaluations at RK4's accuracy over runs that settle (10 s on straight track from
+        3 mm, a curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
+    ramp_integrator : str
+        The integrator of :func:`dynamics.critical_speed`'s runs, which hunt.
+    tolerances : mapping of str to float
+        Default tolerance per adaptive integrator: over the first 2 s on straight track from
+        3 mm its runs stay at least as close to RK4 at 0.25 ms as RK4 at its automatic step
+        (docs/simulation.md, "Integration"). [1]
+    car_body : bool
+        It may carry a half car body on its secondary suspension (``Vehicle.car_body``).
+    wheels_on_axles : bool
+        Its wheels may share an axle; False: always independent wheels.
+    dependent_state : callable or None
+        ``dependent_state(x, half_wheelbase) -> x``: the state with its dependent entries set
+        from the independent ones (the articulated bogie's wheel pairs follow its half-frames);
+        ``None``: every entry is independent.
+    pairs_at_centre : bool
+        The kernels' state holds the wheelsets' lateral displacement and yaw relative to the
+        track at the bogie's centre (results give them relative to the track at each).
+    """
+
+    name: str
+    code: int
+    summary: str
+    wheelsets: int
+    table_kind: str
+    unit: str
+    integrator: str
+    ramp_integrator: str
+    tolerances: MappingProxyType
+    car_body: bool
+    wheels_on_axles: bool
+    dependent_state: Callable[[np.ndarray, float], np.ndarray] | None = None
+    pairs_at_centre: bool = False
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        """Names of the model's state entries (a wheelset's suffixed by its number when there are two)."""
+        return models.state_names(self.code)
+
+
+#: The vehicle models by name.
+VEHICLE_MODELS = MappingProxyType(
+    {
+        model.name: model
+        for model in (
+            VehicleModel(
+                "wheelset",
+                models.MODEL_WHEELSET,
+                "one wheelset on its primary suspension to a frame that follows the track",
+                wheelsets=1,
+                table_kind="wheelset",
+                unit="wheelset",
+                integrator="rosenbrock",
+                ramp_integrator="rosenbrock",
+                tolerances=MappingProxyType({"rk23": 3e-7, "rosenbrock": 1e-7}),
+                car_body=False,
+                wheels_on_axles=True,
+            ),  # fmt: skip
+            VehicleModel(
+                "bogie",
+                models.MODEL_BOGIE,
+                "two wheelsets and a bogie frame, optionally under a half car body",
+                wheelsets=2,
+                table_kind="wheelset",
+                unit="wheelset",
+                integrator="rosenbrock",
+                ramp_integrator="rk23",
+                tolerances=MappingProxyType({"rk23": 4e-7, "rosenbrock": 2e-7}),
+                car_body=True,
+                wheels_on_axles=True,
+            ),  # fmt: skip
+            # The articulated bogie keeps the bogie's tolerances of before the candidates' sharing weights.
+            VehicleModel(
+                "articulated",
+                models.MODEL_ARTICULATED,
+                "the seed paper's articulated bogie BA: two half-frames "
+                "with a yaw joint and a steering linkage, four independent wheels",
+                wheelsets=2,
+                table_kind="single_wheel",
+                unit="wheel pair",
+                integrator="rk23",
+                ramp_integrator="rk23",
+                tolerances=MappingProxyType({"rk23": 3e-6, "rosenbrock": 1e-6}),
+                car_body=True,
+                wheels_on_axles=False,
+                dependent_state=models.consistent_articulated_state,
+                pairs_at_centre=True,
+            ),  # fmt: skip
+        )
+    }
+)
+
+
+def vehicle_model(name: str) -> VehicleModel:
+    """The :class:`VehicleModel` named ``name``; ``ValueError`` naming the models if there is none."""
+    try:
+        return VEHICLE_MODELS[name]
+    except (KeyError, TypeError):
+        raise ValueError(f"unknown vehicle model {name!r}; choose one of {', '.join(VEHICLE_MODELS)}") from None

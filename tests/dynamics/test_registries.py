@@ -1,0 +1,102 @@
+"""What it takes to add a creep law: one call of the public registry and a numba function.
+
+References: Coulomb's law of sliding friction (the force mu N against the sliding direction)
+for a toy law whose forces are known in closed form, and Kalker's linear theory
+(kalker-hertz.md section 2: fx = -G a b C11 xi_x, fy = -G a b (C22 xi_y + sqrt(ab) C23 phi),
+mz = -G (ab)^1.5 (-C23 xi_y + sqrt(ab) C33 phi)) written again here, independently of the
+project's kernel, for a registered law that must run a simulation as the built-in one does.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+import pytest
+
+import contact_tables as ct
+import dynamics
+from dynamics.creep import CREEP_LAWS, creep_law, register_creep_law
+
+FRICTION = 0.3
+
+
+@numba.njit(cache=False)
+def sliding(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """Full sliding: mu N against the creepage (no spin moment)."""
+    size = math.hypot(xi_x, xi_y)
+    if size == 0.0:
+        return 0.0, 0.0, 0.0
+    return -friction * normal * xi_x / size, -friction * normal * xi_y / size, 0.0
+
+
+@numba.njit(cache=False)
+def linear_theory(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """Kalker's linear theory from kalker-hertz.md section 2."""
+    area = a * b
+    root = math.sqrt(area)
+    fx = -shear_modulus * area * c11 * xi_x
+    fy = -shear_modulus * area * (c22 * xi_y + root * c23 * spin)
+    mz = -shear_modulus * area * root * (-c23 * xi_y + root * c33 * spin)
+    return fx, fy, mz
+
+
+@pytest.fixture
+def registered(request):
+    """Register a law for one test and take it out of the registry afterwards."""
+
+    def register(name, function, summary):
+        entry = register_creep_law(name, function, summary)
+        request.addfinalizer(lambda: CREEP_LAWS.pop(name))
+        return entry
+
+    return register
+
+
+@pytest.fixture(scope="module")
+def table():
+    assembly = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
+    y = np.round(np.arange(-30, 31) * 2.5e-4, 12)
+    psi = np.round(np.arange(-4, 5) * 2.5e-3, 12)
+    return dynamics.ContactTable.from_dataset(ct.build_table(assembly, y=y, psi=psi, progress=False))
+
+
+def test_a_registered_law_gives_its_closed_form_through_the_creep_curves(registered, table):
+    registered("toy_sliding", sliding, "full sliding at any creepage")
+    load = 60e3
+    curves = dynamics.creep_curves(table, load, friction=FRICTION, laws=["toy_sliding", "polach"], points=11)
+    toy = curves.sel(law="toy_sliding")
+    moving = curves["saturation"] > 0
+    np.testing.assert_allclose(toy["creep_force_x"].sel(direction="longitudinal")[moving], -FRICTION * load, rtol=1e-12)
+    np.testing.assert_allclose(toy["creep_force_y"].sel(direction="lateral")[moving], -FRICTION * load, rtol=1e-12)
+    assert float(abs(toy["spin_moment"]).max()) == 0.0
+    assert float(toy["creep_force_x"].sel(direction="longitudinal", saturation=0.0)) == 0.0
+
+
+def test_a_registered_law_runs_a_simulation_as_the_built_in_law_it_restates(registered, table):
+    registered("toy_linear", linear_theory, "Kalker's linear theory, restated")
+    wheelset = dynamics.presets.wheelset("manchester-1", table)
+    run = dict(speed=30.0, duration=0.5, initial={"lateral_displacement": 2e-3}, dt=5e-4, friction=FRICTION)
+    built_in = dynamics.simulate(wheelset, creep="kalker_linear", **run)
+    toy = dynamics.simulate(wheelset, creep="toy_linear", **run)
+    assert built_in.attrs["creep_law"] == "kalker_linear" and toy.attrs["creep_law"] == "toy_linear"
+    scale = float(abs(built_in["lateral_displacement"]).max())
+    np.testing.assert_allclose(toy["lateral_displacement"], built_in["lateral_displacement"], rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(toy["creep_force_y"], built_in["creep_force_y"], rtol=1e-9, atol=1e-6)
+
+
+def test_the_registry_refuses_what_the_kernels_could_not_call(registered):
+    registered("toy_options", sliding, "full sliding")
+    with pytest.raises(ValueError, match="'toy_options:grid=2x2': toy_options takes no options"):
+        creep_law("toy_options:grid=2x2")
+    with pytest.raises(ValueError, match="registered already"):
+        register_creep_law("polach", sliding, "another Polach")
+    with pytest.raises(ValueError, match="lower-case letters"):
+        register_creep_law("Toy Law", sliding, "a name with a space")
+    with pytest.raises(TypeError, match="numba.njit"):
+        register_creep_law("toy_python", sliding.py_func, "not compiled")
+    with pytest.raises(
+        ValueError, match="accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, toy_options, fastsim:grid="
+    ):
+        creep_law("toy_unknown")
