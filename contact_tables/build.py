@@ -94,7 +94,7 @@ class ScanSpec:
             raise GridError(f"geometry_wavelength={self.geometry_wavelength} must be >= 0 (metres)")
 
 
-#: The largest |y| [m], |psi| and |phi| [rad] a grid may reach: a wheelset never goes further,
+#: The largest ``|y|`` [m], ``|psi|`` and ``|phi|`` [rad] a grid may reach: a wheelset never goes further,
 #: and a grid that does is in mm or mrad.
 GRID_LIMITS = {"y": 0.1, "psi": 0.2, "phi": 0.2}
 #: Memory a build holds at its peak per pose and candidate slot: the scan's arrays, the
