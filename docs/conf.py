@@ -8,7 +8,6 @@ import importlib.metadata
 import inspect
 import os
 import pkgutil
-import sys
 from pathlib import Path
 
 DOCS = Path(__file__).resolve().parent
@@ -75,12 +74,9 @@ def _autosummary_context():
     dict
         ``reexports``: ``{module: {"functions" | "classes" | "exceptions": [names]}}``, what
         the module's ``__all__`` takes from a private module (numba's dispatchers count as
-        functions; their docstrings are the kernels'). ``shadowed``: ``{package: {submodule:
-        its __all__ or public names}}``, the submodules named like a function the package
-        exports (``dynamics.simulate``), which autosummary cannot reach by name: the
-        package's page documents them.
+        functions; their docstrings are the kernels').
     """
-    reexports, shadowed = {}, {}
+    reexports = {}
     for module in _public_modules():
         name = module.__name__
         for member in getattr(module, "__all__", ()):
@@ -95,11 +91,7 @@ def _autosummary_context():
             else:
                 continue
             reexports.setdefault(name, {}).setdefault(kind, []).append(member)
-        package, _, last = name.rpartition(".")
-        if package and not last.startswith("_") and getattr(sys.modules[package], last) is not module:
-            defined = [n for n, v in vars(module).items() if n[0] != "_" and getattr(v, "__module__", None) == name]
-            shadowed.setdefault(package, {})[last] = list(getattr(module, "__all__", defined))
-    return {"reexports": reexports, "shadowed": shadowed}
+    return {"reexports": reexports}
 
 
 autosummary_context = _autosummary_context()

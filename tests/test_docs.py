@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 # Public functions (as their packages export them) and the page each is documented on.
 API_PAGES = {
-    "dynamics.simulate": "generated/dynamics.simulate.simulate.html",
+    "dynamics.simulate": "generated/dynamics.simulation.run.simulate.html",
     "contact_tables.build_table": "generated/contact_tables.build.build_table.html",
     "profiles_db.load": "generated/profiles_db.registry.load.html",
     "dynamics.creep.polach": "generated/dynamics.creep.polach.html",  # a numba kernel: its docstring via __doc__
