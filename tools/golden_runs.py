@@ -27,7 +27,10 @@ import dynamics
 from dynamics.contact.table import ContactTable
 
 #: Attributes that record when, by what and how fast a result was made: not compared.
-PROVENANCE = {"created", "made", "wheelrail_version", "build_seconds", "builder_version", "wall_time", "run_seconds"}
+PROVENANCE = {
+    "created", "made", "wheelrail_version", "build_seconds", "builder_version", "wall_time", "run_seconds",
+    "software_version", "history",
+}  # fmt: skip
 
 _ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
 _Y = np.round(np.arange(-100, 101) * 1e-4, 12)  # [m]

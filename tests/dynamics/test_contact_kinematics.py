@@ -24,10 +24,17 @@ from hypothesis import strategies as st
 import contact_tables as ct
 import dynamics
 from dynamics import FIELDS
-from dynamics._kernels.contact.kinematics import axle_direction
+from dynamics._kernels.contact.kinematics import WheelMotion, axle_direction
 from dynamics._kernels.contact.online import online_contact
 from dynamics._kernels.vehicles.wheelset_forces import contact_point
 from dynamics.contact.online import online_source
+
+
+def _contact_point(f, side, sin_delta, cos_delta, y_ref, axle_height, axle):
+    """The simulator's contact point (``contact_point``) from a reference point on an axle along ``axle``."""
+    reference = WheelMotion(y_ref, axle_height, 1.0, 0.0, *axle, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # rates unused
+    return contact_point(f, side, sin_delta, cos_delta, reference)
+
 
 SPEED = 30.0  # [m s-1]
 YAW_LIMIT = 0.03  # [rad]
@@ -66,7 +73,7 @@ def _normal_velocities(fields, valid, roll, heights, y_ref, psi, radii):
             f = fields[side, k]
             delta = f[F["contact_angle"]]
             sd, cd = math.sin(delta), math.cos(delta)
-            p = np.array(contact_point(f, side, sd, cd, y_ref[side], heights[side], *axle))
+            p = np.array(_contact_point(f, side, sd, cd, y_ref[side], heights[side], axle))
             normal = np.array([0.0, sign * sd, cd])
             spin = SPEED / f[F["rolling_radius"]]
             velocity = np.array([SPEED, 0.0, 0.0]) + spin * np.cross(axle, p)
@@ -159,7 +166,7 @@ def test_the_lever_arm_at_a_node_is_the_tables_contact_position(wheelset_dataset
                 for k in np.flatnonzero(at_side["valid"].values):
                     f = np.array([float(at_side[field].values[k]) if field in at_side else 0.0 for field in FIELDS])
                     delta = f[F["contact_angle"]]
-                    px = contact_point(f, side, math.sin(delta), math.cos(delta), y, height, *axle)[0]
+                    px = _contact_point(f, side, math.sin(delta), math.cos(delta), y, height, axle)[0]
                     along_axle = (half_distance + f[F["s_wheel"]]) * (1.0 if side == 0 else -1.0)
                     expected = f[F["contact_x"]] - math.sin(psi) * math.cos(roll) * along_axle
                     relative = abs(f[F["wheel_curvature"]] + f[F["rail_curvature"]])

@@ -7,7 +7,7 @@ import pytest
 
 import contact_tables as ct
 from dynamics import FIELDS, ContactTable
-from dynamics._kernels.contact.kinematics import axle_direction, creepages, share_normal_load
+from dynamics._kernels.contact.kinematics import WheelMotion, axle_direction, creepages, share_normal_load
 from dynamics._kernels.vehicles.wheelset_forces import contact_point
 from dynamics.creep import shen_hedrick_elkins
 
@@ -40,7 +40,8 @@ def _flange_forces(table, assembly, y, friction):
     roll = result["roll_angle"]
     # the wheel's point at the contact, from the wheelset centre (the simulator's lever arm)
     axle = axle_direction(math.cos(YAW), math.sin(YAW), roll)
-    point = contact_point(fields[result["active"][0]], 0, math.sin(delta), math.cos(delta), y, axle_height, *axle)
+    reference = WheelMotion(y, axle_height, math.cos(YAW), math.sin(YAW), *axle, SPEED, 0.0, 0.0, 0.0, 0.0, 0.0)
+    point = contact_point(fields[result["active"][0]], 0, math.sin(delta), math.cos(delta), reference)
 
     def creep(spin_rate):
         return creepages(0, delta, *point, SPEED, 0.0, 0.0, YAW, 0.0, roll, 0.0, spin_rate)

@@ -22,6 +22,9 @@ from dynamics._kernels.vehicles.wheelset_forces import (
     CANDIDATE_FIELDS,
     W_VERTICAL,
     WHEEL_FIELDS,
+    ContactModel,
+    WheelsetMotion,
+    WheelsetSupport,
     new_scratch,
     wheelset_forces,
 )
@@ -45,12 +48,11 @@ def _forces(table, spin_momentum, y, psi, y_dot, psi_dot, yaw_rate, track_roll_r
     candidates = np.zeros((2, table.candidates, len(CANDIDATE_FIELDS)))
     wheels = np.zeros((2, len(WHEEL_FIELDS)))
     spin = SPEED / p.rolling_radius
-    result = wheelset_forces(
-        table.kernel_args(), scratch, creep_law("polach"), p.shear_modulus, p.friction,
-        p.reference_load, p.radius_l, p.radius_r, True, True, y, psi, y_dot, psi_dot, yaw_rate, spin, spin,
-        spin_momentum, track_roll_rate, SPEED, p.wheel_load, p.wheel_load, 0.0, 0.0, 0.0, 0.0,
-        p.contact_half_distance, candidates, wheels,
-    )  # fmt: skip
+    contact = ContactModel(creep_law("polach"), p.shear_modulus, p.friction, p.reference_load, True, True)
+    motion = WheelsetMotion(y, psi, y_dot, psi_dot, yaw_rate, spin, spin, spin_momentum, track_roll_rate, SPEED)
+    support = WheelsetSupport(p.radius_l, p.radius_r, p.contact_half_distance, p.wheel_load, p.wheel_load, 0.0, 0.0,
+                              0.0, 0.0)  # fmt: skip
+    result = wheelset_forces(table.kernel_args(), scratch, contact, motion, support, candidates, wheels)
     assert result[0] == interp.OK
     return result, wheels, scratch, p
 

@@ -19,6 +19,7 @@ rest), divided by ``V``: ``xi_x = v . t_x / V``, ``xi_y = v . t_y / V`` [1]; spi
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -26,6 +27,32 @@ from .._jit import jit_borrowing
 
 #: Sign of the lateral normal component by side (0 left, 1 right).
 _NORMAL_Y = (-1.0, 1.0)
+
+
+class WheelMotion(NamedTuple):
+    """A wheel's reference point on the axle, the axle's attitude, and how they move (track axes).
+
+    The reference point is at track lateral position ``y_ref`` [m] and height ``axle_height``
+    [m]; the axle is yawed by psi (``cos_psi``, ``sin_psi``) and points along ``(ax, ay, az)``
+    (:func:`axle_direction`). The point moves at ``speed`` forward, ``y_dot`` across and
+    ``z_dot`` up [m s-1]; the axle turns at ``yaw_rate`` about track z and ``roll_rate`` about
+    track x, and the wheel spins at ``spin_rate`` about the axle, positive rolling forward
+    [rad s-1].
+    """
+
+    y_ref: float
+    axle_height: float
+    cos_psi: float
+    sin_psi: float
+    ax: float
+    ay: float
+    az: float
+    speed: float
+    y_dot: float
+    z_dot: float
+    yaw_rate: float
+    roll_rate: float
+    spin_rate: float
 
 
 @jit_borrowing
@@ -88,24 +115,25 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
     """
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     ax, ay, az = axle_direction(cos_psi, sin_psi, phi)
-    return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi,
-                        psi_dot, phi_dot, spin, ax, ay, az)  # fmt: skip
+    motion = WheelMotion(0.0, 0.0, cos_psi, sin_psi, ax, ay, az, speed, y_dot, z_dot, psi_dot, phi_dot, spin)
+    return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, motion)
 
 
 @jit_borrowing
-def creepages_of(side, sin_delta, cos_delta, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, psi_dot, phi_dot, spin,
-                 ax, ay, az):  # fmt: skip
-    """:func:`creepages` from the sines and cosines it needs, computed once per wheel.
+def creepages_of(side, sin_delta, cos_delta, px, py, pz, motion):
+    """:func:`creepages` of a wheel moving as ``motion`` (:class:`WheelMotion`), its trigonometry computed once.
 
-    ``sin_delta, cos_delta`` of the contact angle, ``cos_psi, sin_psi`` of the yaw, and the
-    axle direction ``(ax, ay, az)`` (:func:`axle_direction`).
+    ``sin_delta, cos_delta`` of the contact angle; ``(px, py, pz)`` the contact point from the
+    reference point [m].
     """
-    wx = phi_dot * cos_psi + spin * ax
-    wy = phi_dot * sin_psi + spin * ay
-    wz = psi_dot + spin * az
+    m = motion
+    wx = m.roll_rate * m.cos_psi + m.spin_rate * m.ax
+    wy = m.roll_rate * m.sin_psi + m.spin_rate * m.ay
+    wz = m.yaw_rate + m.spin_rate * m.az
+    speed = m.speed
     vx = speed + wy * pz - wz * py
-    vy = y_dot + wz * px - wx * pz
-    vz = z_dot + wx * py - wy * px
+    vy = m.y_dot + wz * px - wx * pz
+    vz = m.z_dot + wx * py - wy * px
     ny, nz = _NORMAL_Y[side] * sin_delta, cos_delta
     ty, tz = cos_delta, -_NORMAL_Y[side] * sin_delta
     return vx / speed, (vy * ty + vz * tz) / speed, (wy * ny + wz * nz) / speed

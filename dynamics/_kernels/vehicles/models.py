@@ -51,9 +51,17 @@ import numpy as np
 
 from .._jit import jit, jit_borrowing
 from ..contact import interp
-from ..contact.kinematics import axle_direction
+from ..contact.kinematics import WheelMotion, axle_direction
 from ..contact.online import contact_at
-from .wheelset_forces import new_scratch, record_failed_query, wheel_forces, wheelset_forces
+from .wheelset_forces import (
+    ContactModel,
+    WheelsetMotion,
+    WheelsetSupport,
+    new_scratch,
+    record_failed_query,
+    wheel_forces,
+    wheelset_forces,
+)
 
 GRAVITY = 9.80665  # [m s-2]
 
@@ -234,19 +242,19 @@ def wheelset_state_relative_to_rails(track, track_start, track_step, s, speed, y
 
 
 @jit_borrowing
-def wheelset_contact(
-    p, source, scratch, law, track, track_start, track_step, x, offset, s, speed, support_roll,
-    support_roll_rate, out_candidates, out_wheels,
-):  # fmt: skip
-    """Contact forces of the wheelset whose state starts at ``x[offset]``, at distance ``s``.
+def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out_candidates, out_wheels):
+    """Contact forces of the model's wheelset ``w`` (its state from ``x[w * N_WHEELSET]``), at distance ``s``.
 
-    ``support_roll`` [rad] and ``support_roll_rate`` [rad s-1]: the roll of what the
-    primary suspension joins it to, relative to the track at the wheelset (0 for a frame
+    ``model``: the :class:`ModelInputs`; ``support_roll`` [rad] and ``support_roll_rate``
+    [rad s-1]: the roll of what the primary suspension joins it to, relative to the track at the wheelset (0 for a frame
     that follows the track). Returns ``(status, lateral force [N], yaw moment [N m] (the
     contact forces' and the gyroscopic one), axle moments of the left and right wheels [N
     m], the primary suspension's roll moment on the wheelset [N m], lateral acceleration of
     the track frame [m s-2])``.
     """
+    p, source, scratch, law = model.parameters, model.sources[w], model.scratch[w], model.creep_law
+    track, track_start, track_step = model.track, model.track_start, model.track_step
+    offset = w * N_WHEELSET
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
     theta = track_at(track, track_start, track_step, s, T_THETA)
     lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
@@ -262,15 +270,17 @@ def wheelset_contact(
     else:
         spin_momentum = p.wheelset_spin_inertia * spin_l
     track_roll_rate = speed * track_slope(track, track_start, track_step, s, T_THETA)
+    contact = ContactModel(law, p.shear_modulus, p.friction, p.reference_load, p.with_contact_angle, p.with_spin)
+    motion = WheelsetMotion(y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa, spin_l, spin_r,
+                            spin_momentum, track_roll_rate, speed * (1.0 - kappa * y))  # fmt: skip
+    support = WheelsetSupport(p.radius_l, p.radius_r, p.contact_half_distance, p.wheel_load + transfer,
+                              p.wheel_load - transfer, p.primary_roll_stiffness, p.primary_roll_damping, support_roll,
+                              support_roll_rate)  # fmt: skip
     status, lateral, yaw, axle_l, axle_r, roll_moment = wheelset_forces(
-        source, scratch, law, p.shear_modulus, p.friction, p.reference_load, p.radius_l, p.radius_r,
-        p.with_contact_angle, p.with_spin, y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa,
-        spin_l, spin_r, spin_momentum, track_roll_rate, speed * (1.0 - kappa * y), p.wheel_load + transfer,
-        p.wheel_load - transfer, p.primary_roll_stiffness, p.primary_roll_damping, support_roll, support_roll_rate,
-        p.contact_half_distance, out_candidates, out_wheels,
-    )  # fmt: skip
+        source, scratch, contact, motion, support, out_candidates, out_wheels
+    )
     if status != interp.OK:
-        record_failed_query(scratch.failed_query, offset // N_WHEELSET, y, psi, status)
+        record_failed_query(scratch.failed_query, w, y, psi, status)
     return status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration
 
 
@@ -332,8 +342,7 @@ def _body_motion(p, x, dx, secondary, lateral_acceleration):
 
 
 @jit_borrowing
-def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx, s, speed,
-                 acceleration, out_candidates, out_wheels):  # fmt: skip
+def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheels):
     """The articulated bogie (the seed paper's BA, reduced): two half-frames with a yaw joint.
 
     Each half-frame carries one pair of independent wheels rigidly (no primary suspension)
@@ -349,6 +358,10 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
     P (lateral, bump stop) and on each half-frame's yaw (half the bogie's yaw stiffness and
     damping each) towards the half car body.
     """
+    p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
+    track, track_start, track_step = model.track, model.track_start, model.track_step
+    bump_x, bump_f = model.bump_travel, model.bump_force
+    contact = ContactModel(law, p.shear_modulus, p.friction, p.reference_load, p.with_contact_angle, p.with_spin)
     a, e, gain = p.half_wheelbase, p.wheel_centre_offset, p.steering_gain
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
     theta = track_at(track, track_start, track_step, s, T_THETA)
@@ -396,11 +409,12 @@ def _articulated(p, sources, scratch, law, track, track_start, track_step, bump_
             spin = rolling + (x[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] if p.free_spin else 0.0)
             centre_speed = speed * (1.0 - kappa_w * (y_centre + e_w)) - e_w * rate_f
             radius = p.radius_l if side == 0 else p.radius_r
+            wheel = WheelMotion(e_w + y_w, radius + pose[1 + side], cos_psi, sin_psi, ax, ay, az, centre_speed, vy_w,
+                                rise_rate, psi_rate + speed * kappa_w, 0.0, spin)  # fmt: skip
+            load = p.wheel_load + (transfer if side == 0 else -transfer)
             force_x, force_y, _, moment_z, axle_moment = wheel_forces(
-                law, fields[side], valid[side], side, per_candidate, p.wheel_load + (transfer if side == 0 else
-                -transfer), e_w + y_w, cos_psi, sin_psi, vy_w, rise_rate, psi_rate + speed * kappa_w, 0.0, spin,
-                centre_speed, radius + pose[1 + side], ax, ay, az, p.shear_modulus, p.friction, p.reference_load,
-                p.with_contact_angle, p.with_spin, out_candidates[w, side], out_wheels[w, side],
+                contact, wheel, fields[side], valid[side], side, per_candidate, load, out_candidates[w, side],
+                out_wheels[w, side],
             )  # fmt: skip
             q_y += force_y
             frame_moment += x_w * force_y - e_w * force_x + moment_z
@@ -460,17 +474,13 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).
     """
-    p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
-    track, track_start, track_step = model.track, model.track_start, model.track_step
-    bump_x, bump_f = model.bump_travel, model.bump_force
+    p, track, track_start, track_step = model.parameters, model.track, model.track_start, model.track_step
     if p.model == MODEL_ARTICULATED:
-        return _articulated(p, sources, scratch, law, track, track_start, track_step, bump_x, bump_f, x, dx,
-                            s, speed, acceleration, out_candidates, out_wheels)  # fmt: skip
+        return _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheels)
     if p.model == MODEL_WHEELSET:
         status, lateral, yaw, axle_l, axle_r, _, lateral_acceleration = wheelset_contact(
-            p, sources[0], scratch[0], law, track, track_start, track_step, x, 0, s, speed, 0.0, 0.0,
-            out_candidates[0], out_wheels[0],
-        )  # fmt: skip
+            model, 0, x, s, speed, 0.0, 0.0, out_candidates[0], out_wheels[0]
+        )
         if status != interp.OK:
             return EVENT_LEFT_TABLE
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
@@ -496,9 +506,8 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
             twist_slope = theta_slope - track_slope(track, track_start, track_step, s_w, T_THETA)
             support_roll_rate = vphi_f + speed * twist_slope
         status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration = wheelset_contact(
-            p, sources[w], scratch[w], law, track, track_start, track_step, x, w * N_WHEELSET, s_w, speed,
-            support_roll, support_roll_rate, out_candidates[w], out_wheels[w],
-        )  # fmt: skip
+            model, w, x, s_w, speed, support_roll, support_roll_rate, out_candidates[w], out_wheels[w]
+        )
         if status != interp.OK:
             return EVENT_LEFT_TABLE
         frame_roll_moment -= roll_moment
@@ -519,6 +528,7 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     # Secondary suspension to the car body (at the bogie, the body's axis is the chord to
     # the other bogie: turned by -kappa * half_bogie_distance relative to the track here).
     arm = p.secondary_lateral_arm
+    bump_x, bump_f = model.bump_travel, model.bump_force
     secondary, body_yaw = _secondary(p, bump_x, bump_f, kappa, y_f - arm * phi_f, vy_f - arm * vphi_f, x)
     yaw_stiffness = 2.0 * p.secondary_longitudinal_stiffness * p.secondary_half_spacing**2 + p.secondary_yaw_stiffness
     yaw_damping = 2.0 * p.secondary_longitudinal_damping * p.secondary_half_spacing**2
@@ -605,15 +615,12 @@ def quasi_static_sweep(model, ys, psi, speed, out_status, out_lateral, out_candi
     ``out_lateral`` (the lateral contact force [N]), ``out_candidates`` (n, 2, K, NC) and
     ``out_wheels`` (n, 2, NW), as a simulation records them; NaN where the status is not OK.
     """
-    p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
-    track, track_start, track_step = model.track, model.track_start, model.track_step
     x = np.zeros(N_WHEELSET)
     for q in range(ys.size):
         x[WS_Y], x[WS_PSI] = ys[q], psi
         status, lateral, _, _, _, _, _ = wheelset_contact(
-            p, sources[0], scratch[0], law, track, track_start, track_step, x, 0, 50.0, speed, 0.0, 0.0,
-            out_candidates[q], out_wheels[q],
-        )  # fmt: skip
+            model, 0, x, 50.0, speed, 0.0, 0.0, out_candidates[q], out_wheels[q]
+        )
         out_status[q] = status
         out_lateral[q] = lateral if status == interp.OK else np.nan
         if status != interp.OK:

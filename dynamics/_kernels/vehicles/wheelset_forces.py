@@ -26,6 +26,7 @@ from .._jit import jit, jit_borrowing
 from ..contact import interp
 from ..contact.kinematics import (
     _NORMAL_Y,
+    WheelMotion,
     axle_direction,
     creepages_of,
     dissipated_power,
@@ -72,6 +73,48 @@ _F_WEIGHT = interp.FIELDS.index("sharing_weight")
 LOADED_SHARE = 0.01
 
 
+class ContactModel(NamedTuple):
+    """What a contact's forces depend on besides its geometry and motion: the law, the material, the switches."""
+
+    law: object  # creep law (dynamics.creep.creep_law of its spec)
+    shear_modulus: float  # G [Pa]
+    friction: float  # friction coefficient [1]
+    reference_load: float  # normal load of the table's semi-axes, which scale as (N / reference_load)^(1/3) [N]
+    #: False turns the contact angle off in the force directions and creepages (no gravitational
+    #: stiffness), with the roll and height rates and the gyroscopic moments: the textbook model.
+    with_contact_angle: bool
+    with_spin: bool  # False turns the spin creepage off
+
+
+class WheelsetMotion(NamedTuple):
+    """A wheelset's pose relative to the rails and its rates (:func:`wheelset_forces`' parameters)."""
+
+    y: float  # lateral displacement relative to the rails [m]
+    psi: float  # yaw relative to the rails [rad]
+    y_dot: float  # lateral velocity relative to the rails [m s-1]
+    psi_dot: float  # yaw rate relative to the track [rad s-1]
+    yaw_rate: float  # absolute yaw rate: the wheelset's plus the track's V kappa [rad s-1]
+    spin_rate_l: float  # spin of the left wheel about the axle, positive rolling forward [rad s-1]
+    spin_rate_r: float  # and of the right wheel (equal on a rigid axle) [rad s-1]
+    spin_momentum: float  # H, angular momentum of what spins about the axle [N m s]
+    track_roll_rate: float  # roll rate of the track at the wheelset, V dtheta/ds [rad s-1]
+    speed: float  # forward speed of the wheelset centre [m s-1]
+
+
+class WheelsetSupport(NamedTuple):
+    """The wheelset's nominal geometry and what carries it (:func:`wheelset_forces`' parameters)."""
+
+    radius_l: float  # nominal rolling radii of the table's assembly [m]
+    radius_r: float
+    contact_half_distance: float  # b, half the lateral distance of the centred wheelset's contact points [m]
+    load_l: float  # vertical load on each wheel with the wheelset level on its primary suspension [N]
+    load_r: float
+    roll_stiffness: float  # the primary suspension's roll stiffness 2 k_z b1^2 [N m rad-1]; 0: loads as given
+    roll_damping: float  # and damping 2 c_z b1^2 [N m s rad-1]
+    roll: float  # roll of the support (the bogie frame) relative to the track at the wheelset [rad]
+    roll_rate: float  # and its rate [rad s-1]
+
+
 class Scratch(NamedTuple):
     """Work arrays of one wheelset's contact (:func:`new_scratch`), rewritten at every evaluation."""
 
@@ -115,60 +158,52 @@ def record_failed_query(failed_query, wheelset, y, psi, status):
 
 
 @jit_borrowing
-def contact_point(f, side, sd, cd, y_ref, axle_height, ax, ay, az):
+def contact_point(f, side, sd, cd, motion):
     """The wheel's material point at a candidate, from the reference point on the axle, track axes. [m]
 
-    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle; the
-    reference point at track lateral position ``y_ref`` and height ``axle_height``; ``(ax, ay,
-    az)`` the axle direction. The wheel's point lies a vertical ``gap`` above the rail's
-    (``contact_y``, ``contact_z``); its track-x lever arm is :func:`dynamics._kernels.contact.kinematics.lever_arm`.
+    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle;
+    ``motion``: the wheel's :class:`WheelMotion` (its reference point and axle direction). The
+    wheel's point lies a vertical ``gap`` above the rail's (``contact_y``, ``contact_z``); its
+    track-x lever arm is :func:`dynamics._kernels.contact.kinematics.lever_arm`.
     """
-    py = f[_F_CONTACT_Y] - y_ref
-    pz = f[_F_CONTACT_Z] + f[interp.F_GAP] - axle_height
-    return lever_arm(side, sd, cd, py, pz, ax, ay, az), py, pz
+    py = f[_F_CONTACT_Y] - motion.y_ref
+    pz = f[_F_CONTACT_Z] + f[interp.F_GAP] - motion.axle_height
+    return lever_arm(side, sd, cd, py, pz, motion.ax, motion.ay, motion.az), py, pz
 
 
 @jit_borrowing
-def _contact_creep(law, f, side, normal, sd, cd, y, y_dot, z_dot, yaw_rate, roll_rate, spin_rate, speed, cos_psi,
-                   sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load, with_spin,
-                   out):  # fmt: skip
+def _contact_creep(contact, motion, f, side, normal, sd, cd, out):
     """Creepages and creep forces of one candidate carrying ``normal`` into ``out``.
 
-    ``law``: the creep law (``dynamics.creep.creep_law`` of its spec); ``f``: the candidate's
-    fields; ``sd, cd``: sine and cosine of its contact angle.
+    ``contact``: the :class:`ContactModel`; ``motion``: the wheel's :class:`WheelMotion`;
+    ``f``: the candidate's fields; ``sd, cd``: sine and cosine of its contact angle.
     """
     if normal <= 0.0:
         for n in range(N_CANDIDATE_FIELDS):
             out[n] = 0.0
         return
-    px, py, pz = contact_point(f, side, sd, cd, y, axle_height, ax, ay, az)
-    xi_x, xi_y, spin = creepages_of(
-        side, sd, cd, px, py, pz, speed, y_dot, z_dot, cos_psi, sin_psi, yaw_rate, roll_rate, spin_rate, ax, ay, az
-    )
-    if not with_spin:
+    px, py, pz = contact_point(f, side, sd, cd, motion)
+    xi_x, xi_y, spin = creepages_of(side, sd, cd, px, py, pz, motion)
+    if not contact.with_spin:
         spin = 0.0
-    size = np.cbrt(normal / reference_load)  # Hertz: the semi-axes grow as N^(1/3)
-    fx, fy, mz = creep_forces(law, f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2],
-                              f[_F_C11 + 3], shear_modulus, friction, normal, xi_x, xi_y, spin, speed)  # fmt: skip
+    size = np.cbrt(normal / contact.reference_load)  # Hertz: the semi-axes grow as N^(1/3)
+    fx, fy, mz = creep_forces(contact.law, f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2],
+                              f[_F_C11 + 3], contact.shear_modulus, contact.friction, normal, xi_x, xi_y, spin,
+                              motion.speed)  # fmt: skip
     out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = normal, fx, fy, mz
     out[C_XI_X], out[C_XI_Y], out[C_SPIN] = xi_x, xi_y, spin
     out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
 
 
 @jit_borrowing
-def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, sin_psi, y_dot, z_dot, yaw_rate,
-                 roll_rate, spin_rate, speed, axle_height, ax, ay, az, shear_modulus, friction, reference_load,
-                 with_contact_angle, with_spin, out_candidates, out_wheel):  # fmt: skip
+def wheel_forces(contact, motion, fields, valid, side, per_candidate, load, out_candidates, out_wheel):
     """Contact forces on one wheel from its interpolated candidates.
 
-    ``fields`` (K, NF) and ``valid`` (K,) are the wheel's side of a lookup; ``per_candidate``
-    the work rows of :func:`new_scratch`. The wheel's vertical ``load`` [N] is shared among
-    the candidates (twice, the creep forces' vertical parts in the second share); creepages
-    are taken at each contact point relative to the reference point: track lateral position
-    ``y_ref`` [m], axle height ``axle_height`` [m], yawed by psi (``cos_psi``, ``sin_psi``),
-    moving at ``speed`` forward, ``y_dot`` and ``z_dot`` [m s-1] across, turning at
-    ``yaw_rate`` and ``roll_rate`` about track z and x, and the wheel at ``spin_rate`` about
-    the axle (``ax, ay, az``) [rad s-1]. Fills
+    ``contact``: the :class:`ContactModel`; ``fields`` (K, NF) and ``valid`` (K,) are the
+    wheel's side of a lookup; ``per_candidate`` the work rows of :func:`new_scratch`. The
+    wheel's vertical ``load`` [N] is shared among the candidates (twice, the creep forces'
+    vertical parts in the second share); creepages are taken at each contact point relative
+    to the reference point of ``motion``, the wheel's :class:`WheelMotion`. Fills
     ``out_candidates`` (K, N_CANDIDATE_FIELDS) and ``out_wheel`` (N_WHEEL_FIELDS,) as
     :func:`wheelset_forces` does.
 
@@ -185,6 +220,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
     vertical_per_normal, normal, first_normal = per_candidate[4], per_candidate[5], per_candidate[6]
     k_max = valid.shape[0]
     sign = _NORMAL_Y[side]
+    with_contact_angle = contact.with_contact_angle
     for k in range(k_max):
         gaps[k] = fields[k, interp.F_GAP]
         if valid[k] > 0.0:
@@ -202,9 +238,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
     for k in range(k_max):
         # without the contact angle (the textbook model) the forces and creepages take delta = 0
         sd, cd = (sines[k], cosines[k]) if with_contact_angle else (0.0, 1.0)
-        _contact_creep(law, fields[k], side, normal[k], sd, cd, y_ref, y_dot, z_dot, yaw_rate, roll_rate, spin_rate,
-                       speed, cos_psi, sin_psi, ax, ay, az, axle_height, shear_modulus, friction, reference_load,
-                       with_spin, out_candidates[k])  # fmt: skip
+        _contact_creep(contact, motion, fields[k], side, normal[k], sd, cd, out_candidates[k])
     if with_contact_angle:
         # The creep forces' vertical parts carry load too: share it once more with them,
         # keeping each creep force's ratio to its normal force (the balance uses that ratio).
@@ -225,9 +259,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
                     out[C_MZ] * scale,
                 )
             elif first_normal[k] > 0.0 or normal[k] > 0.0:  # out of, or into, contact in the second share
-                _contact_creep(law, fields[k], side, normal[k], sines[k], cosines[k], y_ref, y_dot, z_dot, yaw_rate,
-                               roll_rate, spin_rate, speed, cos_psi, sin_psi, ax, ay, az, axle_height, shear_modulus,
-                               friction, reference_load, with_spin, out)  # fmt: skip
+                _contact_creep(contact, motion, fields[k], side, normal[k], sines[k], cosines[k], out)
     wheel_x = wheel_y = wheel_z = moment_z = axle_moment = wear = power = 0.0
     flange_angle = 0.0
     for k in range(k_max):
@@ -240,7 +272,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
         force_x = out[C_FX]
         force_y = normal[k] * sign * sd + out[C_FY] * cd
         force_z = normal[k] * cd - out[C_FY] * sign * sd
-        px, py, pz = contact_point(f, side, sd, cd, y_ref, axle_height, ax, ay, az)
+        px, py, pz = contact_point(f, side, sd, cd, motion)
         # moment of the force about the reference point plus the spin moment about the normal
         mx = py * force_z - pz * force_y
         my = pz * force_x - px * force_z + out[C_MZ] * sign * sd
@@ -249,9 +281,9 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
         wheel_y += force_y
         wheel_z += force_z
         moment_z += mz
-        axle_moment += mx * ax + my * ay + mz * az
+        axle_moment += mx * motion.ax + my * motion.ay + mz * motion.az
         wear += wear_number(out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN], False)
-        power += dissipated_power(speed, out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN])
+        power += dissipated_power(motion.speed, out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN])
         if normal[k] * cd > LOADED_SHARE * load:
             flange_angle = max(flange_angle, f[_F_ANGLE])
     out_wheel[W_LATERAL] = sign * wheel_y  # on the rail, towards the field side
@@ -263,12 +295,7 @@ def wheel_forces(law, fields, valid, side, per_candidate, load, y_ref, cos_psi, 
 
 
 @jit_borrowing
-def wheelset_forces(
-    source, scratch, law, shear_modulus, friction, reference_load, radius_l, radius_r, with_contact_angle,
-    with_spin, y, psi, y_dot, psi_dot, yaw_rate, spin_rate_l, spin_rate_r, spin_momentum, track_roll_rate, speed,
-    load_l, load_r, roll_stiffness, roll_damping, support_roll, support_roll_rate, contact_half_distance,
-    out_candidates, out_wheels,
-):  # fmt: skip
+def wheelset_forces(source, scratch, contact, motion, support, out_candidates, out_wheels):
     """Contact forces, and the gyroscopic moments, on a wheelset at pose ``(y, psi)`` relative to the rails.
 
     Parameters
@@ -278,51 +305,18 @@ def wheelset_forces(
         online search (:func:`dynamics._kernels.contact.online.contact_at` picks by its type).
     scratch : Scratch
         :func:`new_scratch`.
-    law : tuple
-        Creep law (``dynamics.creep.creep_law`` of its spec).
-    shear_modulus, friction : float
-        G [Pa] and the friction coefficient [1].
-    reference_load : float
-        Normal load of the table's semi-axes; they scale as ``(N / reference_load)^(1/3)``
-        (Hertz). [N]
-    radius_l, radius_r : float
-        Nominal rolling radii of the table's assembly. [m]
-    with_contact_angle, with_spin : bool
-        False turns the contact angle off in the force directions and creepages (no
-        gravitational stiffness), with the roll and height rates and the gyroscopic
-        moments, and the spin creepage off: the textbook linear model.
-    y, psi : float
-        Lateral displacement and yaw relative to the rails. [m], [rad]
-    y_dot : float
-        Lateral velocity relative to the rails. [m s-1]
-    psi_dot : float
-        Yaw rate relative to the track (with ``y_dot``, it gives the roll and height rates
-        from the table's slopes). [rad s-1]
-    yaw_rate : float
-        Absolute yaw rate (the wheelset's plus the track's ``V kappa``). [rad s-1]
-    spin_rate_l, spin_rate_r : float
-        Spin of each wheel about the axle, positive rolling forward (equal on a rigid axle). [rad s-1]
-    spin_momentum : float
-        ``H``, the angular momentum of what spins about the axle (``I_y Omega`` of a rigid
-        wheelset, the sum of the two wheels' with independent wheels). [N m s]
-    track_roll_rate : float
-        Roll rate of the track at the wheelset (``V dtheta/ds``), which the wheelset's
-        absolute roll rate adds to its roll relative to the track. [rad s-1]
-    speed : float
-        Forward speed of the wheelset centre. [m s-1]
-    load_l, load_r : float
-        Vertical load on each wheel with the wheelset level on its primary suspension. [N]
-    roll_stiffness, roll_damping : float
-        The primary vertical suspension's roll stiffness [N m rad-1] and damping [N m s
-        rad-1] between the wheelset and its support, ``2 k_z b1^2`` and ``2 c_z b1^2``; 0
-        leaves the loads as given.
-    support_roll, support_roll_rate : float
-        Roll of the support (the bogie frame) [rad] and its rate [rad s-1], relative to the
-        track at the wheelset. The wheelset rolls with the table's roll; the suspension's
-        roll moment ``M = roll_stiffness (support_roll - roll) + roll_damping (...)`` and the
-        gyroscopic roll moment are carried by the wheel loads (Notes).
-    contact_half_distance : float
-        ``b``, half the lateral distance of the centred wheelset's contact points. [m]
+    contact : ContactModel
+        The creep law, G, the friction coefficient, the table's reference load and the
+        model switches.
+    motion : WheelsetMotion
+        The pose relative to the rails and its rates; ``psi_dot`` with ``y_dot`` gives the
+        roll and height rates from the table's slopes.
+    support : WheelsetSupport
+        Nominal radii and contact half-distance, the static wheel loads, and the primary
+        suspension's roll stiffness and damping to a support at roll ``support.roll``. The
+        wheelset rolls with the table's roll; the suspension's roll moment ``M =
+        roll_stiffness (support.roll - roll) + roll_damping (...)`` and the gyroscopic roll
+        moment are carried by the wheel loads (Notes).
     out_candidates : ndarray (2, K, N_CANDIDATE_FIELDS)
         Output per wheel and candidate (:data:`CANDIDATE_FIELDS`).
     out_wheels : ndarray (2, N_WHEEL_FIELDS)
@@ -356,28 +350,32 @@ def wheelset_forces(
     """
     fields, valid, active, pose = scratch.fields, scratch.valid, scratch.active, scratch.pose
     per_candidate = scratch.per_candidate
-    status = contact_at(source, y, psi, fields, valid, active, pose, scratch.lookup_work)
+    m, w = motion, support
+    with_contact_angle = contact.with_contact_angle
+    status = contact_at(source, m.y, m.psi, fields, valid, active, pose, scratch.lookup_work)
     if status != interp.OK:
         return status, 0.0, 0.0, 0.0, 0.0, 0.0
     roll = pose[0]
     n_pose = interp.N_POSE
-    roll_rate = (pose[n_pose] * y_dot + pose[2 * n_pose] * psi_dot) if with_contact_angle else 0.0
-    roll_moment = roll_stiffness * (support_roll - roll) + roll_damping * (support_roll_rate - roll_rate)
-    gyroscopic_roll = spin_momentum * yaw_rate if with_contact_angle else 0.0
-    load_shift = (roll_moment + gyroscopic_roll) / (2.0 * contact_half_distance)
-    load_l, load_r = load_l - load_shift, load_r + load_shift
-    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
+    roll_rate = (pose[n_pose] * m.y_dot + pose[2 * n_pose] * m.psi_dot) if with_contact_angle else 0.0
+    roll_moment = w.roll_stiffness * (w.roll - roll) + w.roll_damping * (w.roll_rate - roll_rate)
+    gyroscopic_roll = m.spin_momentum * m.yaw_rate if with_contact_angle else 0.0
+    load_shift = (roll_moment + gyroscopic_roll) / (2.0 * w.contact_half_distance)
+    load_l, load_r = w.load_l - load_shift, w.load_r + load_shift
+    cos_psi, sin_psi = math.cos(m.psi), math.sin(m.psi)
     ax, ay, az = axle_direction(cos_psi, sin_psi, roll)
     lateral = yaw = axle_l = axle_r = 0.0
     for side in range(2):
         rise_rate = (
-            (pose[n_pose + 1 + side] * y_dot + pose[2 * n_pose + 1 + side] * psi_dot) if with_contact_angle else 0.0
+            (pose[n_pose + 1 + side] * m.y_dot + pose[2 * n_pose + 1 + side] * m.psi_dot) if with_contact_angle else 0.0
         )
+        axle_height = (w.radius_l if side == 0 else w.radius_r) + pose[1 + side]
+        spin_rate = m.spin_rate_l if side == 0 else m.spin_rate_r
+        wheel = WheelMotion(m.y, axle_height, cos_psi, sin_psi, ax, ay, az, m.speed, m.y_dot, rise_rate, m.yaw_rate,
+                            roll_rate, spin_rate)  # fmt: skip
         _, force_y, _, moment_z, axle_moment = wheel_forces(
-            law, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r, y, cos_psi, sin_psi,
-            y_dot, rise_rate, yaw_rate, roll_rate, spin_rate_l if side == 0 else spin_rate_r, speed,
-            (radius_l if side == 0 else radius_r) + pose[1 + side], ax, ay, az, shear_modulus, friction,
-            reference_load, with_contact_angle, with_spin, out_candidates[side], out_wheels[side],
+            contact, wheel, fields[side], valid[side], side, per_candidate, load_l if side == 0 else load_r,
+            out_candidates[side], out_wheels[side],
         )  # fmt: skip
         lateral += force_y
         yaw += moment_z
@@ -386,5 +384,5 @@ def wheelset_forces(
         else:
             axle_r = axle_moment
     if with_contact_angle:
-        yaw -= spin_momentum * (roll_rate + track_roll_rate)
+        yaw -= m.spin_momentum * (roll_rate + m.track_roll_rate)
     return interp.OK, lateral, yaw, axle_l, axle_r, roll_moment
