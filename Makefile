@@ -4,7 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: demo test lint install clean
+.PHONY: demo test lint install validation clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ demo: $(STAMP)
 	$(BIN)/wheelrail batch examples/fleet_pairs.csv -o demo/fleet --workers 2 --psi 0:0:1 --smooth 2 --no-progress
 	$(BIN)/wheelrail fleet-summary demo/fleet --plot demo/fleet_conicity.png --limit 0.3
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail compare-bogies examples/tram_comparison.toml -o demo/tram_comparison --sweep steering_gain=-0.5,0
+
+# Runs the checks and benchmarks and writes docs/validation.md (about a quarter of an hour on 2 cores).
+validation: $(STAMP)
+	$(BIN)/python tools/validation_report.py
 
 lint: $(STAMP)
 	$(BIN)/ruff check .

@@ -81,16 +81,16 @@ _ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate
 ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
 #: ``"auto"`` without ``dt``: the adaptive integrator per model, the one with the fewest
 #: evaluations at RK4's accuracy over runs that settle (10 s on straight track from 3 mm, a
-#: curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
+#: curve onto the flange, the tram comparison); docs/validation.md, "Integration".
 AUTO_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rosenbrock", "articulated": "rk23"}
 #: The integrator of :func:`dynamics.critical_speed`'s runs, which hunt: there RK23 takes the
-#: fewer evaluations for a bogie (docs/dynamics_report.md, "Integration").
+#: fewer evaluations for a bogie (docs/validation.md, "Integration").
 RAMP_INTEGRATOR = {"wheelset": "rosenbrock", "bogie": "rk23", "articulated": "rk23"}
 #: Default tolerance per adaptive integrator and model: over the first 2 s on straight track
 #: from 3 mm (the wheelset at 20 and 50 m/s, the bogie at 30, 50 and 60 m/s) its runs stay at
 #: least as close to RK4 at 0.25 ms as RK4 at its automatic step (the bogie's with a margin:
 #: docs/simulation.md, "Integration"). The articulated bogie keeps the bogie's values from
-#: before the candidates' sharing weights. Measured: docs/dynamics_report.md. [1]
+#: before the candidates' sharing weights. Measured: docs/validation.md, "Integration". [1]
 ADAPTIVE_TOLERANCE = {
     "rk23": {"wheelset": 3e-7, "bogie": 4e-7, "articulated": 3e-6},
     "rosenbrock": {"wheelset": 1e-7, "bogie": 2e-7, "articulated": 1e-6},

@@ -152,7 +152,7 @@ def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a
     pure lateral and lateral-plus-spin creepage; with both ``xi_x`` and ``xi_y`` through
     ``C_jj``). Where a lateral creepage opposite to the spin is reversed by it (``s_c <
     |a spin|``) the spin's force grows up to twice its pure-spin value, and with strong spin the
-    lateral force departs from the exact theory's (docs/dynamics_report.md). Polach gives no
+    lateral force departs from the exact theory's (docs/validation.md). Polach gives no
     spin moment: it is :func:`saturated_spin_moment`.
 
     The 2005 extension (Polach, "Creep forces in simulations of traction vehicles running on

@@ -26,7 +26,7 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
 :func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
 rather than its step function, which numba's on-disk cache could not key on.
 
-Measurements: ``docs/simulation.md``, "Integration".
+Measurements: ``docs/validation.md``, "Integration".
 """
 
 from __future__ import annotations

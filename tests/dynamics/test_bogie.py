@@ -52,7 +52,7 @@ def test_nonlinear_critical_speed_converges_in_ramp_rate(bogie):
 
 def test_a_ramp_that_misses_the_critical_speed_says_which_way(bogie):
     # The nonlinear critical speed of this bogie on this table is 50.3 m/s at 1 m/s2 (the table
-    # examples/critical_speed.toml builds; docs/dynamics_report.md):
+    # examples/critical_speed.toml builds; docs/validation.md, "The examples (`make demo`)"):
     # a ramp wholly below it finds no limit cycle, one wholly above it still hunts at its end.
     # Neither has a critical speed, and each says which way it lies.
     below = dynamics.critical_speed(bogie, start_speed=45.0, end_speed=40.0, check_ramp=False, progress=False)

@@ -160,7 +160,7 @@ def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluation
 
 def test_critical_speed_ramps_take_rk23_where_a_bogie_hunts(table):
     # On the hunting cycle at 60 m/s RK23 takes fewer evaluations per simulated second than the
-    # Rosenbrock method (docs/dynamics_report.md, "Integration"): the ramps, which hunt, run
+    # Rosenbrock method (docs/validation.md, "Integration"): the ramps, which hunt, run
     # with RK23. Checked here over 1 s of hunting from 3 mm.
     bogie = dynamics.presets.bogie("manchester-1", table)
     run = dict(speed=60.0, duration=1.0, initial=START)

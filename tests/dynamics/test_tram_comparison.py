@@ -7,7 +7,7 @@ less in curves; the articulated one deforms in curves (less angle of attack, les
 is unstable on straight track, where its flanges guide it. The paper gives no numbers for
 these, so the assertions are its qualitative findings on the numbers this case produces; the
 case (vehicle preset with its linkage, trajectory, speed, irregularity, initial offset) was
-frozen in its files before they were written. Measured (docs/dynamics_report.md): in either
+frozen in its files before they were written. Measured (docs/validation.md): in either
 curve BW 7.1 kW, BI 4.6 kW, BA 3.6-3.7 kW; on the straights no BW flange contact, BI flanging
 up to 2.4 % of a straight after a curve, BA flanging 82-85 % of every straight.
 """
