@@ -36,7 +36,7 @@ demo: $(STAMP)
 	$(BIN)/wheelrail fleet-summary demo/fleet --plot demo/fleet_conicity.png --limit 0.3
 	WHEELRAIL_CACHE=demo/tables $(BIN)/wheelrail compare-bogies examples/tram_comparison.toml -o demo/tram_comparison --sweep steering_gain=-0.5,0
 
-# Runs the checks and benchmarks and writes docs/validation.md (about a quarter of an hour on 2 cores).
+# Runs the checks and benchmarks and writes docs/validation.md (about 7 minutes on 2 cores).
 validation: $(STAMP)
 	$(BIN)/python tools/validation_report.py
 

@@ -18,10 +18,11 @@ Every figure in the report is measured by this script in the run that writes it:
 4. benchmarks: the ``tools/bench_*.py`` scripts run as subprocesses with small repeat counts
    (``--json``), their medians.
 
-The header gives the date, the machine, the versions and the git commit. ``--quick`` (a few
-minutes) leaves out the slow parts (the exact theory, the integrators, the finer table
-spacings, the tram and fleet benchmarks) and the report says which; the full run takes about
-a quarter of an hour on 2 cores. The report is written atomically (a temporary file renamed).
+The header gives the date, the machine, the versions and the git commit. ``--quick`` (about 4
+minutes on 2 cores) leaves out the slow parts (the exact theory, the integrators, the finer
+table spacings, the tram and fleet benchmarks) and the report says which; the full run takes
+about 7 minutes (the header gives each run's time). The report is written atomically (a
+temporary file renamed).
 
 Usage: ``python tools/validation_report.py [--out docs/validation.md] [--json FILE] [--quick]``
 """
@@ -548,7 +549,8 @@ def _bench_lines(name: str, figures: dict) -> list[str]:
                 f"{f['wheelset_rtf_2ms']:.0f}, bogie {f['bogie_rtf_2ms']:.0f} times real time; the hunting bogie's "
                 f"amplitude at 2 ms against 1 ms steps {f['amplitude_2ms_vs_1ms']:+.1e}."]  # fmt: skip
     if name == "bench_tram.py":
-        bogies = ", ".join(f"{k[:-7]} {v:.1f} s" for k, v in f.items() if k.endswith("_wall_s"))
+        walls = {k[: -len("_wall_s")]: v for k, v in f.items() if k.endswith("_wall_s") and k != "comparison_wall_s"}
+        bogies = ", ".join(f"{bogie} {seconds:.1f} s" for bogie, seconds in walls.items())
         return [f"- `bench_tram.py`: one run of `examples/tram_comparison.toml` ({f['simulated_s_per_run']:.1f} s "
                 f"simulated) per bogie: {bogies}; the whole comparison (every bogie both ways) "
                 f"{f['comparison_wall_s']:.0f} s."]  # fmt: skip
@@ -568,8 +570,8 @@ def benchmarks(quick: bool) -> Section:
     runs = {name: arguments[0 if quick else 1] for name, arguments in BENCHMARKS.items()}
     left_out = [name for name, arguments in runs.items() if arguments is None]
     out.add("Medians of a few repeats on one numba thread (each script's arguments below); the machine is shared, so "
-            "runs of the same code can differ by a factor of 1.5 or more with its load (the load average at the start "
-            "is in the header). Run a script on its own with more repeats to compare two versions.", "")  # fmt: skip
+            "runs of the same code can differ markedly with its load (the load average at the start is in the "
+            "header). Run a script on its own with more repeats to compare two versions.", "")  # fmt: skip
     env = dict(os.environ, NUMBA_NUM_THREADS="1")
     with tempfile.TemporaryDirectory() as scratch:
         for name, arguments in runs.items():
