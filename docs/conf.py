@@ -95,23 +95,3 @@ def _autosummary_context():
 
 
 autosummary_context = _autosummary_context()
-
-
-def _before_the_validation_report(app, docname, source):
-    """Build the site before docs/validation.md exists (it comes with another branch).
-
-    Until then the user guide's toctree leaves ``validation`` out, and dynamics_report.md,
-    which that branch removes and which simulation.md links to, is built as a page outside
-    the navigation. Once docs/validation.md is there this does nothing (and can go).
-    """
-    if (DOCS / "validation.md").exists():
-        return
-    if docname == "index":
-        source[0] = source[0].replace("\nvalidation\n", "\n")
-    elif docname == "dynamics_report":
-        source[0] = "---\norphan: true\n---\n" + source[0]
-
-
-def setup(app):
-    """Connect the hook above."""
-    app.connect("source-read", _before_the_validation_report)

@@ -41,13 +41,13 @@ class VehicleModel:
     integrator : str
         The adaptive integrator ``integrator="auto"`` takes without ``dt``: the one with the
         fewest evaluations at RK4's accuracy over runs that settle (10 s on straight track from
-        3 mm, a curve onto the flange, the tram comparison); docs/simulation.md, "Integration".
+        3 mm, a curve onto the flange, the tram comparison); docs/validation.md, "Integration".
     ramp_integrator : str
         The integrator of :func:`dynamics.critical_speed`'s runs, which hunt.
     tolerances : mapping of str to float
         Default tolerance per adaptive integrator: over the first 2 s on straight track from
         3 mm its runs stay at least as close to RK4 at 0.25 ms as RK4 at its automatic step
-        (docs/simulation.md, "Integration"). [1]
+        (docs/validation.md, "Integration"). [1]
     car_body : bool
         It may carry a half car body on its secondary suspension (``Vehicle.car_body``).
     wheels_on_axles : bool
