@@ -40,12 +40,12 @@ from dynamics.creep import CREEP_LAWS, creep_law, evaluate_batch  # noqa: E402
 CHUNK = 1000
 
 
-def _in_chunks(kernel, leading, ys, psis, outputs):
-    """A call running ``kernel(*leading, ys, psis, *outputs)`` over :data:`CHUNK` queries at a time."""
+def _in_chunks(kernel, table, ys, psis, outputs):
+    """A call running ``kernel(table, ys, psis, *outputs)`` over :data:`CHUNK` queries at a time."""
 
     def call():
         for start in range(0, ys.size, CHUNK):
-            kernel(*leading, ys[start : start + CHUNK], psis[start : start + CHUNK], *outputs)
+            kernel(table, ys[start : start + CHUNK], psis[start : start + CHUNK], *outputs)
 
     return call
 
@@ -80,10 +80,10 @@ def main() -> int:
               np.zeros(CHUNK, dtype=np.int64))  # fmt: skip
 
     def lookups(ys, psis):
-        return _in_chunks(interp.lookup_batch, table.kernel_args(), ys, psis, full)
+        return _in_chunks(interp.lookup_batch, table.packed, ys, psis, full)
 
     def active_lookups(ys, psis):
-        return _in_chunks(interp.lookup_active_batch, table.active_kernel_args(), ys, psis, active)
+        return _in_chunks(interp.lookup_active_batch, table.packed, ys, psis, active)
 
     # A simulation's poses follow each other closely: a random walk of 10 um / 10 urad steps.
     walk_ys = np.clip(np.cumsum(rng.normal(0.0, 1e-5, args.queries)), -0.0119, 0.0119)
@@ -97,7 +97,7 @@ def main() -> int:
     out_of_range = 0
     for start in range(0, ys.size, CHUNK):  # untimed: the queries' statuses
         chunk = slice(start, min(start + CHUNK, ys.size))
-        interp.lookup_batch(*table.kernel_args(), ys[chunk], psis[chunk], *full)
+        interp.lookup_batch(table.packed, ys[chunk], psis[chunk], *full)
         out_of_range += int((full[3][: chunk.stop - start] != interp.OK).sum())
     packed = ct.pack(assembly)
     gaps = np.empty(packed.wheel.shape[2])

@@ -225,14 +225,11 @@ class ContactTable:
         angles = np.where(touches, self.touching_fields[..., FIELDS.index("contact_angle")], -np.inf)
         return np.where(touches.any(axis=(0, 1)), angles.max(axis=(0, 1)), np.nan)
 
-    def kernel_args(self) -> tuple:
-        """Arrays in the order :func:`dynamics._kernels.contact.interp.lookup` takes them."""
-        return self.y, self.psi, self.fields, self.valid, self.pose, self.jumps, self.njumps, self.flags, self.ends
-
-    def active_kernel_args(self) -> tuple:
-        """Arrays in the order :func:`dynamics._kernels.contact.interp.lookup_active` takes them."""
-        return (self.y, self.psi, self.fields, self.valid, self.touching_fields, self.jumps, self.njumps, self.flags,
-                self.ends)  # fmt: skip
+    @property
+    def packed(self) -> interp.PackedTable:
+        """The table's arrays as the lookup kernels take them (``dynamics._kernels.contact.interp``)."""
+        return interp.PackedTable(self.y, self.psi, self.fields, self.valid, self.pose, self.touching_fields,
+                                  self.jumps, self.njumps, self.flags, self.ends)  # fmt: skip
 
     def query_problem(self, status: int, y: float, psi: float) -> str:
         """Why a lookup at ``(y [m], psi [rad])`` returned ``status`` (not ``OK``), and what to do, in words."""
@@ -298,9 +295,7 @@ class ContactTable:
         out_active = np.zeros(2, dtype=np.int64)
         out_pose = np.zeros(interp.N_POSE)
         work = np.empty((3, len(FIELDS)))
-        status = interp.lookup(
-            *self.kernel_args(), float(y), float(psi), out_fields, out_valid, out_active, out_pose, work
-        )
+        status = interp.lookup(self.packed, float(y), float(psi), out_fields, out_valid, out_active, out_pose, work)
         self._raise(status, y, psi)
         return {
             "fields": out_fields,
@@ -315,7 +310,7 @@ class ContactTable:
         out_fields = np.zeros((2, len(FIELDS)))
         out_active = np.zeros(2, dtype=np.int64)
         status = interp.lookup_active(
-            *self.active_kernel_args(),
+            self.packed,
             float(y),
             float(psi),
             out_fields,
@@ -338,7 +333,7 @@ class ContactTable:
         out_fields = np.zeros((ys.size, 2, len(FIELDS)))
         out_active = np.zeros((ys.size, 2), dtype=np.int64)
         status = np.zeros(ys.size, dtype=np.int64)
-        interp.lookup_active_batch(*self.active_kernel_args(), ys, psis, out_fields, out_active, status)
+        interp.lookup_active_batch(self.packed, ys, psis, out_fields, out_active, status)
         out_fields[status != interp.OK] = np.nan
         out_active[status != interp.OK] = -1
         return {name: out_fields[..., n] for n, name in enumerate(FIELDS)} | {"active": out_active, "status": status}

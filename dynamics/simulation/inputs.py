@@ -27,7 +27,7 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
     p = vehicle.kernel_parameters(friction)
     if vehicle.online is None:
-        sources = tuple(vehicle.table.kernel_args() for _ in range(vehicle.wheelsets))
+        sources = tuple(vehicle.table.packed for _ in range(vehicle.wheelsets))
     else:  # the same contact searched at every call (for comparisons)
         from ..contact.online import online_source
 

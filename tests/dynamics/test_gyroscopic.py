@@ -52,7 +52,7 @@ def _forces(table, spin_momentum, y, psi, y_dot, psi_dot, yaw_rate, track_roll_r
     motion = WheelsetMotion(y, psi, y_dot, psi_dot, yaw_rate, spin, spin, spin_momentum, track_roll_rate, SPEED)
     support = WheelsetSupport(p.radius_l, p.radius_r, p.contact_half_distance, p.wheel_load, p.wheel_load, 0.0, 0.0,
                               0.0, 0.0)  # fmt: skip
-    result = wheelset_forces(table.kernel_args(), scratch, contact, motion, support, candidates, wheels)
+    result = wheelset_forces(table.packed, scratch, contact, motion, support, candidates, wheels)
     assert result[0] == interp.OK
     return result, wheels, scratch, p
 

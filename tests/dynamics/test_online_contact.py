@@ -67,7 +67,7 @@ def test_online_pose_slopes_match_the_tables(table):
     k = table.candidates
     fields, valid = np.zeros((2, k, interp.N_FIELDS)), np.zeros((2, k))
     active, tabled, work = np.zeros(2, dtype=np.int64), np.zeros(3 * interp.N_POSE), np.zeros((3, interp.N_FIELDS))
-    status = interp.lookup_with_slopes(*table.kernel_args(), y, psi, fields, valid, active, tabled, work)
+    status = interp.lookup_with_slopes(table.packed, y, psi, fields, valid, active, tabled, work)
     assert status == interp.OK
     width = Y_GRID[1] - Y_GRID[0]
     h = 2e-6

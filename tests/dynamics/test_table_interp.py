@@ -283,7 +283,7 @@ def test_the_touching_lookup_returns_the_full_lookups_touching_candidate(table):
     n, k = ys.size, table.candidates
     fields, active = np.zeros((n, 2, k, len(FIELDS))), np.zeros((n, 2), dtype=np.int64)
     pose, status = np.zeros((n, interp.N_POSE)), np.zeros(n, dtype=np.int64)
-    interp.lookup_batch(*table.kernel_args(), ys, psis, fields, active, pose, status)
+    interp.lookup_batch(table.packed, ys, psis, fields, active, pose, status)
     np.testing.assert_array_equal(touching["status"], status)
     ok = status == interp.OK
     np.testing.assert_array_equal(touching["active"][ok], active[ok])
@@ -497,5 +497,4 @@ def test_packed_arrays_are_c_ordered_for_both_table_kinds(table):
         ct.build_single_wheel_table(ASSEMBLY, Y[::30], PSI[1:4], np.array([-0.005, 0.0, 0.005]), progress=False)
     )
     for kind, packed in (("wheelset", table), ("single-wheel", single)):
-        arrays = (*packed.kernel_args(), *packed.active_kernel_args())
-        assert all(array.flags.c_contiguous for array in arrays), kind
+        assert all(array.flags.c_contiguous for array in packed.packed), kind

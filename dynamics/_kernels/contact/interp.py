@@ -1,6 +1,7 @@
 """Jump-aware interpolation of a packed contact table (numba kernels).
 
-Layout (built by :class:`dynamics.contact.table.ContactTable`): ``fields`` (ny, npsi, 2, K, NF) holds
+Layout (built by :class:`dynamics.contact.table.ContactTable`, passed whole as a
+:class:`PackedTable`): ``fields`` (ny, npsi, 2, K, NF) holds
 the per-candidate table variables named in :data:`FIELDS`; ``valid`` (ny, npsi, 2, K) is 1.0
 where a candidate (branch) exists; ``pose`` (ny, npsi, 3) holds roll and the two sides'
 vertical displacements; ``jumps`` (npsi, 2, J, N_JUMP_COLUMNS) holds ``(y, label_before,
@@ -39,6 +40,7 @@ NaN return a status; nothing is clamped.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -117,6 +119,32 @@ PSI_BELOW = 3
 PSI_ABOVE = 4
 NOT_FINITE = 5
 NO_BRANCH = 6
+
+
+class PackedTable(NamedTuple):
+    """A contact table packed for the lookups (``dynamics.ContactTable.packed``): its arrays, SI units."""
+
+    y_grid: np.ndarray  # (ny,) lateral displacements [m]
+    psi_grid: np.ndarray  # (npsi,) yaw angles [rad]
+    fields: np.ndarray  # (ny, npsi, 2, K, NF) every candidate's FIELDS per node and side
+    valid: np.ndarray  # (ny, npsi, 2, K) 1.0 where a candidate exists
+    pose: np.ndarray  # (ny, npsi, N_POSE) POSE_FIELDS
+    touching_fields: np.ndarray  # (ny, npsi, 2, NF) each side's touching candidate (node_touching)
+    jumps: np.ndarray  # (npsi, 2, J, N_JUMP_COLUMNS) jump records per psi column and side
+    njumps: np.ndarray  # (npsi, 2) int64, the records in use
+    flags: np.ndarray  # (ny, npsi) int64 node and cell flags (node_flags)
+    ends: np.ndarray  # (ny, npsi, 2, K, 3) END_FIELDS: where a branch begins or ends inside a y-cell
+
+
+class Cell(NamedTuple):
+    """A pose's table cell: corner rows ``i, i1`` and columns ``j, j1``, and the fractions ``u, v`` across it."""
+
+    i: int
+    i1: int
+    u: float
+    j: int
+    j1: int
+    v: float
 
 
 @jit_borrowing_inline
@@ -259,7 +287,7 @@ def _end_shares(ends, weight):
 
 
 @jit_borrowing
-def _toward_jump(fields, valid, side, label, row, j, j1, v, y_row, y, y_jump, at_jump, half, fold_share, out):
+def _toward_jump(table, cell, side, label, row, y_row, y, y_jump, at_jump, half, fold_share, out):
     """A branch in a jump cell: from its node row ``row`` towards its recorded values at the jump.
 
     ``out`` holds the branch's bilinear values over the cell on entry. The :data:`JUMP_FIELDS`
@@ -271,6 +299,7 @@ def _toward_jump(fields, valid, side, label, row, j, j1, v, y_row, y, y_jump, at
     are continuous through the jump. Returns False if the branch has no node on the query's
     side.
     """
+    fields, valid, j, j1, v = table.fields, table.valid, cell.j, cell.j1, cell.v
     total = 0.0
     gap = 0.0
     for b, w in ((j, 1.0 - v), (j1, v)):
@@ -352,11 +381,8 @@ def _blend_records(f00, f10, f01, f11, a, b, c, d, out):
 
 
 @jit_borrowing_inline
-def lookup(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, psi, out_fields, out_valid, out_active,
-    out_pose, work,
-):  # fmt: skip
-    """Interpolate a packed table at pose ``(y, psi)``.
+def lookup(table, y, psi, out_fields, out_valid, out_active, out_pose, work):
+    """Interpolate a :class:`PackedTable` at pose ``(y, psi)``.
 
     Writes ``out_fields`` (2, K, NF), ``out_valid`` (2, K), ``out_active`` (2,) and
     ``out_pose`` (3,); ``work`` (3, NF) is scratch space. Returns a status (``OK``,
@@ -369,50 +395,41 @@ def lookup(
     fades a candidate in by that share, so that forces stay continuous where a non-touching
     branch appears.
     """
-    i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
+    i, i1, u, j, j1, v, status = _cell(table.y_grid, table.psi_grid, y, psi)
     if status != OK:
         return status
-    return _lookup_in_cell(
-        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields,
-        out_valid, out_active, out_pose, work,
-    )  # fmt: skip
+    return _lookup_in_cell(table, y, Cell(i, i1, u, j, j1, v), out_fields, out_valid, out_active, out_pose, work)
 
 
 @jit_borrowing
-def lookup_with_slopes(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, psi, out_fields, out_valid, out_active,
-    out_pose, work,
-):  # fmt: skip
+def lookup_with_slopes(table, y, psi, out_fields, out_valid, out_active, out_pose, work):
     """:func:`lookup`, and the pose values' slopes by y and psi (:func:`_slopes_in_cell`).
 
     ``out_pose`` (3 N_POSE,): the pose values, then their slopes by y, then by psi.
     """
-    i, i1, u, j, j1, v, status = _cell(y_grid, psi_grid, y, psi)
+    i, i1, u, j, j1, v, status = _cell(table.y_grid, table.psi_grid, y, psi)
     if status != OK:
         return status
-    status = _lookup_in_cell(
-        y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields,
-        out_valid, out_active, out_pose[:N_POSE], work,
-    )  # fmt: skip
+    cell = Cell(i, i1, u, j, j1, v)
+    status = _lookup_in_cell(table, y, cell, out_fields, out_valid, out_active, out_pose[:N_POSE], work)
     if status == OK:
-        _slopes_in_cell(y_grid, psi_grid, flags, pose, i, i1, u, j, j1, v, out_pose[N_POSE:].reshape(2, N_POSE))
+        _slopes_in_cell(table, cell, out_pose[N_POSE:].reshape(2, N_POSE))
     return status
 
 
 @jit_borrowing_inline
-def _lookup_in_cell(
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, y, i, i1, u, j, j1, v, out_fields, out_valid,
-    out_active, out_pose, work,
-):  # fmt: skip
-    """:func:`lookup` in the cell ``(i, i1, u, j, j1, v)`` of :func:`_cell`."""
-    w00, w10, w01, w11 = _bilinear_weights(u, v)
+def _lookup_in_cell(table, y, cell, out_fields, out_valid, out_active, out_pose, work):
+    """:func:`lookup` in the :class:`Cell` ``cell`` of :func:`_cell`."""
+    y_grid, flags, pose = table.y_grid, table.flags, table.pose
+    i, i1, u, j, j1, v = cell
+    weights = _bilinear_weights(u, v)
+    w00, w10, w01, w11 = weights
     result = OK
     jump_side, jump_y, jump_roll, jump_height = -1, np.nan, np.nan, np.nan
     for side in range(2):
         best, at_jump, y_jump, roll_at_jump, height_at_jump = _side_in_cell(
-            y_grid, psi_grid, fields, valid, jumps, njumps, ends, flags[i, j], y, i, i1, u, j, j1, v, w00, w10, w01,
-            w11, side, out_fields[side], out_valid[side], work,
-        )  # fmt: skip
+            table, cell, weights, y, side, out_fields[side], out_valid[side], work
+        )
         if at_jump and jump_side < 0:  # the pose follows the first jump of the cell
             jump_side, jump_y, jump_roll, jump_height = side, y_jump, roll_at_jump, height_at_jump
         out_active[side] = best
@@ -444,24 +461,27 @@ def _lookup_in_cell(
 
 
 @jit_borrowing_inline
-def _side_in_cell(
-    y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11, side,
-    out_fields, out_valid, work,
-):  # fmt: skip
+def _side_in_cell(table, cell, weights, y, side, out_fields, out_valid, work):
     """One side of :func:`lookup` in a cell: every candidate into ``out_fields`` (K, NF) and ``out_valid`` (K,).
+
+    ``weights``: the four corners' bilinear weights (:func:`_bilinear_weights`).
 
     Returns ``(branch, at_jump, y_jump, roll, height)``: the touching branch (-1: none), and
     whether the cell holds a jump of this side, with :func:`_jump_in_cell`'s position and pose
     values there. A branch missing at some corners whose end the table records in the cell
     takes :func:`_branch_with_ends`.
     """
+    fields, valid, ends = table.fields, table.valid, table.ends
+    i, i1, _, j, j1, _ = cell
+    w00, w10, w01, w11 = weights
+    cell_flags = table.flags[i, j]
     best, best_gap = -1, 1e300
     everywhere = w00 + w10 + w01 + w11
     has_ends = cell_flags & (ENDS_LEFT << side)
     for k in range(valid.shape[3]):
         a, b, c, d, total = _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11)
         if has_ends and 0.0 < total < everywhere and _ends_in_cell(ends, i, j, j1, side, k):
-            total = _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, k, out_fields[k])
+            total = _branch_with_ends(table, cell, y, side, k, out_fields[k])
             out_valid[k] = total
         elif total > 0.0:
             out_valid[k] = total
@@ -475,9 +495,7 @@ def _side_in_cell(
             for n in range(N_FIELDS):
                 out_fields[k, n] = 0.0
     if i1 > i and cell_flags & (JUMP_LEFT << side):
-        chosen, y_jump, roll_at_jump, height_at_jump = _jump_in_cell(
-            y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, psi_grid.size, side, out_fields, out_valid, work
-        )
+        chosen, y_jump, roll_at_jump, height_at_jump = _jump_in_cell(table, cell, y, side, out_fields, out_valid, work)
         if chosen >= 0:
             if out_valid[chosen] > 0.0:
                 best = chosen
@@ -492,7 +510,7 @@ def _ends_in_cell(ends, i, j, j1, side, k):
 
 
 @jit_borrowing
-def _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, k, out):
+def _branch_with_ends(table, cell, y, side, k, out):
     """A branch that begins or ends inside y-cell ``i``, where the table records it: ``out`` (NF,); its share.
 
     Each psi column (weight ``1 - v`` for ``j``, ``v`` for ``j1``) contributes its y
@@ -507,6 +525,8 @@ def _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, 
     the branch's share (:func:`lookup`'s ``out_valid``, which the load sharing smooths); 0
     where it is nowhere.
     """
+    fields, valid, ends, y_grid = table.fields, table.valid, table.ends, table.y_grid
+    i, i1, u, j, j1, v = cell
     weights = (1.0 - v, v) if j1 > j else (1.0, 0.0)
     total = gap = weight = 0.0
     for n in range(N_FIELDS):
@@ -544,7 +564,7 @@ def _branch_with_ends(fields, valid, ends, y_grid, y, i, i1, u, j, j1, v, side, 
 
 
 @jit_borrowing
-def _jump_in_cell(y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, npsi, side, out_fields, out_valid, work):
+def _jump_in_cell(table, cell, y, side, out_fields, out_valid, work):
     """:func:`lookup` for one side in a y-cell flagged to hold a jump: the branches that meet there.
 
     ``out_fields`` (K, NF) and ``out_valid`` (K,) hold the side's bilinear values on entry;
@@ -554,9 +574,12 @@ def _jump_in_cell(y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, npsi
     and the roll [rad] and this side's vertical displacement [m] just on the query's side
     of it. Not inlined: few lookups need it (as :func:`_touching_in_cell`).
     """
+    y_grid, i, i1 = table.y_grid, cell.i, cell.i1
     at_jump = work[:2]
     scratch = work[2]
-    y_jump, before, after, fold_before, fold_after = _cell_jump(y_grid, jumps, njumps, i, j, v, side, npsi, at_jump)
+    y_jump, before, after, fold_before, fold_after = _cell_jump(
+        y_grid, table.jumps, table.njumps, i, cell.j, cell.v, side, table.psi_grid.size, at_jump
+    )
     if before < 0:
         return -1, np.nan, np.nan, np.nan
     below = y < y_jump
@@ -565,7 +588,7 @@ def _jump_in_cell(y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, npsi
     fold = fold_before if below else fold_after
     row, y_row = (i, y_grid[i]) if below else (i1, y_grid[i1])
     _copy(out_fields[chosen], scratch)
-    if _toward_jump(fields, valid, side, chosen, row, j, j1, v, y_row, y, y_jump, at_jump, half, fold, scratch):
+    if _toward_jump(table, cell, side, chosen, row, y_row, y, y_jump, at_jump, half, fold, scratch):
         _copy(scratch, out_fields[chosen])
         out_valid[chosen] = 1.0
     # The other branch touches too at the jump: where it has a node on the query's side it
@@ -575,7 +598,7 @@ def _jump_in_cell(y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, npsi
     # from 1 at the jump to 0 at the node.
     other = after if below else before
     _copy(out_fields[other], scratch)
-    if _toward_jump(fields, valid, side, other, row, j, j1, v, y_row, y, y_jump, at_jump, 1 - half, 0.0, scratch):
+    if _toward_jump(table, cell, side, other, row, y_row, y, y_jump, at_jump, 1 - half, 0.0, scratch):
         _copy(scratch, out_fields[other])
         out_valid[other] = 1.0
     elif out_valid[other] > 0.0:
@@ -587,14 +610,16 @@ def _jump_in_cell(y_grid, fields, valid, jumps, njumps, y, i, i1, j, j1, v, npsi
 
 
 @jit_borrowing
-def _slopes_in_cell(y_grid, psi_grid, flags, pose, i, i1, u, j, j1, v, out):
-    """Derivatives of the pose values by y and psi in the cell ``(i, i1, u, j, j1, v)``: ``out`` (2, N_POSE).
+def _slopes_in_cell(table, cell, out):
+    """Derivatives of the pose values by y and psi in the :class:`Cell` ``cell``: ``out`` (2, N_POSE).
 
     Row 0: d/dy [rad m-1, 1], row 1: d/dpsi [1, m rad-1]; from the bilinear corners of the
     cell over the nodes that have a contact (0 if a pair of them lacks one). In a cell
     holding a jump the pose itself is interpolated towards the jump (:func:`lookup`); these
     slopes stay the cell's bilinear ones there.
     """
+    y_grid, psi_grid, flags, pose = table.y_grid, table.psi_grid, table.flags, table.pose
+    i, i1, u, j, j1, v = cell
     for n in range(N_POSE):
         out[0, n] = out[1, n] = 0.0
     if i1 > i:
@@ -610,9 +635,7 @@ def _slopes_in_cell(y_grid, psi_grid, flags, pose, i, i1, u, j, j1, v, out):
 
 
 @jit_borrowing_inline
-def lookup_active(
-    y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi, out_fields, out_active, work
-):  # fmt: skip
+def lookup_active(table, y, psi, out_fields, out_active, work):
     """Interpolate only the touching candidate's fields of both sides (``out_fields`` (2, NF)).
 
     The values and the branch are :func:`lookup`'s touching candidate's. In a cell with a
@@ -622,11 +645,12 @@ def lookup_active(
     sides' records side by side. Other cells take :func:`_touching_in_cell`. ``work``
     (4 + K, NF) is scratch space.
     """
-    i, i1, u, j, j1, v, w00, w10, w01, w11, status = _cell_weights(y_grid, psi_grid, y, psi)
+    i, i1, u, j, j1, v, w00, w10, w01, w11, status = _cell_weights(table.y_grid, table.psi_grid, y, psi)
     if status != OK:
         return status
+    touching_fields = table.touching_fields
     result = OK
-    cell_flags = flags[i, j]
+    cell_flags = table.flags[i, j]
     total = w00 + w10 + w01 + w11  # the weights of a branch valid at all four corners, as _corner_weights
     n00, n10, n01, n11 = w00 / total, w10 / total, w01 / total, w11 / total
     for side in range(2):
@@ -639,19 +663,15 @@ def lookup_active(
             out_active[side] = sole
         else:
             out_active[side] = _touching_in_cell(
-                y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10,
-                w01, w11, side, out_fields[side], work,
-            )  # fmt: skip
+                table, Cell(i, i1, u, j, j1, v), (w00, w10, w01, w11), y, side, out_fields[side], work
+            )
             if out_active[side] < 0:
                 result = NO_BRANCH
     return result
 
 
 @jit_borrowing
-def _touching_in_cell(
-    y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11, side,
-    out, work,
-):  # fmt: skip
+def _touching_in_cell(table, cell, weights, y, side, out, work):
     """:func:`lookup_active` for one side in a cell without a sole touching branch: the branch (-1: none).
 
     Interpolates every candidate of the side as :func:`lookup` does (:func:`_side_in_cell`,
@@ -660,12 +680,9 @@ def _touching_in_cell(
     queries in cells with a sole branch, as ``tools/bench_online.py`` makes them: 10.2
     million lookups per second with this inlined, 14.1 without).
     """
-    k_max = valid.shape[3]
+    k_max = table.valid.shape[3]
     side_fields, side_valid = work[3 : 3 + k_max], work[3 + k_max]
-    best = _side_in_cell(
-        y_grid, psi_grid, fields, valid, jumps, njumps, ends, cell_flags, y, i, i1, u, j, j1, v, w00, w10, w01, w11,
-        side, side_fields, side_valid[:k_max], work,
-    )[0]  # fmt: skip
+    best = _side_in_cell(table, cell, weights, y, side, side_fields, side_valid[:k_max], work)[0]
     if best >= 0:
         _copy(side_fields[best], out)
     return best
@@ -753,42 +770,32 @@ def node_touching(fields, valid):
 
 
 @jit
-def lookup_batch(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
-                 out_pose, out_status):  # fmt: skip
+def lookup_batch(table, ys, psis, out_fields, out_active, out_pose, out_status):
     """:func:`lookup` at many poses, keeping every candidate: ``out_fields`` (n, 2, K, NF)."""
-    _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
-                 out_pose, out_status, np.empty((2, valid.shape[3])), np.empty((3, N_FIELDS)))  # fmt: skip
+    one_valid, work = np.empty((2, table.valid.shape[3])), np.empty((3, N_FIELDS))
+    _lookup_rows(table, ys, psis, out_fields, out_active, out_pose, out_status, one_valid, work)
 
 
 @jit_borrowing
-def _lookup_rows(y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys, psis, out_fields, out_active,
-                 out_pose, out_status, one_valid, work):  # fmt: skip
+def _lookup_rows(table, ys, psis, out_fields, out_active, out_pose, out_status, one_valid, work):
     """:func:`lookup_batch`'s loop, compiled without reference counting.
 
     A counting loop counts every array it passes at each call: measured, a third of a
     lookup's time (``tools/bench_online.py``).
     """
     for q in range(ys.size):
-        out_status[q] = lookup(
-            y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends, ys[q], psis[q], out_fields[q],
-            one_valid, out_active[q], out_pose[q], work,
-        )  # fmt: skip
+        out_status[q] = lookup(table, ys[q], psis[q], out_fields[q], one_valid, out_active[q], out_pose[q], work)
 
 
 @jit
-def lookup_active_batch(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
-                        out_fields, out_active, out_status):  # fmt: skip
+def lookup_active_batch(table, ys, psis, out_fields, out_active, out_status):
     """:func:`lookup_active` at many poses: ``out_fields`` (n, 2, NF)."""
-    _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
-                        out_fields, out_active, out_status, np.empty((4 + valid.shape[3], N_FIELDS)))  # fmt: skip
+    work = np.empty((4 + table.valid.shape[3], N_FIELDS))
+    _lookup_active_rows(table, ys, psis, out_fields, out_active, out_status, work)
 
 
 @jit_borrowing
-def _lookup_active_rows(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys, psis,
-                        out_fields, out_active, out_status, work):  # fmt: skip
+def _lookup_active_rows(table, ys, psis, out_fields, out_active, out_status, work):
     """:func:`lookup_active_batch`'s loop, without reference counting (as :func:`_lookup_rows`)."""
     for q in range(ys.size):
-        out_status[q] = lookup_active(
-            y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, ys[q], psis[q],
-            out_fields[q], out_active[q], work,
-        )  # fmt: skip
+        out_status[q] = lookup_active(table, ys[q], psis[q], out_fields[q], out_active[q], work)

@@ -64,12 +64,12 @@ def _hertz_row(hertz, ratio, column):
 
 @jit_borrowing
 def table_contact(source, y, psi, fields, valid, active, pose, work):
-    """``interp.lookup`` of a packed table ``source`` (``ContactTable.kernel_args()``).
+    """``interp.lookup`` of a packed table ``source`` (an ``interp.PackedTable``: ``ContactTable.packed``).
 
     ``pose`` (3 N_POSE,): the pose values, then their slopes by y and by psi
     (:func:`interp.lookup_with_slopes`).
     """
-    return interp.lookup_with_slopes(*source, y, psi, fields, valid, active, pose, work)
+    return interp.lookup_with_slopes(source, y, psi, fields, valid, active, pose, work)
 
 
 @jit

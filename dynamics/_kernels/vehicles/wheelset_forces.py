@@ -301,7 +301,7 @@ def wheelset_forces(source, scratch, contact, motion, support, out_candidates, o
     Parameters
     ----------
     source : tuple
-        The packed table (``ContactTable.kernel_args()``), or the packed assembly of an
+        The packed table (``ContactTable.packed``), or the packed assembly of an
         online search (:func:`dynamics._kernels.contact.online.contact_at` picks by its type).
     scratch : Scratch
         :func:`new_scratch`.
