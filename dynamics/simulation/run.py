@@ -465,10 +465,8 @@ class _Run:
         n_steps = math.ceil(self.duration / dt - 1e-9)
         self._allocate(n_steps // record_every + 1)
         self.written, self.event, self.event_time = self._call(
-            integrate.run, self.inputs, self.x, 0.0, 0.0, speed, self.acceleration, dt, n_steps, substeps,
-            substeps_start, substeps_width, record_every, self.watch["limits"], self.watch["stop_on"], self.unloading,
-            self.stop, self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.out_events,
-            self.counts,
+            integrate.run, self.inputs, self.x, self._ramp(), dt, n_steps, substeps, substeps_start, substeps_width,
+            record_every, self._watched(), self._records(),
         )  # fmt: skip
         return self._settings("rk4", dt, int(substeps.max()))
 
@@ -480,15 +478,26 @@ class _Run:
         self._allocate(n_records + 1)
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
-        method = _ADAPTIVE_METHODS[integrator]
+        control = integrate.AdaptiveControl(_ADAPTIVE_METHODS[integrator], scale, perturbation)
         self.written, self.event, self.event_time, _ = self._call(
-            integrate.run_adaptive, self.inputs, self.x, 0.0, 0.0, self.speed, self.acceleration,
-            ADAPTIVE_FIRST_STEP, method, scale, perturbation, ADAPTIVE_MIN_STEP, ADAPTIVE_MAX_STEP, self.output_step,
-            n_records, self.watch["limits"], self.watch["stop_on"], self.unloading, self.stop, self.out_time,
-            self.out_state, self.out_candidates, self.out_wheels, self.out_events, self.counts,
+            integrate.run_adaptive, self.inputs, self.x, self._ramp(), ADAPTIVE_FIRST_STEP, control, ADAPTIVE_MIN_STEP,
+            ADAPTIVE_MAX_STEP, self.output_step, n_records, self._watched(), self._records(),
         )  # fmt: skip
         elapsed = self.out_time[self.written - 1] - self.out_time[0]  # to the last row (an event may end it early)
         return self._settings(integrator, elapsed / max(1, self.counts[1]), 1)
+
+    def _ramp(self) -> events.Ramp:
+        """The run's motion as the integrators take it: from t = 0 at s = 0."""
+        return events.Ramp(0.0, 0.0, self.speed, self.acceleration)
+
+    def _watched(self) -> events.Watch:
+        """What the integrators watch at each row, and the stop flag."""
+        return events.Watch(self.watch["limits"], self.watch["stop_on"], self.unloading, self.stop)
+
+    def _records(self) -> events.Records:
+        """The run's output rows (:meth:`_allocate`)."""
+        return events.Records(self.out_time, self.out_state, self.out_candidates, self.out_wheels, self.out_events,
+                              self.counts)  # fmt: skip
 
     def _settings(self, integrator: str, time_step: float, max_substeps: int) -> dict:
         return {

@@ -17,6 +17,9 @@ is set ends the run there.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
+
+import numpy as np
 
 from .._jit import jit_borrowing
 from ..vehicles.models import EVENT_FLANGE_CLIMB, EVENT_NONE, EVENT_WHEEL_UNLOADING
@@ -33,11 +36,43 @@ E_TIME, E_START, E_VALUE, E_LIMIT = range(4)
 N_EVENT_FIELDS = 4
 
 
+class Ramp(NamedTuple):
+    """A run's motion along the track: at time ``t0`` [s] it is at ``s0`` [m] at speed ``v0`` [m s-1].
+
+    The speed changes at ``acceleration`` [m s-2]: ``v0 + acceleration (t - t0)``.
+    """
+
+    t0: float
+    s0: float
+    v0: float
+    acceleration: float
+
+
+class Watch(NamedTuple):
+    """What :func:`watch_row` watches for, and the flag that stops a run."""
+
+    limits: np.ndarray  # (5,) UNLOADING_LOAD ... NADAL_RIGHT
+    stop_on: np.ndarray  # (2,) which of WATCHED end the run
+    unloading: np.ndarray  # (W, 2, 2) per wheel: when its current unloading began (NaN while loaded), its lowest load
+    stop: np.ndarray  # (1,) int64, set (by another thread) to end the run at its next row
+
+
+class Records(NamedTuple):
+    """A run's output rows, filled in order by the integrators."""
+
+    time: np.ndarray  # (rows,) [s]
+    state: np.ndarray  # (rows, n)
+    candidates: np.ndarray  # (rows, W, 2, K, N_CANDIDATE_FIELDS)
+    wheels: np.ndarray  # (rows, W, 2, N_WHEEL_FIELDS)
+    events: np.ndarray  # (2, W, 2, N_EVENT_FIELDS): each watched event's first occurrence per wheel, NaN before
+    counts: np.ndarray  # (3,) int64: right-hand-side evaluations, steps kept, steps rejected
+
+
 @jit_borrowing
-def _distance(t, s0, v0, t0, acceleration):
-    """Distance along the track at time ``t`` of a run at speed ``v0 + acceleration (t - t0)``. [m]"""
-    tau = t - t0
-    return s0 + v0 * tau + 0.5 * acceleration * tau * tau
+def distance(t, ramp):
+    """Distance along the track at time ``t`` [s] of a run moving as ``ramp`` (:class:`Ramp`). [m]"""
+    tau = t - ramp.t0
+    return ramp.s0 + ramp.v0 * tau + 0.5 * ramp.acceleration * tau * tau
 
 
 @jit_borrowing
@@ -47,24 +82,24 @@ def _record(out_event, t, start, value, limit):
 
 
 @jit_borrowing
-def watch_row(row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading, out_events):
-    """Watch output row ``row`` (all rows before it written and watched) for the two events.
+def watch_row(row, records, ramp, watch):
+    """Watch output row ``row`` of ``records`` (all rows before it written and watched) for the two events.
 
-    ``out_time`` (rows,) [s] and ``out_wheels`` (rows, W, 2, NW) are the run's records;
-    ``unloading`` (W, 2, 2) keeps, per wheel, when its current unloading began (NaN while
-    loaded) and its lowest load since [N]; ``out_events`` (2, W, 2, N_EVENT_FIELDS), NaN
-    where an event has not occurred, receives each event's first occurrence per wheel;
-    ``stop_on`` (2,) says which of :data:`WATCHED` end the run.
+    ``records``: the run's :class:`Records` (its time and wheel rows are read, its ``events``
+    receive each event's first occurrence per wheel); ``ramp``: the run's :class:`Ramp`;
+    ``watch``: the :class:`Watch` (its ``unloading`` keeps each wheel's current unloading).
 
     Returns
     -------
     int
         The ``EVENT_*`` code that ends the run at this row, else ``EVENT_NONE``.
     """
+    out_time, out_wheels, out_events = records.time, records.wheels, records.events
+    limits, stop_on, unloading = watch.limits, watch.stop_on, watch.unloading
     t = out_time[row]
-    here = _distance(t, s0, v0, t0, acceleration)
+    here = distance(t, ramp)
     window_start = here - limits[CLIMB_WINDOW]
-    window_full = _distance(out_time[0], s0, v0, t0, acceleration) <= window_start  # the run covered a window
+    window_full = distance(out_time[0], ramp) <= window_start  # the run covered a window
     ends = EVENT_NONE
     for w in range(out_wheels.shape[1]):
         for side in range(2):
@@ -82,7 +117,7 @@ def watch_row(row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_
                 since[0] = math.nan
             total, count, first = 0.0, 0, row
             for j in range(row, -1, -1):
-                if _distance(out_time[j], s0, v0, t0, acceleration) < window_start:
+                if distance(out_time[j], ramp) < window_start:
                     break
                 vertical = out_wheels[j, w, side, W_VERTICAL]
                 if vertical > 0.0:

@@ -32,28 +32,49 @@ Measurements: ``docs/validation.md``, "Integration".
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
 from .._jit import jit, jit_borrowing
 from ..vehicles.models import EVENT_DIVERGED, EVENT_INTERRUPTED, EVENT_NONE, N_WHEELSET, right_hand_side
-from .events import watch_row
+from .events import distance, watch_row
+
+
+class AdaptiveControl(NamedTuple):
+    """An adaptive method and its error control (:func:`run_adaptive`)."""
+
+    method: int  # BOGACKI_SHAMPINE or ROSENBROCK
+    scale: np.ndarray  # (n,) the local error per step allowed in each state
+    perturbation: np.ndarray  # (n,) the forward-difference step of each state in the Jacobian
+
+
+class AdaptiveWork(NamedTuple):
+    """Work arrays of the adaptive steps (:func:`rosenbrock_step` says what each holds)."""
+
+    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (1,) int64
+
+    vectors: np.ndarray
+    matrices: np.ndarray
+    pivots: np.ndarray
+    jacobian_age: np.ndarray
 
 
 @jit_borrowing
-def _stage(model, t, x, dx, s0, v0, t0, acceleration, out_candidates, out_wheels):
-    tau = t - t0
-    speed = v0 + acceleration * tau
-    s = s0 + v0 * tau + 0.5 * acceleration * tau * tau
-    return right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels)
+def _stage(model, t, x, dx, ramp, out_candidates, out_wheels):
+    """The right-hand side at time ``t`` of a run moving as ``ramp`` (``events.Ramp``)."""
+    speed = ramp.v0 + ramp.acceleration * (t - ramp.t0)
+    return right_hand_side(model, t, x, dx, distance(t, ramp), speed, ramp.acceleration, out_candidates, out_wheels)
 
 
 @jit_borrowing
-def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, candidates, wheels, k1_known):
+def _rk4_step(model, t, x, h, ramp, stages, candidates, wheels, k1_known):
     """One classical RK4 step of ``h`` from ``(t, x)``, ``x`` updated in place; returns an ``EVENT_*`` code.
 
-    ``k1_known``: ``k1`` already holds the derivative at ``(t, x)`` (a recorded row's).
+    ``stages``: the work vectors ``(k1, k2, k3, k4, trial)``; ``k1_known``: ``k1`` already
+    holds the derivative at ``(t, x)`` (a recorded row's).
     """
+    k1, k2, k3, k4, trial = stages
     n = x.size
     # k_j = f(t + c_j h, x + a_j h k_(j-1)) with c = a = (0, 1/2, 1/2, 1)
     for stage, (fraction, previous, slope) in enumerate(((0.0, k1, k1), (0.5, k1, k2), (0.5, k2, k3), (1.0, k3, k4))):
@@ -61,7 +82,7 @@ def _rk4_step(model, t, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial, c
             continue
         for i in range(n):
             trial[i] = x[i] + fraction * h * previous[i] if stage > 0 else x[i]
-        code = _stage(model, t + fraction * h, trial, slope, s0, v0, t0, acceleration, candidates, wheels)
+        code = _stage(model, t + fraction * h, trial, slope, ramp, candidates, wheels)
         if code != EVENT_NONE:
             return code
     finite = True
@@ -87,25 +108,21 @@ def _substeps_needed(x, wheelsets, substeps, substeps_start, substeps_width):
 
 
 @jit
-def run(
-    model, x, t0, s0, v0, acceleration, dt, n_steps, substeps, substeps_start, substeps_width, record_every,
-    limits, stop_on, unloading, stop, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
-):  # fmt: skip
-    """Integrate ``n_steps`` RK4 steps of ``dt`` from state ``x`` (updated in place) at time ``t0``.
+def run(model, x, ramp, dt, n_steps, substeps, substeps_start, substeps_width, record_every, watch, records):
+    """Integrate ``n_steps`` RK4 steps of ``dt`` from state ``x`` (updated in place) at time ``ramp.t0``.
 
-    ``model`` is the tuple :func:`dynamics._kernels.vehicles.models.right_hand_side` takes. The speed
-    is ``v0 + acceleration (t - t0)`` and the distance ``s0 + ...`` accordingly. Where the
+    ``model`` is the :class:`ModelInputs` :func:`dynamics._kernels.vehicles.models.right_hand_side`
+    takes; the run moves as ``ramp`` (``events.Ramp``). Where the
     contact is laterally stiff (two-point contact, the flange) a step is taken as several
     sub-steps: ``substeps`` (int array) gives their number per bin of a wheelset's lateral
     displacement (:func:`_substeps_needed`); a step that ends where more are needed than it
     took is taken again with those. Every ``record_every`` steps (and at the start) the
-    time, state and contact details go into the next row of the ``out_*`` arrays, and the row
-    is watched for wheel unloading and flange climb (:func:`dynamics._kernels.simulation.events.watch_row`
-    with ``limits``, ``stop_on``, ``unloading`` and ``out_events``); an event that ends the
-    run keeps its row. ``stop[0]`` set (by another thread) ends the run at the next row with
-    ``EVENT_INTERRUPTED``.
-    ``out_counts`` (int, 3) gains the right-hand side's evaluations and the steps taken
-    (sub-steps counted; a step taken again counts again).
+    time, state and contact details go into the next row of ``records`` (``events.Records``),
+    and the row is watched for wheel unloading and flange climb
+    (:func:`dynamics._kernels.simulation.events.watch_row` with ``watch``); an event that
+    ends the run keeps its row. ``watch.stop[0]`` set (by another thread) ends the run at the
+    next row with ``EVENT_INTERRUPTED``. ``records.counts`` gains the right-hand side's
+    evaluations and the steps taken (sub-steps counted; a step taken again counts again).
 
     Returns
     -------
@@ -117,24 +134,26 @@ def run(
         Time of the event [s] (NaN without one).
     """
     n = x.size
-    k1, k2, k3, k4, trial = np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    out_time, out_state, out_candidates, out_wheels, out_counts = (records.time, records.state, records.candidates,
+                                                                   records.wheels, records.counts)  # fmt: skip
+    stages = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), np.empty(n))  # k1, k2, k3, k4, trial
+    k1 = stages[0]
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
     start = np.empty(n)  # the state at the start of a step, to take it again
     rows = 0
     wheelsets = out_wheels.shape[1]
     for step in range(n_steps + 1):
-        t = t0 + step * dt
+        t = ramp.t0 + step * dt
         if step % record_every == 0:
-            code = _stage(model, t, x, k1, s0, v0, t0, acceleration, out_candidates[rows], out_wheels[rows])
+            code = _stage(model, t, x, k1, ramp, out_candidates[rows], out_wheels[rows])
             out_counts[0] += 1
             out_time[rows] = t
             out_state[rows] = x
             rows += 1
             if code != EVENT_NONE:
                 return rows, code, t
-            code = watch_row(rows - 1, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
-                             out_events)  # fmt: skip
-            if code == EVENT_NONE and stop[0] != 0:
+            code = watch_row(rows - 1, records, ramp, watch)
+            if code == EVENT_NONE and watch.stop[0] != 0:
                 code = EVENT_INTERRUPTED
             if code != EVENT_NONE:
                 return rows, code, t
@@ -149,8 +168,7 @@ def run(
             h = dt / parts
             for part in range(parts):
                 k1_known = recorded and attempt == 0 and part == 0
-                code = _rk4_step(model, t + part * h, x, h, s0, v0, t0, acceleration, k1, k2, k3, k4, trial,
-                                 candidates, wheels, k1_known)  # fmt: skip
+                code = _rk4_step(model, t + part * h, x, h, ramp, stages, candidates, wheels, k1_known)
                 out_counts[0] += 3 if k1_known else 4
                 out_counts[1] += 1
                 if code != EVENT_NONE:
@@ -176,7 +194,7 @@ _PI_ERROR, _PI_PREVIOUS = 0.7 / 3.0, 0.4 / 3.0
 
 
 @jit_borrowing
-def bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, vectors, x_new, candidates, wheels):
+def bs_step(model, t, x, h, ramp, scale, vectors, x_new, candidates, wheels):
     """One Bogacki-Shampine step of ``h`` from ``(t, x)`` into ``x_new`` (a step of :func:`run_adaptive`).
 
     ``vectors`` (8, n): row 0 holds f(t, x) on entry; row 1 receives f(t + h, x_new), with
@@ -196,17 +214,17 @@ def bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, vectors, x_new, can
     k1, k4, k2, k3, trial = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
     for i in range(n):
         trial[i] = x[i] + _BS_C2 * h * k1[i]
-    code = _stage(model, t + _BS_C2 * h, trial, k2, s0, v0, t0, acceleration, candidates, wheels)
+    code = _stage(model, t + _BS_C2 * h, trial, k2, ramp, candidates, wheels)
     if code != EVENT_NONE:
         return code, math.inf, 1
     for i in range(n):
         trial[i] = x[i] + _BS_C3 * h * k2[i]
-    code = _stage(model, t + _BS_C3 * h, trial, k3, s0, v0, t0, acceleration, candidates, wheels)
+    code = _stage(model, t + _BS_C3 * h, trial, k3, ramp, candidates, wheels)
     if code != EVENT_NONE:
         return code, math.inf, 2
     for i in range(n):
         x_new[i] = x[i] + h * (_BS_B1 * k1[i] + _BS_B2 * k2[i] + _BS_B3 * k3[i])
-    code = _stage(model, t + h, x_new, k4, s0, v0, t0, acceleration, candidates, wheels)
+    code = _stage(model, t + h, x_new, k4, ramp, candidates, wheels)
     if code != EVENT_NONE:
         return code, math.inf, 3
     error = 0.0
@@ -282,28 +300,30 @@ def _lu_solve(lu, pivots, b):
 
 
 @jit_borrowing
-def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots, state,
-                    x_new, candidates, wheels):  # fmt: skip
+def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels):
     """One ROS34PW2 step of ``h`` from ``(t, x)`` into ``x_new`` (a step of :func:`run_adaptive`).
 
-    ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives f(t + h, x_new) whenever the
-    step evaluates to finite numbers); ``matrices`` (2, n, n): the Jacobian and work space;
-    ``pivots`` (n,) int work space; ``state[0]``: steps since the Jacobian was computed. It is
-    computed first (``perturbation[j]``: the difference step of state ``j``) when that reaches
+    ``work`` (:class:`AdaptiveWork`): ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives
+    f(t + h, x_new) whenever the step evaluates to finite numbers); ``matrices`` (2, n, n):
+    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age[0]``: steps
+    since the Jacobian was computed. It is computed first (``control.perturbation[j]``: the
+    difference step of state ``j``) when that reaches
     :data:`JACOBIAN_STEPS`, and marked for computing again when a step fails or its error
     exceeds 1. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
     evaluations included).
     """
     n = x.size
+    vectors, pivots, state = work.vectors, work.pivots, work.jacobian_age
+    scale, perturbation = control.scale, control.perturbation
     f, f_new, ks, trial, coupled = vectors[0], vectors[1], vectors[2:6], vectors[6], vectors[7]
-    jacobian, lu = matrices[0], matrices[1]
+    jacobian, lu = work.matrices[0], work.matrices[1]
     evaluations = 0
     if state[0] >= JACOBIAN_STEPS:  # forward differences, column j from x with state j moved by perturbation[j]
         for j in range(n):
             for i in range(n):
                 trial[i] = x[i]
             trial[j] += perturbation[j]
-            code = _stage(model, t, trial, f_new, s0, v0, t0, acceleration, candidates, wheels)
+            code = _stage(model, t, trial, f_new, ramp, candidates, wheels)
             evaluations += 1
             if code != EVENT_NONE:
                 return code, math.inf, evaluations
@@ -329,7 +349,7 @@ def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbatio
             for i in range(n):
                 k[i] = f[i]
         else:
-            code = _stage(model, t + _RW_C[stage] * h, trial, k, s0, v0, t0, acceleration, candidates, wheels)
+            code = _stage(model, t + _RW_C[stage] * h, trial, k, ramp, candidates, wheels)
             evaluations += 1
             if code != EVENT_NONE:
                 break
@@ -352,7 +372,7 @@ def rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbatio
         if not finite:
             error = math.nan
         if error < math.inf:  # the next step's first stage, and the contact details at x_new
-            code = _stage(model, t + h, x_new, f_new, s0, v0, t0, acceleration, candidates, wheels)
+            code = _stage(model, t + h, x_new, f_new, ramp, candidates, wheels)
             evaluations += 1
     if code != EVENT_NONE or not error <= 1.0:
         if state[0] > 0:
@@ -377,27 +397,22 @@ BOGACKI_SHAMPINE, ROSENBROCK = range(2)
 
 
 @jit_borrowing
-def _adaptive_step(method, model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices, pivots,
-                   state, x_new, candidates, wheels):  # fmt: skip
-    """:func:`bs_step` or :func:`rosenbrock_step` by ``method``'s code."""
-    if method == ROSENBROCK:
-        return rosenbrock_step(model, t, x, h, s0, v0, t0, acceleration, scale, perturbation, vectors, matrices,
-                               pivots, state, x_new, candidates, wheels)  # fmt: skip
-    return bs_step(model, t, x, h, s0, v0, t0, acceleration, scale, vectors, x_new, candidates, wheels)
+def _adaptive_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels):
+    """:func:`bs_step` or :func:`rosenbrock_step` by ``control.method``."""
+    if control.method == ROSENBROCK:
+        return rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels)
+    return bs_step(model, t, x, h, ramp, control.scale, work.vectors, x_new, candidates, wheels)
 
 
 @jit
-def run_adaptive(
-    model, x, t0, s0, v0, acceleration, h, method, scale, perturbation, min_step, max_step, record_step, n_records,
-    limits, stop_on, unloading, stop, out_time, out_state, out_candidates, out_wheels, out_events, out_counts,
-):  # fmt: skip
-    """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(t0, x)`` with an adaptive step.
+def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_records, watch, records):
+    """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(ramp.t0, x)`` with an adaptive step.
 
-    ``method``: :data:`BOGACKI_SHAMPINE` (:func:`bs_step`), the explicit Bogacki-Shampine 3(2)
-    pair, its third-order solution carried on (local extrapolation); or :data:`ROSENBROCK`
-    (:func:`rosenbrock_step`), ROS34PW2 with a forward-difference Jacobian (state ``j``
-    perturbed by ``perturbation[j]``). A step is
-    kept when every state's estimated local error is within its ``scale`` (the same units as
+    ``control.method``: :data:`BOGACKI_SHAMPINE` (:func:`bs_step`), the explicit
+    Bogacki-Shampine 3(2) pair, its third-order solution carried on (local extrapolation); or
+    :data:`ROSENBROCK` (:func:`rosenbrock_step`), ROS34PW2 with a forward-difference Jacobian
+    (state ``j`` perturbed by ``control.perturbation[j]``). A step is kept when every state's
+    estimated local error is within its ``control.scale`` (the same units as
     the state), and the next step is sized from that estimate. A step up to ``record_step``
     long ends on the next record it reaches; a longer one runs past records, which take their
     state from the cubic Hermite interpolant of the step's end states and derivatives (its
@@ -405,9 +420,9 @@ def run_adaptive(
     there; the call's last step ends on its last record. A step whose stage leaves the table
     or does not evaluate to finite numbers is taken again four times shorter, down to
     ``min_step``; below that the event stops the run. ``h`` is the first step to try [s], at
-    most ``max_step``. Records and events as in :func:`run` (row 0 is ``(t0, x)``);
-    ``out_counts`` (int, 3) gains the evaluations (the Jacobian's and the passed records'
-    too), the steps kept and the steps rejected.
+    most ``max_step``. Records and events as in :func:`run` (row 0 is ``(ramp.t0, x)``);
+    ``records.counts`` gains the evaluations (the Jacobian's and the passed records' too), the
+    steps kept and the steps rejected.
 
     Returns
     -------
@@ -417,16 +432,19 @@ def run_adaptive(
         The step to try next [s] (to carry on in another call).
     """
     n = x.size
+    out_time, out_state, out_candidates, out_wheels, out_counts = (records.time, records.state, records.candidates,
+                                                                   records.wheels, records.counts)  # fmt: skip
+    t0 = ramp.t0
     vectors, x_new = np.empty((8, n)), np.empty(n)
-    matrices, pivots = np.zeros((2, n, n)), np.empty(n, dtype=np.int64)
-    jacobian_age = np.full(1, JACOBIAN_STEPS)  # compute the Jacobian before the first step
+    # the Jacobian is computed before the first step (its age starts at JACOBIAN_STEPS)
+    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.full(1, JACOBIAN_STEPS))
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
-    code = _stage(model, t0, x, vectors[0], s0, v0, t0, acceleration, out_candidates[0], out_wheels[0])
+    code = _stage(model, t0, x, vectors[0], ramp, out_candidates[0], out_wheels[0])
     out_counts[0] += 1
     out_time[0] = t0
     out_state[0] = x
     if code == EVENT_NONE:
-        code = watch_row(0, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading, out_events)
+        code = watch_row(0, records, ramp, watch)
     if code != EVENT_NONE:
         return 1, code, t0, h
     t = t0
@@ -441,9 +459,7 @@ def run_adaptive(
         ends_on_record = h >= remaining * (1.0 - 1e-9)
         h_step = remaining if ends_on_record else h
         into_c, into_w = (out_candidates[end_row], out_wheels[end_row]) if ends_on_record else (candidates, wheels)
-        code, error, evaluations = _adaptive_step(method, model, t, x, h_step, s0, v0, t0, acceleration, scale,
-                                                  perturbation, vectors, matrices, pivots, jacobian_age, x_new, into_c,
-                                                  into_w)  # fmt: skip
+        code, error, evaluations = _adaptive_step(model, t, x, h_step, ramp, control, work, x_new, into_c, into_w)
         out_counts[0] += evaluations
         if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
             if h_step <= min_step:
@@ -467,14 +483,12 @@ def run_adaptive(
         while row <= last_passed and t0 + row * record_step <= t_next:
             t_record = t0 + row * record_step
             _hermite(x, vectors[0], x_new, vectors[1], h_step, (t_record - t) / h_step, out_state[row])
-            code = _stage(model, t_record, out_state[row], vectors[2], s0, v0, t0, acceleration, out_candidates[row],
-                          out_wheels[row])  # fmt: skip
+            code = _stage(model, t_record, out_state[row], vectors[2], ramp, out_candidates[row], out_wheels[row])
             out_counts[0] += 1
             out_time[row] = t_record
             if code == EVENT_NONE:
-                code = watch_row(row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
-                                 out_events)  # fmt: skip
-            if code == EVENT_NONE and stop[0] != 0:
+                code = watch_row(row, records, ramp, watch)
+            if code == EVENT_NONE and watch.stop[0] != 0:
                 code = EVENT_INTERRUPTED
             row += 1
             if code != EVENT_NONE:
@@ -487,9 +501,8 @@ def run_adaptive(
             out_time[end_row] = t
             out_state[end_row] = x
             row = end_row + 1
-            code = watch_row(end_row, out_time, out_wheels, s0, v0, t0, acceleration, limits, stop_on, unloading,
-                             out_events)  # fmt: skip
-            if code == EVENT_NONE and stop[0] != 0:
+            code = watch_row(end_row, records, ramp, watch)
+            if code == EVENT_NONE and watch.stop[0] != 0:
                 code = EVENT_INTERRUPTED
             if code != EVENT_NONE:
                 return row, code, t, h
