@@ -211,31 +211,33 @@ def _polach_options(spec: str, text: str) -> tuple[float, ...]:
     return k_adhesion, k_slip, ratio, decay
 
 
-for _entry in (
-    CreepLawEntry("kalker_linear", kalker_linear, "Kalker's linear theory, unsaturated", KALKER_LINEAR),
-    CreepLawEntry(
-        "shen_hedrick_elkins",
-        shen_hedrick_elkins,
-        "Kalker's linear forces saturated after Shen, Hedrick and Elkins (1983)",
-        SHEN_HEDRICK_ELKINS,
-    ),  # fmt: skip
-    CreepLawEntry(
-        "polach",
-        polach,
-        "Polach's law (1999), with his 2005 options for traction",
-        POLACH,
-        _polach_options,
-        POLACH_DEFAULTS,
-        "polach:ka=..,ks=..,a=..,b=.. (any of them; default ka=1,ks=1,a=1,b=0)",
-    ),  # fmt: skip
-    CreepLawEntry(
-        "fastsim",
-        fastsim,
-        "Kalker's FASTSIM on a grid of strips and elements",
-        FASTSIM,
-        _fastsim_grid,
-        (FASTSIM_STRIPS, FASTSIM_ELEMENTS),
-        f"fastsim:grid=STRIPSxELEMENTS (default {FASTSIM_STRIPS}x{FASTSIM_ELEMENTS})",
-    ),  # fmt: skip
-):
-    CREEP_LAWS[_entry.name] = _entry
+CREEP_LAWS.update(
+    (entry.name, entry)
+    for entry in (
+        CreepLawEntry("kalker_linear", kalker_linear, "Kalker's linear theory, unsaturated", KALKER_LINEAR),
+        CreepLawEntry(
+            "shen_hedrick_elkins",
+            shen_hedrick_elkins,
+            "Kalker's linear forces saturated after Shen, Hedrick and Elkins (1983)",
+            SHEN_HEDRICK_ELKINS,
+        ),
+        CreepLawEntry(
+            "polach",
+            polach,
+            "Polach's law (1999), with his 2005 options for traction",
+            POLACH,
+            _polach_options,
+            POLACH_DEFAULTS,
+            "polach:ka=..,ks=..,a=..,b=.. (any of them; default ka=1,ks=1,a=1,b=0)",
+        ),
+        CreepLawEntry(
+            "fastsim",
+            fastsim,
+            "Kalker's FASTSIM on a grid of strips and elements",
+            FASTSIM,
+            _fastsim_grid,
+            (FASTSIM_STRIPS, FASTSIM_ELEMENTS),
+            f"fastsim:grid=STRIPSxELEMENTS (default {FASTSIM_STRIPS}x{FASTSIM_ELEMENTS})",
+        ),
+    )
+)

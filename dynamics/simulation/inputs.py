@@ -42,6 +42,7 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
     return models.ModelInputs(
         parameters=p, sources=sources, scratch=scratch, creep_law=law, track=samples, track_start=start,
         track_step=step, bump_travel=bump_x, bump_force=bump_f,
+        equations=0 if vehicle.description.equations is None else vehicle.description.equations,
     )  # fmt: skip
 
 

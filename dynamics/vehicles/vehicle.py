@@ -292,7 +292,7 @@ class Vehicle:
         centred = self.table.touching(0.0, 0.0)
         has_body = self.description.car_body and self.car_body
         return models.ModelParameters(
-            model=self.description.code,
+            model=-1 if self.description.code is None else self.description.code,  # -1: registered equations
             wheelset_mass=p.wheelset_mass,
             wheelset_yaw_inertia=p.wheelset_yaw_inertia,
             wheelset_spin_inertia=p.wheelset_spin_inertia,

@@ -1,14 +1,20 @@
-"""What it takes to add a creep law: one call of the public registry and a numba function.
+"""What it takes to add a creep law or a vehicle model: one call of a public registry and a numba function.
 
 References: Coulomb's law of sliding friction (the force mu N against the sliding direction)
 for a toy law whose forces are known in closed form, and Kalker's linear theory
 (kalker-hertz.md section 2: fx = -G a b C11 xi_x, fy = -G a b (C22 xi_y + sqrt(ab) C23 phi),
 mz = -G (ab)^1.5 (-C23 xi_y + sqrt(ab) C33 phi)) written again here, independently of the
 project's kernel, for a registered law that must run a simulation as the built-in one does.
+The toy vehicle model is the textbook suspended wheelset on straight level track (Iwnicki,
+Handbook of Railway Vehicle Dynamics, ch. 9; the seed lecture's wheelset model): m y'' = F_y
+- 2 (k_y y + c_y y'), I_z psi'' = M_z - 2 b1^2 (k_x psi + c_x psi'), I_y Omega' = M_l + M_r,
+its equations written here and only the contact forces taken from the project's kernel; on
+such track it is the built-in wheelset model, so the two must move alike.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numba
@@ -17,7 +23,20 @@ import pytest
 
 import contact_tables as ct
 import dynamics
+from dynamics._kernels.vehicles.models import (
+    EVENT_LEFT_TABLE,
+    EVENT_NONE,
+    WHEELSET_STATE,
+    WS_OMEGA_L,
+    WS_OMEGA_R,
+    WS_PSI,
+    WS_VPSI,
+    WS_VY,
+    WS_Y,
+    wheelset_contact,
+)
 from dynamics.creep import CREEP_LAWS, creep_law, register_creep_law
+from dynamics.vehicles.registry import VEHICLE_MODELS, VehicleModel, register_vehicle_model
 
 FRICTION = 0.3
 
@@ -100,3 +119,61 @@ def test_the_registry_refuses_what_the_kernels_could_not_call(registered):
         ValueError, match="accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, toy_options, fastsim:grid="
     ):
         creep_law("toy_unknown")
+
+
+@numba.njit(cache=False)
+def textbook_wheelset(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+    """The suspended wheelset's equations on straight level track (module docstring)."""
+    status, lateral, yaw, axle_l, axle_r, _, _ = wheelset_contact(
+        model, 0, x, s, speed, 0.0, 0.0, out_candidates[0], out_wheels[0]
+    )
+    if status != 0:
+        return EVENT_LEFT_TABLE
+    p = model.parameters
+    y, psi, vy, vpsi = x[WS_Y], x[WS_PSI], x[WS_VY], x[WS_VPSI]
+    dx[WS_Y], dx[WS_PSI] = vy, vpsi
+    dx[WS_VY] = (lateral - 2.0 * (p.primary_lateral_stiffness * y + p.primary_lateral_damping * vy)) / p.wheelset_mass
+    yaw_spring = 2.0 * p.primary_half_spacing**2 * (p.primary_longitudinal_stiffness * psi
+                                                   + p.primary_longitudinal_damping * vpsi)  # fmt: skip
+    dx[WS_VPSI] = (yaw - yaw_spring) / p.wheelset_yaw_inertia
+    dx[WS_OMEGA_L] = dx[WS_OMEGA_R] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / p.rolling_radius
+    return EVENT_NONE
+
+
+TOY_MODEL = VehicleModel(
+    "toy_wheelset", None, "the textbook suspended wheelset, its equations in a test", wheelsets=1,
+    table_kind="wheelset", unit="wheelset", integrator="rosenbrock", ramp_integrator="rosenbrock",
+    tolerances={"rk23": 3e-7, "rosenbrock": 1e-7}, car_body=False, wheels_on_axles=True, state=WHEELSET_STATE,
+    equations=textbook_wheelset,
+)  # fmt: skip
+
+
+def test_a_registered_vehicle_model_runs_through_the_driver_as_the_built_in_one_it_restates(table):
+    register_vehicle_model(TOY_MODEL)
+    try:
+        built_in = dynamics.presets.wheelset("manchester-1", table)
+        toy = dataclasses.replace(built_in, model="toy_wheelset")
+        assert toy.state_names == built_in.state_names and toy.wheelsets == 1
+        run = dict(speed=30.0, duration=0.5, initial={"lateral_displacement": 2e-3}, integrator="rk4", dt=5e-4)
+        expected, got = dynamics.simulate(built_in, **run), dynamics.simulate(toy, **run)
+    finally:
+        VEHICLE_MODELS.pop("toy_wheelset")
+    assert got.attrs["model"] == "toy_wheelset"
+    scale = float(abs(expected["lateral_displacement"]).max())
+    np.testing.assert_allclose(got["lateral_displacement"], expected["lateral_displacement"], rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(got["yaw_angle"], expected["yaw_angle"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(got["creep_force_y"], expected["creep_force_y"], rtol=1e-9, atol=1e-6)
+
+
+def test_the_model_registry_refuses_what_the_driver_could_not_run():
+    with pytest.raises(ValueError, match="'wheelset' is registered already"):
+        register_vehicle_model(dataclasses.replace(TOY_MODEL, name="wheelset"))
+    with pytest.raises(ValueError, match="code must be None"):
+        register_vehicle_model(dataclasses.replace(TOY_MODEL, code=0))
+    with pytest.raises(ValueError, match="equations must be a numba.njit function"):
+        register_vehicle_model(dataclasses.replace(TOY_MODEL, equations=textbook_wheelset.py_func))
+    with pytest.raises(ValueError, match="integrator 'euler' needs its tolerance"):
+        register_vehicle_model(dataclasses.replace(TOY_MODEL, integrator="euler"))
+    assert "toy_wheelset" not in VEHICLE_MODELS
+    with pytest.raises(ValueError, match="unknown vehicle model 'toy_wheelset'; choose one of wheelset, bogie"):
+        dynamics.Vehicle(dynamics.presets.load_preset("manchester-1"), "toy_wheelset", None)

@@ -48,6 +48,8 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba import types
+from numba.extending import overload
 
 from .._jit import jit, jit_borrowing
 from ..contact import interp
@@ -178,6 +180,9 @@ class ModelInputs(NamedTuple):
     track_step: float  # spacing of the samples [m]
     bump_travel: np.ndarray  # bump-stop curve: travel [m] ...
     bump_force: np.ndarray  # ... and force [N]
+    #: 0: the built-in model ``parameters.model``; else a registered model's numba equations,
+    #: ``equations(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels) -> EVENT_*``
+    equations: object
 
 
 @jit_borrowing
@@ -474,6 +479,32 @@ def right_hand_side(model, t, x, dx, s, speed, acceleration, out_candidates, out
     ``out_candidates`` (W, 2, K, NC) and ``out_wheels`` (W, 2, NW) receive the contact
     details. Returns an ``EVENT_*`` code (``EVENT_LEFT_TABLE`` if a wheelset left its table).
     """
+    return _equations(model.equations, model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels)
+
+
+def _equations(equations, model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+    """A registered model's ``equations``, or the built-in ones: chosen by its type. Jitted code only."""
+    raise NotImplementedError("_equations is called from jitted code only")
+
+
+@overload(_equations, inline="always")
+def _equations_by_type(equations, model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+    if isinstance(equations, types.Dispatcher):
+
+        def registered(equations, model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+            return equations(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels)
+
+        return registered
+
+    def built_in(equations, model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+        return _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels)
+
+    return built_in
+
+
+@jit_borrowing
+def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates, out_wheels):
+    """:func:`right_hand_side` of the built-in models, chosen by ``model.parameters.model``."""
     p, track, track_start, track_step = model.parameters, model.track, model.track_start, model.track_step
     if p.model == MODEL_ARTICULATED:
         return _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheels)
