@@ -293,7 +293,7 @@ def test_the_touching_lookup_returns_the_full_lookups_touching_candidate(table):
 
 
 def _one_cell(gaps, valid, ends=None):
-    """Packed arrays of a one-cell table (2 x 2 nodes, both sides alike) with these gaps [m] and valid flags.
+    """A one-cell PackedTable (2 x 2 nodes, both sides alike) with these gaps [m] and valid flags; its sole branches.
 
     ``gaps`` and ``valid`` are (2, 2, K) over (y node, psi node, branch); the other fields are
     the branch number plus 1, so that a blend shows which branch it came from. ``ends``
@@ -314,8 +314,9 @@ def _one_cell(gaps, valid, ends=None):
         packed_ends[0] = np.asarray(ends)[:, None]
     flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, packed_ends)
     sole = ((flags[0, 0] >> (interp.SOLE_SHIFT + interp.SOLE_BITS * np.arange(2))) & 255) - 1
-    arrays = (y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags, packed_ends)
-    return arrays, interp.node_touching(fields, valid), sole
+    pose = np.zeros((2, 2, interp.N_POSE))
+    touching = interp.node_touching(fields, valid)
+    return interp.PackedTable(y_grid, psi_grid, fields, valid, pose, touching, jumps, njumps, flags, packed_ends), sole
 
 
 @pytest.mark.parametrize(
@@ -340,33 +341,29 @@ def test_a_cell_has_a_sole_touching_branch_only_where_no_other_can_touch(other_g
     tread = np.array([[0.0, 0.0], [5e-4, 5e-4]])  # branch 0: gap 0 at y = 0, 0.5 mm at y = 0.1 mm
     gaps = np.stack([tread, np.array(other_gaps)], axis=-1)
     valid = np.stack([np.ones((2, 2)), np.array(other_valid)], axis=-1) > 0
-    arrays, touching_fields, found = _one_cell(gaps, valid)
+    table, found = _one_cell(gaps, valid)
     np.testing.assert_array_equal(found, [sole, sole])
-    _check_touching_lookup(arrays, touching_fields, sole)
+    _check_touching_lookup(table, sole)
     if sole < 0 and other_valid[1] == [0, 0]:
         # the case that needs the conservative rule: branch 1 does touch near y = 0.1 mm
         full_fields, full_valid, full_active = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2)), np.zeros(2, int)
-        interp.lookup(*arrays, 0.9e-4, 0.0, full_fields, full_valid, full_active, np.zeros(interp.N_POSE),
+        interp.lookup(table, 0.9e-4, 0.0, full_fields, full_valid, full_active, np.zeros(interp.N_POSE),
                       np.zeros((6, len(FIELDS))))  # fmt: skip
         np.testing.assert_array_equal(full_active, [1, 1])
 
 
-def _check_touching_lookup(arrays, touching_fields, sole):
+def _check_touching_lookup(table, sole):
     """The touching lookup equals the full lookup's touching candidate all over the one cell; ``sole`` there if >= 0."""
     from dynamics._kernels.contact import interp
 
-    y_grid, psi_grid, fields, valid, pose, jumps, njumps, flags, ends = arrays
     for y in np.linspace(0.0, 1e-4, 11):
         for psi in (0.0, 4e-4, 1e-3):
             full_fields, full_valid = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2))
             full_active, out_pose = np.zeros(2, dtype=np.int64), np.zeros(interp.N_POSE)
             work = np.zeros((4 + 2, len(FIELDS)))  # lookup_active's scratch: 4 + K rows
-            interp.lookup(*arrays, y, psi, full_fields, full_valid, full_active, out_pose, work)
+            interp.lookup(table, y, psi, full_fields, full_valid, full_active, out_pose, work)
             out_fields, out_active = np.zeros((2, len(FIELDS))), np.zeros(2, dtype=np.int64)
-            status = interp.lookup_active(
-                y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi, out_fields,
-                out_active, work,
-            )  # fmt: skip
+            status = interp.lookup_active(table, y, psi, out_fields, out_active, work)
             assert status == interp.OK
             np.testing.assert_array_equal(out_active, full_active)
             np.testing.assert_array_equal(out_fields, full_fields[[0, 1], full_active])
@@ -385,7 +382,7 @@ def test_a_branch_born_inside_a_cell_is_absent_before_its_recorded_start_and_fad
     gaps = np.stack([tread, np.full((2, 2), 6e-6)], axis=-1)
     valid = np.stack([np.ones((2, 2)), np.array([[0, 0], [1, 1]])], axis=-1) > 0
     ends = np.array([[[np.nan] * 3, [0.6e-4, 8e-6, 0.0]], [[np.nan] * 3, [0.4e-4, 8e-6, 0.0]]])
-    arrays, touching_fields, sole = _one_cell(gaps, valid, ends)  # branch 1's fields, its sharing weight too: 2
+    table, sole = _one_cell(gaps, valid, ends)  # branch 1's fields, its sharing weight too: 2
     out_fields, out_valid, out_active = np.zeros((2, 2, len(FIELDS))), np.zeros((2, 2)), np.zeros(2, int)
     for y, psi, share, gap, weight in [
         (0.5e-4, 0.0, 0.0, None, None),  # before the start of column 0
@@ -395,7 +392,7 @@ def test_a_branch_born_inside_a_cell_is_absent_before_its_recorded_start_and_fad
         # 7.5 um, weight 0.5), column 1 halfway (0.25 of 0.5, 7 um, 1.0)
         (0.7e-4, 0.5e-3, 0.375, (0.125 * 7.5e-6 + 0.25 * 7e-6) / 0.375, (0.125 * 0.5 + 0.25 * 1.0) / 0.375),
     ]:
-        interp.lookup(*arrays, y, psi, out_fields, out_valid, out_active, np.zeros(interp.N_POSE),
+        interp.lookup(table, y, psi, out_fields, out_valid, out_active, np.zeros(interp.N_POSE),
                       np.zeros((6, len(FIELDS))))  # fmt: skip
         assert out_valid[0, 1] == pytest.approx(share, abs=1e-12)
         if share > 0.0:
@@ -403,7 +400,7 @@ def test_a_branch_born_inside_a_cell_is_absent_before_its_recorded_start_and_fad
             assert out_fields[0, 1, interp.F_WEIGHT] == pytest.approx(weight, rel=1e-12)
             assert out_fields[0, 1, 2] == 2.0  # the other fields are the node's
     np.testing.assert_array_equal(sole, [0, 0])  # branch 1 stays 6 um clear of branch 0 everywhere
-    _check_touching_lookup(arrays, touching_fields, 0)
+    _check_touching_lookup(table, 0)
 
 
 def test_a_cell_is_not_sole_where_a_branch_ends_below_the_touching_gap():
@@ -413,13 +410,13 @@ def test_a_cell_is_not_sole_where_a_branch_ends_below_the_touching_gap():
     gaps = np.stack([tread, np.array([[0.0, 0.0], [1e-3, 1e-3]])], axis=-1)
     valid = np.stack([np.ones((2, 2)), np.array([[0, 0], [1, 1]])], axis=-1) > 0
     ends = np.array([[[np.nan] * 3, [0.5e-4, 1e-4, 0.0]], [[np.nan] * 3, [0.5e-4, 1e-4, 0.0]]])
-    arrays, touching_fields, sole = _one_cell(gaps, valid, ends)
+    table, sole = _one_cell(gaps, valid, ends)
     np.testing.assert_array_equal(sole, [-1, -1])
-    _check_touching_lookup(arrays, touching_fields, -1)
+    _check_touching_lookup(table, -1)
     clear = np.array([[[np.nan] * 3, [0.5e-4, 2e-3, 0.0]], [[np.nan] * 3, [0.5e-4, 2e-3, 0.0]]])
-    arrays, touching_fields, sole = _one_cell(gaps, valid, clear)
+    table, sole = _one_cell(gaps, valid, clear)
     np.testing.assert_array_equal(sole, [0, 0])
-    _check_touching_lookup(arrays, touching_fields, 0)
+    _check_touching_lookup(table, 0)
 
 
 def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_jump_branch_has_no_weight():
@@ -446,17 +443,16 @@ def test_the_touching_lookup_follows_the_full_lookup_in_a_jump_cell_where_the_ju
     njumps[1, :] = 1
     ends = np.full((2, 2, 2, k, len(interp.END_FIELDS)), np.nan)
     flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, ends)
-    touching_fields = interp.node_touching(fields, valid)
+    pose = np.zeros((2, 2, interp.N_POSE))
+    touching = interp.node_touching(fields, valid)
+    table = interp.PackedTable(y_grid, psi_grid, fields, valid, pose, touching, jumps, njumps, flags, ends)
     work = np.zeros((4 + k, len(FIELDS)))
     for y in np.linspace(0.0, 1e-4, 21):
         for psi in (0.0, 5e-4):
             full_fields, full_valid, full_active = np.zeros((2, k, len(FIELDS))), np.zeros((2, k)), np.zeros(2, int)
-            interp.lookup(y_grid, psi_grid, fields, valid, np.zeros((2, 2, interp.N_POSE)), jumps, njumps, flags,
-                          ends, y, psi, full_fields, full_valid, full_active, np.zeros(interp.N_POSE),
-                          work)  # fmt: skip
+            interp.lookup(table, y, psi, full_fields, full_valid, full_active, np.zeros(interp.N_POSE), work)
             out_fields, out_active = np.zeros((2, len(FIELDS))), np.zeros(2, int)
-            interp.lookup_active(y_grid, psi_grid, fields, valid, touching_fields, jumps, njumps, flags, ends, y, psi,
-                                 out_fields, out_active, work)  # fmt: skip
+            interp.lookup_active(table, y, psi, out_fields, out_active, work)
             np.testing.assert_array_equal(out_active, full_active)
             np.testing.assert_array_equal(out_fields, full_fields[[0, 1], full_active])
 
