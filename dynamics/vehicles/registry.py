@@ -73,7 +73,7 @@ class VehicleModel:
     """
 
     name: str
-    code: int
+    code: int | None
     summary: str
     wheelsets: int
     table_kind: str
