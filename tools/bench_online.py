@@ -34,7 +34,7 @@ import contact_tables as ct  # noqa: E402
 from contact_tables._kernels import search  # noqa: E402
 from dynamics import ContactTable  # noqa: E402
 from dynamics._kernels.contact import interp
-from dynamics.creep import CREEP_LAWS, creep_law, evaluate_batch  # noqa: E402
+from dynamics.creep import CREEP_LAWS, CreepContact, creep_law, evaluate_batch  # noqa: E402
 
 #: Queries per kernel call; the outputs of one call (0.9 MB of full lookups) stay in cache.
 CHUNK = 1000
@@ -113,11 +113,13 @@ def main() -> int:
 
     creepages = np.column_stack([rng.normal(0, 2e-3, 20_000), rng.normal(0, 2e-3, 20_000), rng.normal(0, 0.2, 20_000)])
     forces = np.zeros_like(creepages)
-    contact = (6e-3, 4e-3, 4.7, 4.35, 2.1, 0.95, 8.2e10, 0.3, 80e3)
+    contact = CreepContact(6e-3, 4e-3, 4.7, 4.35, 2.1, 0.95, 8.2e10, 0.3, 80e3)
     laws = {name: creep_law(name) for name in CREEP_LAWS}
     creep_rates = {
         name: _median_rate(
-            creepages.shape[0], args.repeats, lambda law=law: evaluate_batch(law, *contact, 30.0, creepages, forces)
+            creepages.shape[0],
+            args.repeats,
+            lambda law=law: evaluate_batch(law, contact, 30.0, creepages, forces),
         )  # fmt: skip
         for name, law in laws.items()
     }

@@ -18,7 +18,7 @@ import xarray as xr
 from contact_tables import BuiltAssembly
 
 from ..contact.table import ContactTable
-from ..creep import CREEP_LAWS, creep_law, evaluate_batch
+from ..creep import CREEP_LAWS, CreepContact, creep_law, evaluate_batch
 
 __all__ = ["creep_curves", "DIRECTIONS"]
 
@@ -74,12 +74,12 @@ def creep_curves(table: ContactTable, normal_load: float, *, friction: float = 0
     saturations = np.linspace(0.0, up_to, points)
     creepage = saturation[:, None] * saturations[None, :]  # (direction, point)
     forces = np.zeros((len(laws), len(DIRECTIONS), points, 3))
+    contact_of_law = CreepContact(a, b, c11, c22, c23, c33, shear_modulus, friction, normal_load)
     for n, code in enumerate(codes):
         for column in range(len(DIRECTIONS)):
             inputs = np.zeros((points, 3))
             inputs[:, column] = creepage[column]
-            evaluate_batch(code, a, b, c11, c22, c23, c33, shear_modulus, friction, normal_load, float(speed), inputs,
-                           forces[n, column])  # fmt: skip
+            evaluate_batch(code, contact_of_law, float(speed), inputs, forces[n, column])
     dims = ("law", "direction", "saturation")
     result = xr.Dataset(
         {

@@ -12,6 +12,7 @@ import pytest
 from dynamics.creep import (
     CREEP_LAWS,
     MAX_FASTSIM_GRID,
+    CreepContact,
     CreepLaw,
     creep_forces,
     creep_law,
@@ -24,6 +25,7 @@ from dynamics.creep import (
 # A Hertzian tread contact: a = 6 mm, b = 4 mm (a/b = 1.5), C11/C22/C23/C33 for b/a = 0.67 at nu 0.28
 # (kalker-hertz.md 1: about 4.7, 4.35, 2.1, 0.95), G = 8.2e10 Pa, mu = 0.3, N = 80 kN.
 CONTACT = (6e-3, 4e-3, 4.7, 4.35, 2.1, 0.95, 8.2e10, 0.3, 80e3)
+PATCH = CreepContact(*CONTACT)  # the same contact as the kernels' dispatch takes it
 NONLINEAR = ["shen_hedrick_elkins", "polach", "fastsim"]
 SMALL_CREEPAGES = [(1e-6, 0.0, 0.0), (0.0, 1e-6, 0.0), (0.0, 0.0, 1e-4), (0.0, -5e-7, 2e-5), (3e-7, -5e-7, 2e-5)]
 
@@ -182,7 +184,7 @@ def test_each_code_runs_its_own_law(name):
     # The simulation kernels call a law by its code and options (creep_forces): every law's
     # spec must give exactly the named law's forces, at a creepage where the four laws differ.
     creepage = (2e-3, -1.5e-3, 0.3)
-    assert creep_forces(creep_law(name), *CONTACT, *creepage, 30.0) == CREEP_LAWS[name].function(*CONTACT, *creepage)
+    assert creep_forces(creep_law(name), PATCH, *creepage, 30.0) == CREEP_LAWS[name].function(*CONTACT, *creepage)
 
 
 @pytest.mark.parametrize("saturation", [0.1, 0.5, 1.0, 2.0])
@@ -201,11 +203,11 @@ def test_fastsim_converges_to_the_simplified_theory_as_its_grid_is_refined(satur
 
 def test_a_creep_spec_can_give_fastsim_its_grid():
     creepage = (2e-3, -1.5e-3, 0.3)
-    on_grid = creep_forces(creep_law("fastsim:grid=20x30"), *CONTACT, *creepage, 30.0)
+    on_grid = creep_forces(creep_law("fastsim:grid=20x30"), PATCH, *creepage, 30.0)
     assert on_grid == fastsim_on_grid(20, 30, *CONTACT, *creepage)
     assert on_grid != fastsim(*CONTACT, *creepage)  # another grid, another discretisation
-    assert creep_forces(creep_law("fastsim:grid=40x40"), *CONTACT, *creepage, 30.0) == fastsim(*CONTACT, *creepage)
-    assert creep_forces(creep_law(f"fastsim:grid={MAX_FASTSIM_GRID}x1"), *CONTACT, *creepage, 30.0) == fastsim_on_grid(
+    assert creep_forces(creep_law("fastsim:grid=40x40"), PATCH, *creepage, 30.0) == fastsim(*CONTACT, *creepage)
+    assert creep_forces(creep_law(f"fastsim:grid={MAX_FASTSIM_GRID}x1"), PATCH, *creepage, 30.0) == fastsim_on_grid(
         MAX_FASTSIM_GRID, 1, *CONTACT, *creepage
     )
 
@@ -243,12 +245,12 @@ def test_a_law_code_of_no_law_gives_non_finite_forces():
     # pass for a law without forces.
     options = (0.0, 0.0, 0.0, 0.0)
     for code in (4, 5, 7, -1):
-        assert all(np.isnan(creep_forces(CreepLaw(code, options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))
-    assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), *CONTACT, 1e-3, 0.0, 0.0, 30.0)))
+        assert all(np.isnan(creep_forces(CreepLaw(code, options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
+    assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
 
 
 def _polach_2005(spec, creepage, speed=30.0):
-    return np.array(creep_forces(creep_law(spec), *CONTACT, *creepage, speed))
+    return np.array(creep_forces(creep_law(spec), PATCH, *creepage, speed))
 
 
 @pytest.mark.parametrize("creepage", [(2e-3, 0.0, 0.0), (1e-3, -1.5e-3, 0.3), (0.0, 5e-4, -0.8), (0.02, 0.01, 0.0)])

@@ -260,14 +260,25 @@ def fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, f
     return fx, fy, mz
 
 
+class CreepContact(NamedTuple):
+    """A contact as :func:`creep_forces` takes it: the first nine arguments of every law, in their order."""
+
+    a: float  # semi-axis along the rolling direction [m]
+    b: float  # lateral semi-axis [m]
+    c11: float  # Kalker's coefficients [1]
+    c22: float
+    c23: float
+    c33: float
+    shear_modulus: float  # G [Pa]
+    friction: float  # friction coefficient [1]
+    normal: float  # normal force [N]
+
+
 @jit
-def evaluate_batch(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, speed, creepages, out):
-    """The ``law`` (:func:`creep_forces`) at each creepage row ``(xi_x, xi_y, spin)``: ``out`` (n, 3)."""
+def evaluate_batch(law, contact, speed, creepages, out):
+    """The ``law`` (:func:`creep_forces`) at ``contact``, each creepage row ``(xi_x, xi_y, spin)``: ``out`` (n, 3)."""
     for k in range(creepages.shape[0]):
-        fx, fy, mz = creep_forces(
-            law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, creepages[k, 0], creepages[k, 1],
-            creepages[k, 2], speed,
-        )  # fmt: skip
+        fx, fy, mz = creep_forces(law, contact, creepages[k, 0], creepages[k, 1], creepages[k, 2], speed)
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = mz
@@ -296,35 +307,37 @@ class RegisteredCreepLaw(NamedTuple):
 
 
 @jit
-def creep_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
-    """The creep ``law`` at creepages ``(xi_x, xi_y, spin)`` and rolling ``speed`` [m s-1].
+def creep_forces(law, contact, xi_x, xi_y, spin, speed):
+    """The creep ``law`` at ``contact`` (:class:`CreepContact`), creepages ``(xi_x, xi_y, spin)`` and rolling ``speed``.
 
-    ``law``: a built-in law ``(code, options)`` or a :class:`RegisteredCreepLaw`. Returns
-    ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports non-finite
-    forces instead of using none).
+    ``law``: a built-in law ``(code, options)`` or a :class:`RegisteredCreepLaw`; ``speed``
+    [m s-1]. Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports
+    non-finite forces instead of using none).
     """
-    return _law_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed)
+    return _law_forces(law, contact, xi_x, xi_y, spin, speed)
 
 
-def _law_forces(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+def _law_forces(law, contact, xi_x, xi_y, spin, speed):
     """:func:`creep_forces` of a registered or a built-in law, chosen by the type of ``law``. Jitted code only."""
     raise NotImplementedError("_law_forces is called from jitted code only")
 
 
 @overload(_law_forces, inline="always")
-def _law_forces_by_type(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
     if isinstance(law, types.BaseNamedTuple) and law.instance_class is RegisteredCreepLaw:
 
-        def registered(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+        def registered(law, contact, xi_x, xi_y, spin, speed):
+            a, b, c11, c22, c23, c33, shear_modulus, friction, normal = contact
             return law.function(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
 
         return registered
     return _built_in_law
 
 
-def _built_in_law(law, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin, speed):
+def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
     """A built-in law by its code and options (the implementation of :func:`_law_forces` for them)."""
     code, options = law
+    a, b, c11, c22, c23, c33, shear_modulus, friction, normal = contact
     if code == POLACH:
         return polach_extended(options[0], options[1], options[2], options[3], speed, a, b, c11, c22, c23, c33,
                                shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip

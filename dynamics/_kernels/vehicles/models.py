@@ -290,12 +290,18 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
 
 
 @jit_borrowing
-def _wheelset_accelerations(p, x, dx, offset, lateral, yaw, axle_l, axle_r, support_y, support_vy, support_yaw,
-                            support_vyaw, lateral_acceleration, track_yaw_acceleration, acceleration):  # fmt: skip
+def _wheelset_accelerations(p, x, dx, offset, forces, support, lateral_acceleration, track_yaw_acceleration,
+                            acceleration):  # fmt: skip
     """Fill ``dx`` for one wheelset on primary springs to a support moving as given.
+
+    ``forces``: the contacts' ``(lateral force, yaw moment, left and right axle moments)``
+    (:func:`wheelset_contact`); ``support``: the support's lateral position, velocity, yaw and
+    yaw rate at the wheelset, relative to the track there.
 
     Returns the primary force and moment on the wheelset (the support takes the opposite).
     """
+    lateral, yaw, axle_l, axle_r = forces
+    support_y, support_vy, support_yaw, support_vyaw = support
     y, psi, vy, vpsi = x[offset + WS_Y], x[offset + WS_PSI], x[offset + WS_VY], x[offset + WS_VPSI]
     spring_y = -2.0 * (p.primary_lateral_stiffness * (y - support_y) + p.primary_lateral_damping * (vy - support_vy))
     yaw_arm = 2.0 * p.primary_half_spacing**2
@@ -515,8 +521,8 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         if status != interp.OK:
             return EVENT_LEFT_TABLE
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
-        _wheelset_accelerations(p, x, dx, 0, lateral, yaw, axle_l, axle_r, 0.0, 0.0, 0.0, 0.0, lateral_acceleration,
-                                track_yaw, acceleration)  # fmt: skip
+        _wheelset_accelerations(p, x, dx, 0, (lateral, yaw, axle_l, axle_r), (0.0, 0.0, 0.0, 0.0),
+                                lateral_acceleration, track_yaw, acceleration)  # fmt: skip
         return EVENT_NONE
     # Two-axle bogie: wheelset 0 leads at +a, wheelset 1 trails at -a.
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
@@ -550,7 +556,7 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         support_yaw = psi_f - kappa * x_w
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s_w, T_KAPPA)
         spring_y, spring_yaw = _wheelset_accelerations(
-            p, x, dx, w * N_WHEELSET, lateral, yaw, axle_l, axle_r, support_y, support_vy, support_yaw, vpsi_f,
+            p, x, dx, w * N_WHEELSET, (lateral, yaw, axle_l, axle_r), (support_y, support_vy, support_yaw, vpsi_f),
             lateral_acceleration, track_yaw, acceleration,
         )  # fmt: skip
         frame_force -= spring_y

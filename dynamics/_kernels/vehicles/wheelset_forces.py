@@ -35,7 +35,7 @@ from ..contact.kinematics import (
     wear_number,
 )
 from ..contact.online import contact_at
-from ..creep.laws import creep_forces
+from ..creep.laws import CreepContact, creep_forces
 
 #: Per-candidate results, last axis of the candidate record.
 CANDIDATE_FIELDS = (
@@ -187,9 +187,9 @@ def _contact_creep(contact, motion, f, side, normal, sd, cd, out):
     if not contact.with_spin:
         spin = 0.0
     size = np.cbrt(normal / contact.reference_load)  # Hertz: the semi-axes grow as N^(1/3)
-    fx, fy, mz = creep_forces(contact.law, f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2],
-                              f[_F_C11 + 3], contact.shear_modulus, contact.friction, normal, xi_x, xi_y, spin,
-                              motion.speed)  # fmt: skip
+    patch = CreepContact(f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2], f[_F_C11 + 3],
+                         contact.shear_modulus, contact.friction, normal)  # fmt: skip
+    fx, fy, mz = creep_forces(contact.law, patch, xi_x, xi_y, spin, motion.speed)
     out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = normal, fx, fy, mz
     out[C_XI_X], out[C_XI_Y], out[C_SPIN] = xi_x, xi_y, spin
     out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
