@@ -16,12 +16,13 @@ Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 """
 
 from . import batch, fleet
+from ._kernels.search import PackedAssembly
 from .assembly import Assembly, BuiltAssembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
 from .conicity import ConicityResult, DeltaR, conicity_result, delta_r_function, equivalent_conicity
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
 from .io import open_table, write_table
-from .packing import PackedAssembly, pack
+from .packing import pack
 from .search import search_pose
 from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 

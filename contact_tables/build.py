@@ -167,13 +167,11 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         }
         jumps = np.ascontiguousarray(out["jumps"][part])
         njumps = np.ascontiguousarray(out["njumps"][part])
-        search.scan_table(
-            packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
-            packed.rail_count, y, np.ascontiguousarray(psi[part]), y_centred, assembly.solve_roll, fixed_roll, sides,
-            spec.prominence, k,
-            spec.jump_tolerance, pieces["cand"], pieces["valid"], pieces["roll"], pieces["axle"], pieces["active"],
-            pieces["overflow"], pieces["status"], jumps, njumps, pieces["ends"],
+        settings = search.ScanSettings(
+            y, np.ascontiguousarray(psi[part]), float(y_centred), bool(assembly.solve_roll), float(fixed_roll),
+            int(sides), float(spec.prominence), int(k), float(spec.jump_tolerance),
         )  # fmt: skip
+        search.scan_table(packed, settings, search.ScanOutputs(**pieces, jumps=jumps, njumps=njumps))
         for key, value in pieces.items():
             out[key][:, part] = value
         out["jumps"][part], out["njumps"][part] = jumps, njumps

@@ -8,18 +8,17 @@ contact-patch width) for Hertz. Layouts: :mod:`contact_tables._kernels.search`.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 
 from profiles_db import Profile
 from profiles_db.curation import curvature, sample_points, smooth_curve
 
 from ._kernels import search
+from ._kernels.search import PackedAssembly
 from .assembly import SIDES, Assembly
 from .errors import AssemblyError
 
-__all__ = ["PackedAssembly", "pack", "STATION_SPACING", "RAIL_STEP", "CURVATURE_WAVELENGTH", "PROMINENCE"]
+__all__ = ["pack", "STATION_SPACING", "RAIL_STEP", "CURVATURE_WAVELENGTH", "PROMINENCE"]
 
 #: Defaults of the sampling (also those of :class:`contact_tables.ScanSpec`). [m]
 STATION_SPACING = 1e-4
@@ -27,18 +26,6 @@ RAIL_STEP = 2.5e-5
 CURVATURE_WAVELENGTH = 5e-3
 #: Default prominence of a contact candidate. [m]
 PROMINENCE = 5e-6
-
-
-class PackedAssembly(NamedTuple):
-    """Kernel inputs of :func:`contact_tables._kernels.search.solve_pose` and ``scan_table``."""
-
-    wheel: np.ndarray
-    wheel_count: np.ndarray
-    wheel_offset: np.ndarray
-    rail: np.ndarray
-    rail_start: np.ndarray
-    rail_step: np.ndarray
-    rail_count: np.ndarray
 
 
 def _wheel_rows(

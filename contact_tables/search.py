@@ -72,9 +72,8 @@ def search_pose(
     gaps = np.empty(packed.wheel.shape[2])
     cand = np.zeros((2, kernels.MAX_SCAN, kernels.N_FIELDS))
     roll, axle_l, axle_r, ncand, _, status = kernels.solve_pose(
-        packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
-        packed.rail_count, float(y), float(psi), float(roll_guess), bool(solve_roll), float(prominence), gaps, cand,
-    )  # fmt: skip
+        packed, float(y), float(psi), float(roll_guess), bool(solve_roll), float(prominence), gaps, cand
+    )
     if status & kernels.STATUS_SEARCH_FAILED:
         raise ContactSearchError(
             f"pose y={y * 1e3:.4f} mm, psi={psi * 1e3:.3f} mrad: the roll balance found no root, or did not settle "

@@ -107,9 +107,7 @@ def main() -> int:
 
     def searches():
         for q in range(args.searches):
-            search.solve_pose(packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start,
-                              packed.rail_step, packed.rail_count, ys[q], psis[q], rolls[q], True,
-                              ct.ScanSpec().prominence, gaps, cand)  # fmt: skip
+            search.solve_pose(packed, ys[q], psis[q], rolls[q], True, ct.ScanSpec().prominence, gaps, cand)
 
     creepages = np.column_stack([rng.normal(0, 2e-3, 20_000), rng.normal(0, 2e-3, 20_000), rng.normal(0, 0.2, 20_000)])
     forces = np.zeros_like(creepages)

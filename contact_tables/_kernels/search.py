@@ -34,6 +34,7 @@ solved by Brent's method from a warm start.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -89,18 +90,104 @@ _MAX_ROLL = 0.5  # the roll balance is bracketed within +-_MAX_ROLL [rad]
 _RESCAN_ROLL = 1e-5
 
 
+class PackedAssembly(NamedTuple):
+    """A wheelset's two wheels and two rails packed for the search (:func:`contact_tables.pack`).
+
+    Per side (left, right; the right side in its left-canonical form): the wheel stations and
+    the rail grid of the module docstring, and how much of each is in use.
+    """
+
+    wheel: np.ndarray  # float64 (2, 8, n_max): T, ETA, RAD, ET0, RT0, ET1, RT1, WKAPPA per station
+    wheel_count: np.ndarray  # int64 (2,): stations in use
+    wheel_offset: np.ndarray  # float64 (2,): the tape circle's axle coordinate, s = eta - offset [m]
+    rail: np.ndarray  # float64 (2, 4, m_max): H, HP, RKAPPA, RFLAG per grid point
+    rail_start: np.ndarray  # float64 (2,): track y of the first grid point [m]
+    rail_step: np.ndarray  # float64 (2,): grid spacing [m]
+    rail_count: np.ndarray  # int64 (2,): grid points in use
+
+
+class Pose(NamedTuple):
+    """A wheelset pose as the locus needs it (:func:`make_pose`): y and the axle frame's angles.
+
+    ``gamma`` and ``rho`` combine yaw and roll: ``rho = sqrt(cos^2 psi + sin^2 psi sin^2 phi)``,
+    ``cos gamma = cos psi / rho``, ``sin gamma = sin psi sin phi / rho``.
+    """
+
+    y: float  # lateral displacement [m]
+    cos_yaw: float
+    sin_yaw: float
+    cos_roll: float
+    sin_roll: float
+    cos_gamma: float
+    sin_gamma: float
+    rho: float
+
+
+class Minima(NamedTuple):
+    """Each side's candidate minima while a pose is solved: where they were scanned and where followed to."""
+
+    starts: np.ndarray  # float64 (2, MAX_SCAN): arc length each candidate is followed from [m]
+    reached: np.ndarray  # float64 (2, MAX_SCAN): arc length of the minimum it reached [m]
+    count: np.ndarray  # int64 (2,): candidates per side
+
+
+class BranchPoint(NamedTuple):
+    """Where a branch (a local minimum of the gap) is at one pose of a column."""
+
+    y: float  # lateral displacement [m]
+    roll: float  # wheelset roll [rad]
+    t: float  # arc length of the minimum along the wheel profile [m]
+
+
+class Branches(NamedTuple):
+    """The branches a column's scan has labelled so far, per side and label."""
+
+    last_t: np.ndarray  # float64 (2, k_max): arc length at the last pose where the branch was a candidate [m]
+    present: np.ndarray  # bool (2, k_max): the branch was a candidate at the last pose
+
+
+class ScanSettings(NamedTuple):
+    """What :func:`scan_table` scans: the grid and the options of ``contact_tables.ScanSpec``."""
+
+    y_grid: np.ndarray  # float64 (ny,) increasing lateral displacements [m]
+    psi_grid: np.ndarray  # float64 (npsi,) yaw angles [rad]
+    y_centred: float  # the centred wheelset's y: each column starts from its nearest node [m]
+    solve_roll: bool  # balance the roll (a wheelset), or keep it at fixed_roll
+    fixed_roll: float  # the roll when it is not solved [rad]
+    sides: int  # 2 for a wheelset, 1 for the left side alone (a single wheel)
+    prominence: float  # of a gap minimum to count as a candidate [m]
+    candidates: int  # candidate slots (branch labels) per side, k_max
+    jump_tolerance: float  # jumps and branch ends are bisected to this in y [m]
+
+
+class ScanOutputs(NamedTuple):
+    """What :func:`scan_table` writes, per node (ny, npsi, ...) or per psi column (npsi, ...)."""
+
+    cand: np.ndarray  # float64 (ny, npsi, 2, k_max, N_FIELDS): the C_* fields per candidate label
+    valid: np.ndarray  # bool (ny, npsi, 2, k_max): the label is a candidate at the node
+    roll: np.ndarray  # float64 (ny, npsi): wheelset roll [rad]
+    axle: np.ndarray  # float64 (ny, npsi, 2): axle-centre height where each side touches [m]
+    active: np.ndarray  # int64 (ny, npsi, 2): the touching label (-1: none)
+    overflow: np.ndarray  # int64 (ny, npsi): candidates dropped
+    status: np.ndarray  # int64 (ny, npsi): STATUS_* bits
+    jumps: np.ndarray  # float64 (npsi, 2, j_max, N_JUMP_FIELDS): the J_* fields per jump
+    njumps: np.ndarray  # int64 (npsi, 2): jumps found per column and side
+    ends: np.ndarray  # float64 (ny, npsi, 2, k_max, N_END_FIELDS): the E_* fields, NaN where none
+
+
 @jit
 def make_pose(y, psi, phi):
-    """Pose tuple ``(y, cos psi, sin psi, cos phi, sin phi, cos gamma, sin gamma, rho)``."""
+    """The :class:`Pose` of lateral displacement ``y`` [m], yaw ``psi`` and roll ``phi`` [rad]."""
     cpsi, spsi = math.cos(psi), math.sin(psi)
     cphi, sphi = math.cos(phi), math.sin(phi)
     rho = math.sqrt(cpsi * cpsi + spsi * spsi * sphi * sphi)
-    return (y, cpsi, spsi, cphi, sphi, cpsi / rho, spsi * sphi / rho, rho)
+    return Pose(y, cpsi, spsi, cphi, sphi, cpsi / rho, spsi * sphi / rho, rho)
 
 
 @jit
-def rail_height(rail, side, start, step, count, y):
+def rail_height(packed, side, y):
     """Rail height, slope and flag at track ``y`` (cubic Hermite on the uniform grid)."""
+    rail, start, step, count = packed.rail, packed.rail_start[side], packed.rail_step[side], packed.rail_count[side]
     u = (y - start) / step
     j = int(math.floor(u))
     if j < 0 or j >= count - 1:
@@ -118,8 +205,9 @@ def rail_height(rail, side, start, step, count, y):
 
 
 @jit
-def rail_curvature(rail, side, start, step, count, y):
+def rail_curvature(packed, side, y):
     """Smoothed transverse rail curvature at track ``y`` (linear interpolation). [m-1]"""
+    rail, start, step, count = packed.rail, packed.rail_start[side], packed.rail_step[side], packed.rail_count[side]
     u = (y - start) / step
     j = min(max(int(math.floor(u)), 0), count - 2)
     f = min(max(u - j, 0.0), 1.0)
@@ -127,13 +215,15 @@ def rail_curvature(rail, side, start, step, count, y):
 
 
 @jit
-def station_spacing(wheel, side, count):
+def station_spacing(packed, side):
     """Mean arc-length spacing of the wheel stations of ``side``. [m]"""
+    wheel, count = packed.wheel, packed.wheel_count[side]
     return (wheel[side, T, count - 1] - wheel[side, T, 0]) / (count - 1)
 
 
 @jit
 def _segment(wheel, side, count, t):
+    """The station after which arc length ``t`` lies (binary search over ``count`` stations)."""
     lo, hi = 0, count - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
@@ -145,9 +235,10 @@ def _segment(wheel, side, count, t):
 
 
 @jit
-def wheel_point(wheel, side, count, t):
+def wheel_point(packed, side, t):
     """Axle coordinate, radius, unit tangent and curvature at arc length ``t`` (Hermite)."""
-    k = _segment(wheel, side, count, t)
+    wheel = packed.wheel
+    k = _segment(wheel, side, packed.wheel_count[side], t)
     h = wheel[side, T, k + 1] - wheel[side, T, k]
     f = min(max((t - wheel[side, T, k]) / h, 0.0), 1.0)
     f2, f3 = f * f, f * f * f
@@ -173,7 +264,8 @@ def locus_point(eta, r, eta_t, r_t, pose):
     Returns ``(x, y, z, ok)``; ``ok`` is False where no point of the circle has a normal
     perpendicular to x (the profile is too steep for this yaw, or runs backwards).
     """
-    cpsi, spsi, cphi, sphi, cgam, sgam, rho = pose[1], pose[2], pose[3], pose[4], pose[5], pose[6], pose[7]
+    cpsi, spsi, cphi, sphi = pose.cos_yaw, pose.sin_yaw, pose.cos_roll, pose.sin_roll
+    cgam, sgam, rho = pose.cos_gamma, pose.sin_gamma, pose.rho
     if eta_t <= 1e-9:
         return 0.0, 0.0, 0.0, False
     arg = -spsi * cphi * r_t / (rho * eta_t)
@@ -190,48 +282,49 @@ def locus_point(eta, r, eta_t, r_t, pose):
 
 
 @jit
-def _locus_gap(eta, r, eta_t, r_t, rail, side, rstart, rstep, rcount, pose):
+def _locus_gap(packed, side, eta, r, eta_t, r_t, pose):
     """Vertical gap between the locus point of one wheel circle and the rail (axle at z = 0)."""
     _, y, z, ok = locus_point(eta, r, eta_t, r_t, pose)
     if not ok:
         return BIG
-    h, _, flag = rail_height(rail, side, rstart, rstep, rcount, pose[0] + y)
+    h, _, flag = rail_height(packed, side, pose.y + y)
     if flag >= 2:
         return BIG
     return z - h
 
 
 @jit
-def gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t):
+def gap_at(packed, side, pose, t):
     """Vertical gap at arc length ``t`` along the wheel profile (axle at z = 0)."""
-    eta, r, eta_t, r_t, _ = wheel_point(wheel, side, wcount, t)
-    return _locus_gap(eta, r, eta_t, r_t, rail, side, rstart, rstep, rcount, pose)
+    eta, r, eta_t, r_t, _ = wheel_point(packed, side, t)
+    return _locus_gap(packed, side, eta, r, eta_t, r_t, pose)
 
 
 @jit
-def _station_gap(wheel, side, k, rail, rstart, rstep, rcount, pose):
-    return _locus_gap(
-        wheel[side, ETA, k], wheel[side, RAD, k], wheel[side, ET0, k], wheel[side, RT0, k], rail, side, rstart, rstep,
-        rcount, pose,
-    )  # fmt: skip
+def _station_gap(packed, side, k, pose):
+    """Vertical gap at wheel station ``k`` (axle at z = 0)."""
+    wheel = packed.wheel
+    return _locus_gap(packed, side, wheel[side, ETA, k], wheel[side, RAD, k], wheel[side, ET0, k], wheel[side, RT0, k],
+                      pose)  # fmt: skip
 
 
 @jit
-def scan_side(wheel, side, wcount, rail, rstart, rstep, rcount, pose, gaps):
+def scan_side(packed, side, pose, gaps):
     """Vertical gap at every ``SCAN_STRIDE``-th wheel station over the rail; ``BIG`` elsewhere.
 
     Writes ``gaps[j]`` for station ``j * SCAN_STRIDE`` and returns the number written.
     """
+    wheel, rstart = packed.wheel, packed.rail_start[side]
     low = rstart - 0.01
-    high = rstart + rstep * (rcount - 1) + 0.01
-    count = (wcount - 1) // SCAN_STRIDE + 1
+    high = rstart + packed.rail_step[side] * (packed.rail_count[side] - 1) + 0.01
+    count = (packed.wheel_count[side] - 1) // SCAN_STRIDE + 1
     for j in range(count):
         k = j * SCAN_STRIDE
-        y_guess = pose[0] + wheel[side, ETA, k]
+        y_guess = pose.y + wheel[side, ETA, k]
         if y_guess < low or y_guess > high:
             gaps[j] = BIG
         else:
-            gaps[j] = _station_gap(wheel, side, k, rail, rstart, rstep, rcount, pose)
+            gaps[j] = _station_gap(packed, side, k, pose)
     return count
 
 
@@ -274,10 +367,10 @@ def find_minima(gaps, count, prominence, found):
 
 
 @jit
-def refine_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, a, b):
+def refine_minimum(packed, side, pose, a, b):
     """Brent's minimisation of the gap over arc length ``[a, b]``; returns ``(t, gap)``."""
     x = w = v = a + _GOLDEN * (b - a)
-    fx = fw = fv = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, x)
+    fx = fw = fv = gap_at(packed, side, pose, x)
     d = e = 0.0
     for _ in range(200):
         m = 0.5 * (a + b)
@@ -306,7 +399,7 @@ def refine_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, a, b)
             e = (a - x) if x >= m else (b - x)
             d = _GOLDEN * e
         u = x + d if abs(d) >= tol1 else x + (tol1 if d >= 0.0 else -tol1)
-        fu = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, u)
+        fu = gap_at(packed, side, pose, u)
         if fu <= fx:
             if u >= x:
                 a = x
@@ -326,16 +419,16 @@ def refine_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, a, b)
 
 
 @jit
-def follow_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t0, width, max_moves=60):
+def follow_minimum(packed, side, pose, t0, width, max_moves=60):
     """Refine the minimum near ``t0``, moving the window while the minimum sits on its edge.
 
     The window moves at most ``max_moves`` times (each move about ``width``).
     """
-    t_first, t_last = wheel[side, T, 0], wheel[side, T, wcount - 1]
+    t_first, t_last = packed.wheel[side, T, 0], packed.wheel[side, T, packed.wheel_count[side] - 1]
     t, g = t0, BIG
     for _ in range(max_moves):
         a, b = max(t - width, t_first), min(t + width, t_last)
-        t, g = refine_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, a, b)
+        t, g = refine_minimum(packed, side, pose, a, b)
         if t - a < 0.05 * width and a > t_first:
             continue
         if b - t < 0.05 * width and b < t_last:
@@ -345,7 +438,7 @@ def follow_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t0, w
 
 
 @jit
-def polish_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t):
+def polish_minimum(packed, side, pose, t):
     """Newton steps on the slope of the gap from a refined minimum.
 
     Brent's minimisation locates a minimum from gap values only, to about
@@ -354,14 +447,14 @@ def polish_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t):
     raise the gap (a minimum at a kink is left where Brent put it).
     """
     h = 1e-6
-    t_first, t_last = wheel[side, T, 0] + h, wheel[side, T, wcount - 1] - h
+    t_first, t_last = packed.wheel[side, T, 0] + h, packed.wheel[side, T, packed.wheel_count[side] - 1] - h
     if t < t_first or t > t_last:
         return t
-    g0 = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t)
+    g0 = gap_at(packed, side, pose, t)
     start = t
     for _ in range(4):
-        g_minus = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t - h)
-        g_plus = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t + h)
+        g_minus = gap_at(packed, side, pose, t - h)
+        g_plus = gap_at(packed, side, pose, t + h)
         curvature = (g_plus - 2.0 * g0 + g_minus) / (h * h)
         if not curvature > 0.0:
             break
@@ -369,7 +462,7 @@ def polish_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t):
         trial = t - step
         if abs(trial - start) > 2.0 * h or trial < t_first or trial > t_last:
             break
-        g_trial = gap_at(wheel, side, wcount, rail, rstart, rstep, rcount, pose, trial)
+        g_trial = gap_at(packed, side, pose, trial)
         if g_trial > g0 + 1e-15:
             break
         t, g0 = trial, g_trial
@@ -379,7 +472,7 @@ def polish_minimum(wheel, side, wcount, rail, rstart, rstep, rcount, pose, t):
 
 
 @jit
-def describe_contact(wheel, side, wcount, woffset, rail, rstart, rstep, rcount, side_pose, t, axle, row):
+def describe_contact(packed, side, side_pose, t, axle, row):
     """Fill ``row`` (fields ``C_*``) for the minimum at arc length ``t``; returns the candidate flag.
 
     ``side_pose`` is the pose in the side's left-canonical frame and ``axle`` the axle-centre
@@ -387,25 +480,26 @@ def describe_contact(wheel, side, wcount, woffset, rail, rstart, rstep, rcount, 
     yaw shift: the contact's track-x distance from the centre of its wheel circle (which
     itself lies at ``-sin(psi) cos(phi) eta`` from the wheelset centre).
     """
-    eta, r, eta_t, r_t, kappa_w = wheel_point(wheel, side, wcount, t)
+    eta, r, eta_t, r_t, kappa_w = wheel_point(packed, side, t)
     x, yl, z, ok = locus_point(eta, r, eta_t, r_t, side_pose)
-    y_track = side_pose[0] + yl
-    h, slope, flag = rail_height(rail, side, rstart, rstep, rcount, y_track)
+    y_track = side_pose.y + yl
+    h, slope, flag = rail_height(packed, side, y_track)
     row[C_T] = t
     row[C_GAP] = z - h + axle
-    row[C_X] = x + side_pose[2] * side_pose[3] * eta  # from below the centre of the wheel circle
+    row[C_X] = x + side_pose.sin_yaw * side_pose.cos_roll * eta  # from below the centre of the wheel circle
     row[C_Y] = y_track
     row[C_Z] = h
-    row[C_S] = eta - woffset
+    row[C_S] = eta - packed.wheel_offset[side]
     row[C_YRAIL] = y_track
     row[C_R] = r
     row[C_DELTA] = math.atan(slope)
     row[C_KW] = kappa_w
-    row[C_KR] = rail_curvature(rail, side, rstart, rstep, rcount, y_track)
+    row[C_KR] = rail_curvature(packed, side, y_track)
     candidate_flag = 0
     if flag == 1 or abs(slope) > STEEP_SLOPE or not ok:
         candidate_flag |= CANDIDATE_ILL_CONDITIONED
-    if t - wheel[side, T, 0] < 1e-7 or wheel[side, T, wcount - 1] - t < 1e-7:
+    wheel = packed.wheel
+    if t - wheel[side, T, 0] < 1e-7 or wheel[side, T, packed.wheel_count[side] - 1] - t < 1e-7:
         candidate_flag |= CANDIDATE_EDGE
     row[C_FLAG] = candidate_flag
     return candidate_flag
@@ -413,55 +507,59 @@ def describe_contact(wheel, side, wcount, woffset, rail, rstart, rstep, rcount, 
 
 @jit
 def _mirror(pose):
-    return (-pose[0], pose[1], -pose[2], pose[3], -pose[4], pose[5], pose[6], pose[7])
+    """The mirrored pose (-y, -psi, -phi): the right side's problem as a left-side one."""
+    return Pose(-pose.y, pose.cos_yaw, -pose.sin_yaw, pose.cos_roll, -pose.sin_roll, pose.cos_gamma, pose.sin_gamma,
+                pose.rho)  # fmt: skip
 
 
 @jit
 def _side_pose(pose, side):
+    """``pose`` in the left-canonical frame of ``side``."""
     return pose if side == 0 else _mirror(pose)
 
 
 @jit
-def _side_minimum(wheel, wcount, rail, rstart, rstep, rcount, pose, side, starts, cand_t, ncand, width):
+def _side_minimum(packed, pose, side, minima, width):
     """Lowest gap of one side at ``pose``, each candidate followed from its scanned start.
 
-    Following always from the scanned ``starts`` (not from where the last call left a
+    Following always from the scanned ``minima.starts`` (not from where the last call left a
     candidate) makes the result a function of the pose alone, as the roll solver needs.
-    The minima reached are written to ``cand_t``.
+    The minima reached are written to ``minima.reached``.
     """
     best = BIG
     side_pose = _side_pose(pose, side)
-    for c in range(ncand[side]):
-        t, g = follow_minimum(
-            wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose, starts[side, c], width
-        )
-        cand_t[side, c] = t
+    for c in range(minima.count[side]):
+        t, g = follow_minimum(packed, side, side_pose, minima.starts[side, c], width)
+        minima.reached[side, c] = t
         best = min(best, g)
     return best
 
 
 @jit
-def _roll_balance(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi, starts, cand_t, ncand, width):
+def _roll_balance(packed, y, psi, phi, minima, width):
+    """Left less right lowest gap at roll ``phi`` [m]: 0 where the wheelset rests on both rails."""
     pose = make_pose(y, psi, phi)
-    left = _side_minimum(wheel, wcount, rail, rstart, rstep, rcount, pose, 0, starts, cand_t, ncand, width)
-    right = _side_minimum(wheel, wcount, rail, rstart, rstep, rcount, pose, 1, starts, cand_t, ncand, width)
+    left = _side_minimum(packed, pose, 0, minima, width)
+    right = _side_minimum(packed, pose, 1, minima, width)
     return left - right
 
 
 @jit
-def _scan_candidates(wheel, wcount, rail, rstart, rstep, rcount, pose, side, prominence, gaps, found, cand_t, ncand):
+def _scan_candidates(packed, pose, side, prominence, gaps, found, minima):
+    """Scan one side at ``pose`` for its candidate minima (their stations into ``minima``); returns the overflow."""
     side_pose = _side_pose(pose, side)
-    count = scan_side(wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose, gaps)
+    count = scan_side(packed, side, side_pose, gaps)
     kept, overflow = find_minima(gaps, count, prominence, found)
     for c in range(kept):
-        cand_t[side, c] = wheel[side, T, found[c] * SCAN_STRIDE]
-    ncand[side] = kept
+        minima.reached[side, c] = packed.wheel[side, T, found[c] * SCAN_STRIDE]
+    minima.count[side] = kept
     return overflow
 
 
 @jit
-def _merge_duplicates(cand_t, ncand, side):
+def _merge_duplicates(minima, side):
     """Drop candidates that following has brought onto the same minimum (within 10 nm)."""
+    cand_t, ncand = minima.reached, minima.count
     kept = 0
     for c in range(ncand[side]):
         duplicate = False
@@ -476,23 +574,23 @@ def _merge_duplicates(cand_t, ncand, side):
 
 
 @jit
-def _solve_roll(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi0, starts, cand_t, ncand, width):
+def _solve_roll(packed, y, psi, phi0, minima, width):
     """Bracket and solve the roll balance from ``phi0``; returns ``(phi, ok)``."""
-    fa = _roll_balance(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi0, starts, cand_t, ncand, width)
+    fa = _roll_balance(packed, y, psi, phi0, minima, width)
     a = phi0
     if fa == 0.0:
         return phi0, True
     direction = 1.0 if fa < 0.0 else -1.0  # the balance increases with roll
     step = 2e-4
     b = a + direction * step
-    fb = _roll_balance(wheel, wcount, rail, rstart, rstep, rcount, y, psi, b, starts, cand_t, ncand, width)
+    fb = _roll_balance(packed, y, psi, b, minima, width)
     while fa * fb > 0.0:
         if abs(b) >= _MAX_ROLL:
             return phi0, False
         a, fa = b, fb
         step *= 4.0
         b = min(max(phi0 + direction * step, -_MAX_ROLL), _MAX_ROLL)
-        fb = _roll_balance(wheel, wcount, rail, rstart, rstep, rcount, y, psi, b, starts, cand_t, ncand, width)
+        fb = _roll_balance(packed, y, psi, b, minima, width)
     # Brent's root finder on [a, b].
     c, fc = a, fa
     d = e = b - a
@@ -531,35 +629,18 @@ def _solve_roll(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi0, starts
             e = d
         a, fa = b, fb
         b += d if abs(d) > tol1 else (tol1 if xm > 0.0 else -tol1)
-        fb = _roll_balance(wheel, wcount, rail, rstart, rstep, rcount, y, psi, b, starts, cand_t, ncand, width)
+        fb = _roll_balance(packed, y, psi, b, minima, width)
     return b, False
 
 
 @jit
-def solve_pose(
-    wheel,
-    wcount,
-    woffset,
-    rail,
-    rstart,
-    rstep,
-    rcount,
-    y,
-    psi,
-    phi_guess,
-    solve_roll,
-    prominence,
-    gaps,
-    cand,
-    n_sides=2,
-):
+def solve_pose(packed, y, psi, phi_guess, solve_roll, prominence, gaps, cand, n_sides=2):
     """Contact of one wheelset pose: roll, axle heights and every candidate.
 
     Parameters
     ----------
-    wheel, wcount, woffset, rail, rstart, rstep, rcount
-        Packed profiles (module docstring); ``woffset[side]`` is the tape-circle axle
-        coordinate, so that ``s = eta - woffset``.
+    packed : PackedAssembly
+        The profiles.
     y, psi : float
         Lateral displacement [m] and yaw [rad] of the wheelset.
     phi_guess : float
@@ -591,10 +672,9 @@ def solve_pose(
         ``STATUS_*`` bits.
     """
     found = np.empty(MAX_SCAN, dtype=np.int64)
-    cand_t = np.empty((2, MAX_SCAN))
-    starts = np.empty((2, MAX_SCAN))
-    ncand = np.zeros(2, dtype=np.int64)
-    width = 2.0 * SCAN_STRIDE * max(station_spacing(wheel, 0, wcount[0]), station_spacing(wheel, 1, wcount[1]))
+    minima = Minima(np.empty((2, MAX_SCAN)), np.empty((2, MAX_SCAN)), np.zeros(2, dtype=np.int64))
+    ncand = minima.count
+    width = 2.0 * SCAN_STRIDE * max(station_spacing(packed, 0), station_spacing(packed, 1))
     status = 0
     phi = phi_guess
     overflow = 0
@@ -603,17 +683,15 @@ def solve_pose(
         pose = make_pose(y, psi, phi)
         overflow = 0
         for side in range(n_sides):
-            overflow += _scan_candidates(
-                wheel, wcount, rail, rstart, rstep, rcount, pose, side, prominence, gaps, found, cand_t, ncand
-            )
-        starts[:, :] = cand_t
+            overflow += _scan_candidates(packed, pose, side, prominence, gaps, found, minima)
+        minima.starts[:, :] = minima.reached
         scanned_at = phi
         if ncand[0] == 0 or (n_sides == 2 and ncand[1] == 0):
             status |= STATUS_NO_CONTACT
             break
         if not solve_roll:
             break
-        phi, ok = _solve_roll(wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi, starts, cand_t, ncand, width)
+        phi, ok = _solve_roll(packed, y, psi, phi, minima, width)
         if not ok:
             status |= STATUS_SEARCH_FAILED
             break
@@ -625,33 +703,26 @@ def solve_pose(
     axle = np.zeros(2)
     for side in range(n_sides):
         if ncand[side] > 0:
-            axle[side] = -_side_minimum(
-                wheel, wcount, rail, rstart, rstep, rcount, pose, side, starts, cand_t, ncand, width
-            )
+            axle[side] = -_side_minimum(packed, pose, side, minima, width)
     if solve_roll and ncand[0] > 0 and ncand[1] > 0:
         if abs(axle[0] - axle[1]) > 1e-12:
             status |= STATUS_SEARCH_FAILED  # the balance did not settle on one set of minima
         axle[0] = axle[1] = 0.5 * (axle[0] + axle[1])
     for side in range(n_sides):
-        _merge_duplicates(cand_t, ncand, side)
+        _merge_duplicates(minima, side)
     for side in range(n_sides):
         side_pose = _side_pose(pose, side)
         for c in range(ncand[side]):
-            t = polish_minimum(
-                wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose, cand_t[side, c]
-            )
+            t = polish_minimum(packed, side, side_pose, minima.reached[side, c])
             row = cand[side, c]
-            describe_contact(
-                wheel, side, wcount[side], woffset[side], rail, rstart[side], rstep[side], rcount[side], side_pose, t,
-                axle[side], row,
-            )  # fmt: skip
+            describe_contact(packed, side, side_pose, t, axle[side], row)
             if side == 1:
                 row[C_Y] = -row[C_Y]
         if ncand[side] == 1:  # the lowest, alone
             cand[side, 0, C_CLIMB], cand[side, 0, C_WEIGHT] = math.inf, 1.0
         elif ncand[side] > 1:
-            count = scan_side(wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose, gaps)
-            sharing_weights(wheel, side, gaps, count, axle[side], prominence, cand[side], ncand[side])
+            count = scan_side(packed, side, side_pose, gaps)
+            sharing_weights(packed, side, gaps, count, axle[side], prominence, cand[side], ncand[side])
         best = _active(cand, side, ncand[side])
         if best >= 0:
             active_flag = int(cand[side, best, C_FLAG])
@@ -684,7 +755,7 @@ def _climb(gaps, count, left, right, g):
 
 
 @jit
-def climb_of(wheel, side, gaps, count, t, g):
+def climb_of(packed, side, gaps, count, t, g):
     """Climb [m] from a minimum of gap ``g`` at arc length ``t`` to a lower gap, over ``gaps``.
 
     ``gaps`` are :func:`scan_side`'s station gaps (in the frame of ``g``); the climb is
@@ -692,13 +763,13 @@ def climb_of(wheel, side, gaps, count, t, g):
     stations on either side of ``t``: ``inf`` for the lowest minimum.
     """
     right = 0  # the first scanned station beyond t
-    while right < count and wheel[side, T, right * SCAN_STRIDE] <= t:
+    while right < count and packed.wheel[side, T, right * SCAN_STRIDE] <= t:
         right += 1
     return _climb(gaps, count, right - 1, right, g)
 
 
 @jit
-def sharing_weights(wheel, side, gaps, count, axle, prominence, rows, n):
+def sharing_weights(packed, side, gaps, count, axle, prominence, rows, n):
     """Fill ``C_CLIMB`` [m] and ``C_WEIGHT`` [1] of one side's ``n`` candidate ``rows``.
 
     The search keeps a shallow minimum (climb below ``prominence`` P) only within P of the
@@ -713,7 +784,7 @@ def sharing_weights(wheel, side, gaps, count, axle, prominence, rows, n):
     for c in range(n):
         lowest = min(lowest, rows[c, C_GAP])
     for c in range(n):
-        climb = climb_of(wheel, side, gaps, count, rows[c, C_T], rows[c, C_GAP] - axle)
+        climb = climb_of(packed, side, gaps, count, rows[c, C_T], rows[c, C_GAP] - axle)
         rows[c, C_CLIMB] = climb
         if prominence > 0.0:
             distinct = min(max(climb / prominence - 1.0, 0.0), 1.0)
@@ -726,6 +797,7 @@ def sharing_weights(wheel, side, gaps, count, axle, prominence, rows, n):
 
 @jit
 def _active(cand, side, n):
+    """The touching candidate of ``side``: the lowest gap of its ``n`` candidates (-1: none)."""
     best = -1
     for c in range(n):
         if best < 0 or cand[side, c, C_GAP] < cand[side, best, C_GAP]:
@@ -739,16 +811,17 @@ _BRANCH_STEP = 5e-4
 
 
 @jit
-def _follow_branch(wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_a, phi_a, t_a, y_b, phi_b, jump_tol):
-    """Follow one branch (local minimum of the gap) from pose ``y_a`` to ``y_b``.
+def _follow_branch(packed, side, psi, start, y_b, phi_b, jump_tol):
+    """Follow one branch (local minimum of the gap) from ``start`` (a :class:`BranchPoint`) to pose ``y_b``.
 
     Steps in y are halved until the minimum moves at most ``_BRANCH_STEP`` per step; if that
     needs a step below ``jump_tol`` or below 1/64 of the way (a branch moving 0.5 mm along the
     wheel in so little of y has jumped), the branch ends there (it vanished or jumped). The
     roll is interpolated linearly between the two poses. Returns ``(t_b, ok)``.
     """
-    width = 2.0 * station_spacing(wheel, side, wcount[side])
-    y, t = y_a, t_a
+    y_a, phi_a = start.y, start.roll
+    width = 2.0 * station_spacing(packed, side)
+    y, t = y_a, start.t
     step = y_b - y_a
     smallest = max(jump_tol, abs(step) / 64.0)
     for _ in range(400):
@@ -760,10 +833,7 @@ def _follow_branch(wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_a, p
         fraction = (target - y_a) / (y_b - y_a)
         pose = _side_pose(make_pose(target, psi, phi_a + fraction * (phi_b - phi_a)), side)
         # A branch may move at most _BRANCH_STEP, so the descent need not go further than that.
-        t_new, _ = follow_minimum(
-            wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], pose, t, width,
-            int(_BRANCH_STEP / width) + 3,
-        )  # fmt: skip
+        t_new, _ = follow_minimum(packed, side, pose, t, width, int(_BRANCH_STEP / width) + 3)
         if abs(t_new - t) <= _BRANCH_STEP:
             y, t = target, t_new
             step *= 2.0
@@ -775,10 +845,7 @@ def _follow_branch(wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_a, p
 
 
 @jit
-def _assign_labels(
-    wheel, wcount, rail, rstart, rstep, rcount, psi, y_prev, phi_prev, y, phi, side, cand, n, last_t, present, labels,
-    k_max, jump_tol,
-):  # fmt: skip
+def _assign_labels(packed, settings, psi, y_prev, phi_prev, y, phi, side, cand, n, branches, labels):
     """Give each candidate of a new pose a branch label 0..k_max-1 (-1: dropped).
 
     Branches are followed by continuation: from where each branch was at the previous
@@ -788,20 +855,20 @@ def _assign_labels(
     in use at the previous pose where possible, so that the switch from a branch that ends
     to one that starts elsewhere is seen as a jump. With more candidates than labels, the
     larger gaps are dropped, never the touching one. At the first pose (nothing present)
-    the labels follow the position from the field side. ``last_t`` and ``present`` are
-    updated for the next pose.
+    the labels follow the position from the field side. ``branches`` (a :class:`Branches`)
+    is updated for the next pose.
     """
-    width = 2.0 * station_spacing(wheel, side, wcount[side])
+    last_t, present = branches.last_t, branches.present
+    k_max = settings.candidates
+    width = 2.0 * station_spacing(packed, side)
     for c in range(n):
         labels[c] = -1
     travel = np.full(n, 1e300)
     for label in range(k_max):
         if not present[side, label]:
             continue
-        t_new, ok = _follow_branch(
-            wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_prev, phi_prev, last_t[side, label], y, phi,
-            jump_tol,
-        )  # fmt: skip
+        start = BranchPoint(y_prev, phi_prev, last_t[side, label])
+        t_new, ok = _follow_branch(packed, side, psi, start, y, phi, settings.jump_tolerance)
         if not ok:
             continue
         for c in range(n):
@@ -850,92 +917,78 @@ def _assign_labels(
 
 
 @jit
-def _before_is_active(
-    wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi_guess, solve_roll, side, y_lo, phi_lo, t_lo, y_hi, phi_hi,
-    t_hi, other_lo, other_hi, jump_tol,
-):  # fmt: skip
+def _before_is_active(packed, settings, psi, side, y, phi_guess, lo, hi, other_lo, other_hi):
     """At pose ``y``: does the branch from before a jump still touch (rather than the one after)?
 
-    The roll at ``y`` is balanced on the two branches of this side and the touching points
-    of the other side at the bracketing poses (``other_lo``, ``other_hi``: no scan is
-    needed inside a jump interval). Both branches are then followed by continuation to
-    ``y``; the lower gap touches, and a branch that ended cannot. Returns
+    ``lo`` and ``hi`` (:class:`BranchPoint`) are where the branches touching before and
+    after the jump are at the poses bracketing it. The roll at ``y`` (``phi_guess``, or the
+    roll itself when it is not solved) is balanced on the two branches of this side and the
+    touching points of the other side at the bracketing poses (arc lengths ``other_lo``,
+    ``other_hi``: no scan is needed inside a jump interval). Both branches are then followed
+    by continuation to ``y``; the lower gap touches, and a branch that ended cannot. Returns
     ``(before_active, phi, t_before, t_after)``.
     """
-    width = 2.0 * SCAN_STRIDE * max(station_spacing(wheel, 0, wcount[0]), station_spacing(wheel, 1, wcount[1]))
-    starts = np.empty((2, MAX_SCAN))
-    cand_t = np.empty((2, MAX_SCAN))
-    ncand = np.full(2, 2, dtype=np.int64)
+    width = 2.0 * SCAN_STRIDE * max(station_spacing(packed, 0), station_spacing(packed, 1))
+    minima = Minima(np.empty((2, MAX_SCAN)), np.empty((2, MAX_SCAN)), np.full(2, 2, dtype=np.int64))
+    starts = minima.starts
     other = 1 - side
-    starts[side, 0], starts[side, 1] = t_lo, t_hi
+    starts[side, 0], starts[side, 1] = lo.t, hi.t
     starts[other, 0], starts[other, 1] = other_lo, other_hi
-    phi = phi_guess  # the roll itself when it is not solved
-    if solve_roll:
+    phi = phi_guess
+    if settings.solve_roll:
         # One descent from the given positions, then the roll balance starts at the minima found
         # (a branch that is gone at y would otherwise be slid down again at every roll tried).
         guess_pose = make_pose(y, psi, phi_guess)
         for k in range(2):
-            _side_minimum(wheel, wcount, rail, rstart, rstep, rcount, guess_pose, k, starts, cand_t, ncand, width)
-        starts[:, :2] = cand_t[:, :2]
-        phi, ok = _solve_roll(
-            wheel, wcount, rail, rstart, rstep, rcount, y, psi, phi_guess, starts, cand_t, ncand, width
-        )
+            _side_minimum(packed, guess_pose, k, minima, width)
+        starts[:, :2] = minima.reached[:, :2]
+        phi, ok = _solve_roll(packed, y, psi, phi_guess, minima, width)
         if not ok:
             phi = phi_guess
-    t_before, ok_before = _follow_branch(
-        wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_lo, phi_lo, t_lo, y, phi, jump_tol
-    )
-    t_after, ok_after = _follow_branch(
-        wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_hi, phi_hi, t_hi, y, phi, jump_tol
-    )
+    t_before, ok_before = _follow_branch(packed, side, psi, lo, y, phi, settings.jump_tolerance)
+    t_after, ok_after = _follow_branch(packed, side, psi, hi, y, phi, settings.jump_tolerance)
     side_pose = _side_pose(make_pose(y, psi, phi), side)
-    args = (wheel, side, wcount[side], rail, rstart[side], rstep[side], rcount[side], side_pose)
-    gap_before = gap_at(*args, t_before) if ok_before else BIG
-    gap_after = gap_at(*args, t_after) if ok_after else BIG
+    gap_before = gap_at(packed, side, side_pose, t_before) if ok_before else BIG
+    gap_after = gap_at(packed, side, side_pose, t_after) if ok_after else BIG
     return gap_before <= gap_after and ok_before, phi, t_before, t_after
 
 
 @jit
-def _branch_end(
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, psi, solve_roll, fixed_roll, n_sides, prominence, gaps, cand,
-    side, y_present, phi_present, t_present, gap_present, weight_present, y_absent, phi_absent, jump_tol,
-):  # fmt: skip
-    """Where a branch, a candidate at ``y_present`` and not at ``y_absent``, begins or ends between them.
+def _branch_end(packed, settings, psi, side, gaps, cand, present, gap_present, weight_present, y_absent, phi_absent):
+    """Where a branch, a candidate at ``present`` (a :class:`BranchPoint`) and not at ``y_absent``, begins or ends.
 
-    Bisection to ``jump_tol``, as for a jump: at each midpoint the pose is solved and the
-    branch followed by continuation from where it is a candidate (``t_present``, roll
-    ``phi_present``); it is a candidate there if the minimum it reaches is one of the pose's
-    candidates (as :func:`_assign_labels` matches them). Returns ``(y, gap, weight)``: the last
-    y at which it is a candidate, with its gap [m] and sharing weight [1] there (those at
-    ``y_present`` if no midpoint has it). ``gaps`` and ``cand`` are scratch space.
+    Bisection to the jump tolerance, as for a jump: at each midpoint the pose is solved and
+    the branch followed by continuation from where it is a candidate; it is a candidate
+    there if the minimum it reaches is one of the pose's candidates (as
+    :func:`_assign_labels` matches them). ``phi_absent`` is the roll at ``y_absent``.
+    Returns ``(y, gap, weight)``: the last y at which it is a candidate, with its gap [m] and
+    sharing weight [1] there (``gap_present`` and ``weight_present``, those at ``present``,
+    if no midpoint has it). ``gaps`` and ``cand`` are scratch space.
     """
-    width = 2.0 * station_spacing(wheel, side, wcount[side])
+    jump_tol = settings.jump_tolerance
+    width = 2.0 * station_spacing(packed, side)
     gap_end, weight_end = gap_present, weight_present
-    while abs(y_absent - y_present) > jump_tol:
-        y_mid = 0.5 * (y_present + y_absent)
-        guess = 0.5 * (phi_present + phi_absent) if solve_roll else fixed_roll
+    while abs(y_absent - present.y) > jump_tol:
+        y_mid = 0.5 * (present.y + y_absent)
+        guess = 0.5 * (present.roll + phi_absent) if settings.solve_roll else settings.fixed_roll
         phi, _, _, ncand, _, status = solve_pose(
-            wheel, wcount, woffset, rail, rstart, rstep, rcount, y_mid, psi, guess, solve_roll, prominence, gaps,
-            cand, n_sides,
-        )  # fmt: skip
+            packed, y_mid, psi, guess, settings.solve_roll, settings.prominence, gaps, cand, settings.sides
+        )
         found = -1
-        t_mid = t_present
+        t_mid = present.t
         if (status & _UNSOLVED) == 0:
-            t_mid, ok = _follow_branch(
-                wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_present, phi_present, t_present, y_mid, phi,
-                jump_tol,
-            )  # fmt: skip
+            t_mid, ok = _follow_branch(packed, side, psi, present, y_mid, phi, jump_tol)
             if ok:
                 for c in range(ncand[side]):
                     if abs(cand[side, c, C_T] - t_mid) < 0.5 * width:
                         found = c
                         break
         if found >= 0:
-            y_present, phi_present, t_present = y_mid, phi, t_mid
+            present = BranchPoint(y_mid, phi, t_mid)
             gap_end, weight_end = cand[side, found, C_GAP], cand[side, found, C_WEIGHT]
         else:
             y_absent, phi_absent = y_mid, phi
-    return y_present, gap_end, weight_end
+    return present.y, gap_end, weight_end
 
 
 @jit
@@ -948,46 +1001,52 @@ def _in_jump(jumps, njumps, label, y_lo, y_hi):
 
 
 @parallel_jit
-def scan_table(
-    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid, psi_grid, y_centred, solve_roll, fixed_roll,
-    n_sides, prominence, k_max, jump_tol, out_cand, out_valid, out_pose, out_axle, out_active, out_overflow,
-    out_status, out_jumps, out_njumps, out_ends,
-):  # fmt: skip
+def scan_table(packed, settings, out):
     """Solve every pose of a (y, psi) grid; detect and refine the jumps and the branch ends along y.
 
-    ``prange`` runs over psi, so the result does not depend on the number of threads. Each
-    column is solved outwards from its node nearest ``y_centred`` (the centred wheel's y [m]),
-    first towards +y, then from there towards -y, each pose warm-started from the last two
-    solved ones: where a pose has two rigid solutions (roll and height) the column keeps the
-    one reached from the centred wheelset, and on a grid symmetric about a node at the centre
-    a symmetric pair gives a symmetric table. Without
-    ``solve_roll`` the roll is ``fixed_roll`` [rad]; ``n_sides`` (1 or 2) as in
-    :func:`solve_pose` (with 1, the right side's outputs are left as they are).
+    ``settings`` (:class:`ScanSettings`) gives the grid and options, ``out``
+    (:class:`ScanOutputs`) receives the results. ``prange`` runs over psi, so the result does
+    not depend on the number of threads. Each column is solved outwards from its node nearest
+    ``y_centred``, first towards +y, then from there towards -y, each pose warm-started from
+    the last two solved ones: where a pose has two rigid solutions (roll and height) the
+    column keeps the one reached from the centred wheelset, and on a grid symmetric about a
+    node at the centre a symmetric pair gives a symmetric table. With ``sides`` 1 the right
+    side's outputs are left as they are.
 
-    Outputs: ``out_cand`` (ny, npsi, 2, k_max, N_FIELDS), ``out_valid`` (ny, npsi, 2, k_max),
-    ``out_pose`` (ny, npsi) roll, ``out_axle`` (ny, npsi, 2) axle heights, ``out_active``
-    (ny, npsi, 2) touching label, ``out_overflow``/``out_status`` (ny, npsi), ``out_jumps``
-    (npsi, 2, j_max, N_JUMP_FIELDS): the ``J_*`` fields; ``out_njumps`` (npsi, 2) the number
-    of jumps found (at most one per y-cell: ``j_max = ny - 1`` holds them all; more than
-    ``j_max`` would be counted but not stored); ``out_ends`` (ny, npsi, 2, k_max,
-    N_END_FIELDS), NaN on entry: at node ``iy``, for each branch that is a candidate at only
-    one of the nodes ``iy`` and ``iy + 1``, where between them it begins or ends
-    (:func:`_branch_end`; the ``E_*`` fields). The two branches of a jump in the cell are left
-    out: the jump record describes them.
+    At most one jump per y-cell is found (``j_max = ny - 1`` holds them all; more than
+    ``j_max`` would be counted but not stored). ``out_ends`` is NaN on entry: at node
+    ``iy``, for each branch that is a candidate at only one of the nodes ``iy`` and
+    ``iy + 1``, where between them it begins or ends (:func:`_branch_end`; the ``E_*``
+    fields). The two branches of a jump in the cell are left out: the jump record describes
+    them.
     """
+    y_grid, psi_grid = settings.y_grid, settings.psi_grid
+    # Local names first: inside prange numba drops writes made through a NamedTuple attribute
+    # (numba issues 5872, 7135, 10338; still in 0.68). Called kernels may write through them.
+    out_cand, out_valid, out_roll, out_axle, out_active = out.cand, out.valid, out.roll, out.axle, out.active
+    out_overflow, out_status, out_jumps, out_njumps, out_ends = (
+        out.overflow,
+        out.status,
+        out.jumps,
+        out.njumps,
+        out.ends,
+    )
+    solve_roll, fixed_roll, n_sides = settings.solve_roll, settings.fixed_roll, settings.sides
+    prominence, k_max, jump_tol = settings.prominence, settings.candidates, settings.jump_tolerance
     ny, npsi = y_grid.size, psi_grid.size
     j_max = out_jumps.shape[2]
     for ip in prange(npsi):
         psi = psi_grid[ip]
-        gaps = np.empty(wheel.shape[2])
+        gaps = np.empty(packed.wheel.shape[2])
         cand = np.zeros((2, MAX_SCAN, N_FIELDS))
         labels = np.empty(MAX_SCAN, dtype=np.int64)
         last_t = np.zeros((2, k_max))
         present = np.zeros((2, k_max), dtype=np.bool_)
+        branches = Branches(last_t, present)
         phi_prev = 0.0
         phi_prev2 = 0.0
         solved = 0  # poses solved so far on this pass: the warm start extrapolates from the last two
-        centre = int(np.argmin(np.abs(y_grid - y_centred)))
+        centre = int(np.argmin(np.abs(y_grid - settings.y_centred)))
         centre_t = np.zeros((2, k_max))
         centre_present = np.zeros((2, k_max), dtype=np.bool_)
         centre_phi, centre_solved = 0.0, 0
@@ -1007,9 +1066,8 @@ def scan_table(
             if not solve_roll:
                 guess = fixed_roll
             phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
-                wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, guess, solve_roll, prominence,
-                gaps, cand, n_sides,
-            )  # fmt: skip
+                packed, y_grid[iy], psi, guess, solve_roll, prominence, gaps, cand, n_sides
+            )
             # Where the roll itself jumps the extrapolated guess can be far off: then start again
             # from the last solved roll, and from a level wheelset.
             for attempt in range(2):
@@ -1017,13 +1075,12 @@ def scan_table(
                 if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess or (attempt == 1 and phi_prev == 0.0):
                     continue
                 phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
-                    wheel, wcount, woffset, rail, rstart, rstep, rcount, y_grid[iy], psi, retry, solve_roll,
-                    prominence, gaps, cand, n_sides,
-                )  # fmt: skip
+                    packed, y_grid[iy], psi, retry, solve_roll, prominence, gaps, cand, n_sides
+                )
             if (status & _UNSOLVED) == 0:
                 phi_prev2, phi_prev = phi_prev, phi
                 solved += 1
-            out_pose[iy, ip] = phi
+            out_roll[iy, ip] = phi
             out_axle[iy, ip, 0] = axle_l
             out_axle[iy, ip, 1] = axle_r
             out_status[iy, ip] = status
@@ -1031,8 +1088,8 @@ def scan_table(
             for side in range(n_sides):
                 n = ncand[side]
                 _assign_labels(
-                    wheel, wcount, rail, rstart, rstep, rcount, psi, y_grid[iy_from], out_pose[iy_from, ip], y_grid[iy],
-                    phi, side, cand, n, last_t, present, labels, k_max, jump_tol,
+                    packed, settings, psi, y_grid[iy_from], out_roll[iy_from, ip], y_grid[iy], phi, side, cand, n,
+                    branches, labels,
                 )  # fmt: skip
                 out_active[iy, ip, side] = -1
                 best = _active(cand, side, n)
@@ -1061,47 +1118,40 @@ def scan_table(
                 if count >= j_max:
                     count += 1  # counted, not stored (the caller gives room for one per y-cell)
                     continue
-                y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
-                phi_lo, phi_hi = out_pose[iy - 1, ip], out_pose[iy, ip]
-                t_lo, t_hi = out_cand[iy - 1, ip, side, a, C_T], out_cand[iy, ip, side, b, C_T]
+                lo = BranchPoint(y_grid[iy - 1], out_roll[iy - 1, ip], out_cand[iy - 1, ip, side, a, C_T])
+                hi = BranchPoint(y_grid[iy], out_roll[iy, ip], out_cand[iy, ip, side, b, C_T])
                 other = 1 - side
                 other_lo = out_cand[iy - 1, ip, other, max(out_active[iy - 1, ip, other], 0), C_T]
                 other_hi = out_cand[iy, ip, other, max(out_active[iy, ip, other], 0), C_T]
-                while y_hi - y_lo > jump_tol:
-                    y_mid = 0.5 * (y_lo + y_hi)
+                while hi.y - lo.y > jump_tol:
+                    y_mid = 0.5 * (lo.y + hi.y)
                     before, phi_mid, t_before, t_after = _before_is_active(
-                        wheel, wcount, rail, rstart, rstep, rcount, y_mid, psi, 0.5 * (phi_lo + phi_hi), solve_roll,
-                        side, y_lo, phi_lo, t_lo, y_hi, phi_hi, t_hi, other_lo, other_hi, jump_tol,
-                    )  # fmt: skip
+                        packed, settings, psi, side, y_mid, 0.5 * (lo.roll + hi.roll), lo, hi, other_lo, other_hi
+                    )
                     if before:
-                        y_lo, phi_lo, t_lo = y_mid, phi_mid, t_before
+                        lo = BranchPoint(y_mid, phi_mid, t_before)
                     else:
-                        y_hi, phi_hi, t_hi = y_mid, phi_mid, t_after
+                        hi = BranchPoint(y_mid, phi_mid, t_after)
                 ends = 0
-                if not _follow_branch(
-                    wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_lo, phi_lo, t_lo, y_hi, phi_hi, jump_tol
-                )[1]:
+                _, before_continues = _follow_branch(packed, side, psi, lo, hi.y, hi.roll, jump_tol)
+                if not before_continues:
                     ends |= JUMP_BEFORE_ENDS
-                if not _follow_branch(
-                    wheel, wcount, rail, rstart, rstep, rcount, side, psi, y_hi, phi_hi, t_hi, y_lo, phi_lo, jump_tol
-                )[1]:
+                _, after_reaches_back = _follow_branch(packed, side, psi, hi, lo.y, lo.roll, jump_tol)
+                if not after_reaches_back:
                     ends |= JUMP_AFTER_ENDS
                 row_lo = np.zeros(N_FIELDS)
                 row_hi = np.zeros(N_FIELDS)
-                for row, y_end, phi_end, t_end in ((row_lo, y_lo, phi_lo, t_lo), (row_hi, y_hi, phi_hi, t_hi)):
-                    describe_contact(
-                        wheel, side, wcount[side], woffset[side], rail, rstart[side], rstep[side], rcount[side],
-                        _side_pose(make_pose(y_end, psi, phi_end), side), t_end, 0.0, row,
-                    )  # fmt: skip
+                for row, end in ((row_lo, lo), (row_hi, hi)):
+                    describe_contact(packed, side, _side_pose(make_pose(end.y, psi, end.roll), side), end.t, 0.0, row)
                 jump = out_jumps[ip, side, count]
-                jump[J_Y] = 0.5 * (y_lo + y_hi)
+                jump[J_Y] = 0.5 * (lo.y + hi.y)
                 jump[J_S_BEFORE], jump[J_S_AFTER] = row_lo[C_S], row_hi[C_S]
                 jump[J_YRAIL_BEFORE], jump[J_YRAIL_AFTER] = row_lo[C_YRAIL], row_hi[C_YRAIL]
                 jump[J_DELTA_BEFORE], jump[J_DELTA_AFTER] = row_lo[C_DELTA], row_hi[C_DELTA]
                 jump[J_R_BEFORE], jump[J_R_AFTER] = row_lo[C_R], row_hi[C_R]
                 jump[J_Z_BEFORE], jump[J_Z_AFTER] = row_lo[C_Z], row_hi[C_Z]
                 jump[J_LABEL_BEFORE], jump[J_LABEL_AFTER] = a, b
-                jump[J_ROLL_BEFORE], jump[J_ROLL_AFTER] = phi_lo, phi_hi
+                jump[J_ROLL_BEFORE], jump[J_ROLL_AFTER] = lo.roll, hi.roll
                 jump[J_AXLE_BEFORE], jump[J_AXLE_AFTER] = -row_lo[C_GAP], -row_hi[C_GAP]  # the touching branch
                 jump[J_ENDS] = ends
                 count += 1
@@ -1112,13 +1162,12 @@ def scan_table(
                     here, there = out_valid[iy - 1, ip, side, label], out_valid[iy, ip, side, label]
                     if here == there or _in_jump(out_jumps[ip, side], min(count, j_max), label, y_lo, y_hi):
                         continue
-                    present, absent = (iy - 1, iy) if here else (iy, iy - 1)
-                    row = out_cand[present, ip, side, label]
-                    end = _branch_end(
-                        wheel, wcount, woffset, rail, rstart, rstep, rcount, psi, solve_roll, fixed_roll, n_sides,
-                        prominence, gaps, cand, side, y_grid[present], out_pose[present, ip], row[C_T], row[C_GAP],
-                        row[C_WEIGHT], y_grid[absent], out_pose[absent, ip], jump_tol,
+                    has, lacks = (iy - 1, iy) if here else (iy, iy - 1)  # the node with the branch, without
+                    row = out_cand[has, ip, side, label]
+                    y_end, gap_end, weight_end = _branch_end(
+                        packed, settings, psi, side, gaps, cand, BranchPoint(y_grid[has], out_roll[has, ip], row[C_T]),
+                        row[C_GAP], row[C_WEIGHT], y_grid[lacks], out_roll[lacks, ip],
                     )  # fmt: skip
-                    out_ends[iy - 1, ip, side, label, E_Y] = end[0]
-                    out_ends[iy - 1, ip, side, label, E_GAP] = end[1]
-                    out_ends[iy - 1, ip, side, label, E_WEIGHT] = end[2]
+                    out_ends[iy - 1, ip, side, label, E_Y] = y_end
+                    out_ends[iy - 1, ip, side, label, E_GAP] = gap_end
+                    out_ends[iy - 1, ip, side, label, E_WEIGHT] = weight_end

@@ -46,8 +46,6 @@ def online_source(
     packed = contact_tables.pack(assembly)
     mean_radius = 0.5 * (assembly.radius("left") + assembly.radius("right"))
     return OnlineSource(
-        packed.wheel, packed.wheel_count, packed.wheel_offset, packed.rail, packed.rail_start, packed.rail_step,
-        packed.rail_count, float(spec.prominence), hertz_table(assembly), float(mean_radius),
-        np.empty(packed.wheel.shape[2]), np.zeros((2, search.MAX_SCAN, search.N_FIELDS)), np.zeros(1),
-        bool(pose_slopes),
+        packed, float(spec.prominence), hertz_table(assembly), float(mean_radius), np.empty(packed.wheel.shape[2]),
+        np.zeros((2, search.MAX_SCAN, search.N_FIELDS)), np.zeros(1), bool(pose_slopes),
     )  # fmt: skip

@@ -190,6 +190,8 @@ def test_climb_of_a_double_well_is_its_saddle_height():
     stations = np.arange(-2.0, 2.0 + h / 2, h / search.SCAN_STRIDE)
     wheel = np.zeros((2, 8, stations.size))
     wheel[0, search.T] = stations
+    counts, none = np.full(2, stations.size), np.zeros(2)
+    packed = search.PackedAssembly(wheel, counts, none, np.zeros((2, 4, 1)), none, none, np.ones(2, dtype=np.int64))
     scanned = stations[:: search.SCAN_STRIDE]
 
     def g(t):
@@ -197,6 +199,6 @@ def test_climb_of_a_double_well_is_its_saddle_height():
 
     gaps = g(scanned)
     lower, saddle, upper = np.sort(np.roots([4.0, 0.0, -4.0, 0.1]).real)
-    climb = search.climb_of(wheel, 0, gaps, scanned.size, upper, g(upper))
+    climb = search.climb_of(packed, 0, gaps, scanned.size, upper, g(upper))
     assert climb == pytest.approx(g(saddle) - g(upper), abs=4.0 * h**2 / 8.0)
-    assert search.climb_of(wheel, 0, gaps, scanned.size, lower, g(lower)) == np.inf
+    assert search.climb_of(packed, 0, gaps, scanned.size, lower, g(lower)) == np.inf

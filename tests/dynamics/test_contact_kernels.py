@@ -50,7 +50,7 @@ def test_creepages_equal_finite_differences_of_the_material_point(seed):
     normal = np.array([0.0, sign * np.sin(delta), np.cos(delta)])
     lateral = np.array([0.0, np.cos(delta), -sign * np.sin(delta)])
     expected = (velocity[0] / speed, velocity @ lateral / speed, omega @ normal / speed)
-    got = creepages(side, delta, *point, speed, rates["y_dot"], rates["z_dot"], psi, rates["psi_dot"], phi,
+    got = creepages(side, delta, tuple(point), speed, rates["y_dot"], rates["z_dot"], psi, rates["psi_dot"], phi,
                     rates["phi_dot"], spin)  # fmt: skip
     np.testing.assert_allclose(got, expected, rtol=0, atol=1e-7)
 
@@ -60,11 +60,13 @@ def test_rolling_wheelset_creepages_match_the_textbook_forms():
     # creepage -l0 psi_dot / V on the left wheel (l0 = 0.75 m), no lateral creepage, spin
     # (psi_dot cos(delta) - Omega sin(delta)) / V (DESIGN.md section 6); without psi_dot, pure rolling.
     speed, radius, delta, psi_dot = 30.0, 0.46, 0.3, 0.2
-    xi_x, xi_y, spin = creepages(0, delta, 0.0, 0.75, -radius, speed, 0.0, 0.0, 0.0, psi_dot, 0.0, 0.0, speed / radius)
+    xi_x, xi_y, spin = creepages(
+        0, delta, (0.0, 0.75, -radius), speed, 0.0, 0.0, 0.0, psi_dot, 0.0, 0.0, speed / radius
+    )
     assert xi_x == pytest.approx(-0.75 * psi_dot / speed, rel=1e-14)
     assert xi_y == pytest.approx(0.0, abs=1e-15)
     assert spin == pytest.approx((psi_dot * np.cos(delta) - speed / radius * np.sin(delta)) / speed, rel=1e-14)
-    rolling = creepages(1, delta, 0.0, -0.75, -radius, speed, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, speed / radius)
+    rolling = creepages(1, delta, (0.0, -0.75, -radius), speed, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, speed / radius)
     np.testing.assert_allclose(rolling[:2], 0.0, atol=1e-15)
 
 

@@ -195,7 +195,7 @@ def test_fastsim_converges_to_the_simplified_theory_as_its_grid_is_refined(satur
     a, b, c11, _, _, _, shear_modulus, friction, normal = CONTACT
     creepage = saturation * friction * normal / (shear_modulus * a * b * c11)
     reference = _simplified_theory_longitudinal_force(creepage)
-    errors = [abs(abs(fastsim_on_grid(n, n, *CONTACT, creepage, 0.0, 0.0)[0]) - reference) / reference
+    errors = [abs(abs(fastsim_on_grid(n, n, PATCH, creepage, 0.0, 0.0)[0]) - reference) / reference
               for n in (5, 10, 20, 40, 80, 160)]  # fmt: skip
     assert all(finer < coarser for coarser, finer in zip(errors, errors[1:], strict=False))
     assert errors[-1] < 1e-4
@@ -204,11 +204,11 @@ def test_fastsim_converges_to_the_simplified_theory_as_its_grid_is_refined(satur
 def test_a_creep_spec_can_give_fastsim_its_grid():
     creepage = (2e-3, -1.5e-3, 0.3)
     on_grid = creep_forces(creep_law("fastsim:grid=20x30"), PATCH, *creepage, 30.0)
-    assert on_grid == fastsim_on_grid(20, 30, *CONTACT, *creepage)
+    assert on_grid == fastsim_on_grid(20, 30, PATCH, *creepage)
     assert on_grid != fastsim(*CONTACT, *creepage)  # another grid, another discretisation
     assert creep_forces(creep_law("fastsim:grid=40x40"), PATCH, *creepage, 30.0) == fastsim(*CONTACT, *creepage)
     assert creep_forces(creep_law(f"fastsim:grid={MAX_FASTSIM_GRID}x1"), PATCH, *creepage, 30.0) == fastsim_on_grid(
-        MAX_FASTSIM_GRID, 1, *CONTACT, *creepage
+        MAX_FASTSIM_GRID, 1, PATCH, *creepage
     )
 
 

@@ -44,7 +44,7 @@ def _flange_forces(table, assembly, y, friction):
     point = contact_point(fields[result["active"][0]], 0, math.sin(delta), math.cos(delta), reference)
 
     def creep(spin_rate):
-        return creepages(0, delta, *point, SPEED, 0.0, 0.0, YAW, 0.0, roll, 0.0, spin_rate)
+        return creepages(0, delta, tuple(point), SPEED, 0.0, 0.0, YAW, 0.0, roll, 0.0, spin_rate)
 
     # The spin rate that leaves no longitudinal creepage here (xi_x is linear in it): Nadal's
     # case is pure lateral sliding, so the spin creepage is left out as well.

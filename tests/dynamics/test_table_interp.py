@@ -313,7 +313,7 @@ def _one_cell(gaps, valid, ends=None):
     if ends is not None:
         packed_ends[0] = np.asarray(ends)[:, None]
     flags = interp.node_flags(y_grid, fields, valid, jumps, njumps, packed_ends)
-    sole = ((flags[0, 0] >> (interp.SOLE_SHIFT + interp.SOLE_BITS * np.arange(2))) & 255) - 1
+    sole = [interp.cell_sole_branch(flags[0, 0], side) for side in range(2)]
     pose = np.zeros((2, 2, interp.N_POSE))
     touching = interp.node_touching(fields, valid)
     return interp.PackedTable(y_grid, psi_grid, fields, valid, pose, touching, jumps, njumps, flags, packed_ends), sole

@@ -84,9 +84,13 @@ _JUMP_INDEX = tuple(FIELDS.index(name) for name in JUMP_FIELDS)
 #: Everything a jump record holds before/after the jump: the fields, then the pose (roll and
 #: this side's vertical displacement).
 JUMP_VALUES = (*JUMP_FIELDS, "roll_angle", "vertical_displacement")
-#: The last column: which touching branches end at the jump (the table's ``jump_branch_ends``
-#: bits, ``contact_tables._kernels.flags.JUMP_*_ENDS``; 0: a crossing).
-J_ENDS = 3 + 2 * len(JUMP_VALUES)
+#: Columns of a jump record: its y [m], the labels of the branches touching before and after
+#: it, from ``J_VALUES`` on the :data:`JUMP_VALUES` (value ``n`` before the jump at ``J_VALUES
+#: + 2 n``, after it at ``J_VALUES + 2 n + 1``), and last which touching branches end at the
+#: jump (the table's ``jump_branch_ends`` bits, ``contact_tables._kernels.flags.JUMP_*_ENDS``;
+#: 0: a crossing).
+J_Y, J_LABEL_BEFORE, J_LABEL_AFTER, J_VALUES = range(4)
+J_ENDS = J_VALUES + 2 * len(JUMP_VALUES)
 N_JUMP_COLUMNS = J_ENDS + 1
 _J_ROLL = len(JUMP_FIELDS)
 _J_HEIGHT = len(JUMP_FIELDS) + 1
@@ -111,6 +115,38 @@ SOLE_MARGIN = 1e-9
 #: of the side begins or ends inside the cell from node (i, j) to (i + 1, j + 1) (``ends``),
 #: so that only such cells read ``ends``.
 ENDS_LEFT = 1 << (SOLE_SHIFT + 2 * SOLE_BITS)
+_SOLE_MASK = (1 << SOLE_BITS) - 1
+
+
+@jit_borrowing_inline
+def node_solved(node_flags):
+    """1 if the node of ``flags`` value ``node_flags`` has a contact on either side, else 0."""
+    return node_flags & SOLVED
+
+
+@jit_borrowing_inline
+def cell_holds_jump(cell_flags, side):
+    """Whether the y-cell of ``flags`` value ``cell_flags`` holds a jump of ``side`` (either psi column)."""
+    return (cell_flags & (JUMP_LEFT << side)) != 0
+
+
+@jit_borrowing_inline
+def cell_holds_branch_end(cell_flags, side):
+    """Whether the table records a branch of ``side`` beginning or ending inside the cell."""
+    return (cell_flags & (ENDS_LEFT << side)) != 0
+
+
+@jit_borrowing_inline
+def cell_sole_branch(cell_flags, side):
+    """The branch of ``side`` that touches everywhere in the cell (-1: none such)."""
+    return ((cell_flags >> (SOLE_SHIFT + SOLE_BITS * side)) & _SOLE_MASK) - 1
+
+
+@jit_borrowing_inline
+def sole_branch_bits(branch, side):
+    """The ``flags`` bits that say ``branch`` (-1: none) of ``side`` touches everywhere in the cell."""
+    return (branch + 1) << (SOLE_SHIFT + SOLE_BITS * side)
+
 
 OK = 0
 Y_BELOW = 1
@@ -210,9 +246,9 @@ def _cell_weights(y_grid, psi_grid, y, psi):
 def _column_jump(jumps, njumps, column, side, y_lo, y_hi):
     """The first jump of ``side`` in ``column`` with ``y_lo < y < y_hi``: (record, before, after)."""
     for k in range(njumps[column, side]):
-        y = jumps[column, side, k, 0]
+        y = jumps[column, side, k, J_Y]
         if y_lo < y < y_hi:
-            return k, int(jumps[column, side, k, 1]), int(jumps[column, side, k, 2])
+            return k, int(jumps[column, side, k, J_LABEL_BEFORE]), int(jumps[column, side, k, J_LABEL_AFTER])
     return -1, -1, -1
 
 
@@ -221,8 +257,11 @@ def _matching_jump(jumps, njumps, column, side, before, after, y_near, reach):
     """The record of ``column``'s jump between the same branches within ``reach`` of ``y_near`` (-1: none)."""
     best, best_k = reach, -1
     for k in range(njumps[column, side]):
-        if int(jumps[column, side, k, 1]) == before and int(jumps[column, side, k, 2]) == after:
-            d = abs(jumps[column, side, k, 0] - y_near)
+        if (
+            int(jumps[column, side, k, J_LABEL_BEFORE]) == before
+            and int(jumps[column, side, k, J_LABEL_AFTER]) == after
+        ):
+            d = abs(jumps[column, side, k, J_Y] - y_near)
             if d <= best:
                 best, best_k = d, k
     return best_k
@@ -235,7 +274,8 @@ def _cell_has_jump(y_grid, jumps, njumps, i, j, side, ncolumns):
     :func:`node_flags` keeps the answer per cell, the quick test before :func:`_cell_jump`.
     """
     for column in range(j, min(j + 2, ncolumns)):
-        if _column_jump(jumps, njumps, column, side, y_grid[i], y_grid[i + 1])[0] >= 0:
+        record, _, _ = _column_jump(jumps, njumps, column, side, y_grid[i], y_grid[i + 1])
+        if record >= 0:
             return True
     return False
 
@@ -261,18 +301,18 @@ def _cell_jump(y_grid, jumps, njumps, i, j, v, side, ncolumns, at_jump):
             continue
         k_other = -1
         if other < ncolumns:
-            k_other = _matching_jump(jumps, njumps, other, side, before, after, jumps[column, side, k, 0], reach)
+            k_other = _matching_jump(jumps, njumps, other, side, before, after, jumps[column, side, k, J_Y], reach)
         w_own = 1.0 if k_other < 0 else 1.0 - weight
-        y_jump = w_own * jumps[column, side, k, 0]
+        y_jump = w_own * jumps[column, side, k, J_Y]
         for n in range(len(JUMP_VALUES)):
             for half in range(2):
-                at_jump[half, n] = w_own * jumps[column, side, k, 3 + 2 * n + half]
+                at_jump[half, n] = w_own * jumps[column, side, k, J_VALUES + 2 * n + half]
         fold_before, fold_after = _end_shares(jumps[column, side, k, J_ENDS], w_own)
         if k_other >= 0:
-            y_jump += weight * jumps[other, side, k_other, 0]
+            y_jump += weight * jumps[other, side, k_other, J_Y]
             for n in range(len(JUMP_VALUES)):
                 for half in range(2):
-                    at_jump[half, n] += weight * jumps[other, side, k_other, 3 + 2 * n + half]
+                    at_jump[half, n] += weight * jumps[other, side, k_other, J_VALUES + 2 * n + half]
             shares = _end_shares(jumps[other, side, k_other, J_ENDS], weight)
             fold_before, fold_after = fold_before + shares[0], fold_after + shares[1]
         return y_jump, before, after, fold_before, fold_after
@@ -437,10 +477,10 @@ def _lookup_in_cell(table, y, cell, out_fields, out_valid, out_active, out_pose,
             result = NO_BRANCH
     # Pose values: bilinear over the nodes that have a contact (a failed pose has none); in a
     # jump cell, from the nodes on the query's side towards the jump.
-    a = w00 * (flags[i, j] & SOLVED)
-    b = w10 * (flags[i1, j] & SOLVED)
-    c = w01 * (flags[i, j1] & SOLVED)
-    d = w11 * (flags[i1, j1] & SOLVED)
+    a = w00 * node_solved(flags[i, j])
+    b = w10 * node_solved(flags[i1, j])
+    c = w01 * node_solved(flags[i, j1])
+    d = w11 * node_solved(flags[i1, j1])
     total = a + b + c + d
     if total == 0.0:
         result = NO_BRANCH
@@ -477,7 +517,7 @@ def _side_in_cell(table, cell, weights, y, side, out_fields, out_valid, work):
     cell_flags = table.flags[i, j]
     best, best_gap = -1, 1e300
     everywhere = w00 + w10 + w01 + w11
-    has_ends = cell_flags & (ENDS_LEFT << side)
+    has_ends = cell_holds_branch_end(cell_flags, side)
     for k in range(valid.shape[3]):
         a, b, c, d, total = _corner_weights(valid, i, i1, j, j1, side, k, w00, w10, w01, w11)
         if has_ends and 0.0 < total < everywhere and _ends_in_cell(ends, i, j, j1, side, k):
@@ -494,7 +534,7 @@ def _side_in_cell(table, cell, weights, y, side, out_fields, out_valid, work):
             out_valid[k] = 0.0
             for n in range(N_FIELDS):
                 out_fields[k, n] = 0.0
-    if i1 > i and cell_flags & (JUMP_LEFT << side):
+    if i1 > i and cell_holds_jump(cell_flags, side):
         chosen, y_jump, roll_at_jump, height_at_jump = _jump_in_cell(table, cell, y, side, out_fields, out_valid, work)
         if chosen >= 0:
             if out_valid[chosen] > 0.0:
@@ -624,12 +664,12 @@ def _slopes_in_cell(table, cell, out):
         out[0, n] = out[1, n] = 0.0
     if i1 > i:
         for b, w in ((j, 1.0 - v), (j1, v)):
-            if flags[i, b] & flags[i1, b] & SOLVED:
+            if node_solved(flags[i, b]) and node_solved(flags[i1, b]):
                 for n in range(N_POSE):
                     out[0, n] += w * (pose[i1, b, n] - pose[i, b, n]) / (y_grid[i1] - y_grid[i])
     if j1 > j:
         for a, w in ((i, 1.0 - u), (i1, u)):
-            if flags[a, j] & flags[a, j1] & SOLVED:
+            if node_solved(flags[a, j]) and node_solved(flags[a, j1]):
                 for n in range(N_POSE):
                     out[1, n] += w * (pose[a, j1, n] - pose[a, j, n]) / (psi_grid[j1] - psi_grid[j])
 
@@ -654,7 +694,7 @@ def lookup_active(table, y, psi, out_fields, out_active, work):
     total = w00 + w10 + w01 + w11  # the weights of a branch valid at all four corners, as _corner_weights
     n00, n10, n01, n11 = w00 / total, w10 / total, w01 / total, w11 / total
     for side in range(2):
-        sole = ((cell_flags >> (SOLE_SHIFT + SOLE_BITS * side)) & ((1 << SOLE_BITS) - 1)) - 1
+        sole = cell_sole_branch(cell_flags, side)
         if sole >= 0:
             _blend_records(
                 touching_fields[i, j, side], touching_fields[i1, j, side], touching_fields[i, j1, side],
@@ -682,7 +722,7 @@ def _touching_in_cell(table, cell, weights, y, side, out, work):
     """
     k_max = table.valid.shape[3]
     side_fields, side_valid = work[3 : 3 + k_max], work[3 + k_max]
-    best = _side_in_cell(table, cell, weights, y, side, side_fields, side_valid[:k_max], work)[0]
+    best, _, _, _, _ = _side_in_cell(table, cell, weights, y, side, side_fields, side_valid[:k_max], work)
     if best >= 0:
         _copy(side_fields[best], out)
     return best
@@ -729,9 +769,13 @@ def _sole_branch(fields, valid, ends, i, i1, j, j1, side):
 
 @jit
 def node_flags(y_grid, fields, valid, jumps, njumps, ends):
-    """``flags`` (ny, npsi) of a packed table (the ``SOLVED``, ``JUMP_LEFT``, ``SOLE_SHIFT``, ``ENDS_LEFT`` bits)."""
+    """``flags`` (ny, npsi) of a packed table (the ``SOLVED``, ``JUMP_LEFT``, ``SOLE_SHIFT``, ``ENDS_LEFT`` bits).
+
+    Read them with :func:`node_solved`, :func:`cell_holds_jump`, :func:`cell_holds_branch_end`
+    and :func:`cell_sole_branch`.
+    """
     ny, npsi = valid.shape[0], valid.shape[1]
-    if valid.shape[3] >= (1 << SOLE_BITS) - 1:
+    if valid.shape[3] >= _SOLE_MASK:
         raise ValueError("too many candidate slots per side for the flags' SOLE bits")
     flags = np.zeros((ny, npsi), dtype=np.int64)
     for i in range(ny):
@@ -745,7 +789,7 @@ def node_flags(y_grid, fields, valid, jumps, njumps, ends):
                     flags[i, j] |= JUMP_LEFT << side
                 else:
                     sole = _sole_branch(fields, valid, ends, i, min(i + 1, ny - 1), j, min(j + 1, npsi - 1), side)
-                    flags[i, j] |= (sole + 1) << (SOLE_SHIFT + SOLE_BITS * side)
+                    flags[i, j] |= sole_branch_bits(sole, side)
     return flags
 
 

@@ -82,7 +82,7 @@ def lever_arm(side, sin_delta, cos_delta, py, pz, ax, ay, az):
 
 
 @jit_borrowing
-def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, phi_dot, spin):
+def creepages(side, delta, point, speed, y_dot, z_dot, psi, psi_dot, phi, phi_dot, spin):
     """Longitudinal, lateral and spin creepage at a contact point.
 
     Parameters
@@ -91,8 +91,8 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
         0 left, 1 right.
     delta : float
         Contact angle. [rad]
-    px, py, pz : float
-        Contact point relative to the axle centre, track axes. [m]
+    point : tuple of float
+        Contact point ``(x, y, z)`` relative to the axle centre, track axes. [m]
     speed : float
         Forward speed ``V``. [m s-1]
     y_dot, z_dot : float
@@ -116,6 +116,7 @@ def creepages(side, delta, px, py, pz, speed, y_dot, z_dot, psi, psi_dot, phi, p
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     ax, ay, az = axle_direction(cos_psi, sin_psi, phi)
     motion = WheelMotion(0.0, 0.0, cos_psi, sin_psi, ax, ay, az, speed, y_dot, z_dot, psi_dot, phi_dot, spin)
+    px, py, pz = point
     return creepages_of(side, math.sin(delta), math.cos(delta), px, py, pz, motion)
 
 

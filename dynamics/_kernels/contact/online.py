@@ -37,13 +37,7 @@ SLOPE_STEP = 1e-6
 class OnlineSource(NamedTuple):
     """What :func:`online_contact` searches with (``dynamics.contact.online.online_source``)."""
 
-    wheel: np.ndarray  # the packed assembly (contact_tables.pack): wheels ...
-    wheel_count: np.ndarray
-    wheel_offset: np.ndarray
-    rail: np.ndarray  # ... and rails
-    rail_start: np.ndarray
-    rail_step: np.ndarray
-    rail_count: np.ndarray
+    assembly: search.PackedAssembly  # the profiles (contact_tables.pack)
     prominence: float  # of a gap minimum to count as a candidate [m]
     hertz: np.ndarray  # (n, N_HERTZ) Hertz and Kalker values against A / (A + B)
     mean_radius: float  # of the two wheels [m]
@@ -81,21 +75,21 @@ def online_contact(source, y, psi, fields, valid, active, pose, work):
     slopes by y and psi (``pose[3:]``) are forward differences over :data:`SLOPE_STEP`
     (two more searches, warm-started like the first); without, they are 0.
     """
-    wheel, wcount, woffset, rail = source.wheel, source.wheel_count, source.wheel_offset, source.rail
-    rstart, rstep, rcount = source.rail_start, source.rail_step, source.rail_count
+    packed = source.assembly
     prominence, hertz, mean_radius = source.prominence, source.hertz, source.mean_radius
     gaps, cand, roll, pose_slopes = source.gaps, source.candidates, source.roll, source.pose_slopes
     if not (math.isfinite(y) and math.isfinite(psi)):
         return interp.NOT_FINITE
     moved_y = moved_psi = (0.0, 0.0, 0.0)  # roll and axle heights at y + SLOPE_STEP, at psi + SLOPE_STEP
     if pose_slopes:  # before the search at the pose itself, whose candidates stay in cand
-        moved_y = search.solve_pose(wheel, wcount, woffset, rail, rstart, rstep, rcount, y + SLOPE_STEP, psi, roll[0],
-                                    True, prominence, gaps, cand)[:3]  # fmt: skip
-        moved_psi = search.solve_pose(wheel, wcount, woffset, rail, rstart, rstep, rcount, y, psi + SLOPE_STEP,
-                                      roll[0], True, prominence, gaps, cand)[:3]  # fmt: skip
-    phi, axle_l, axle_r, ncand, _, status = search.solve_pose(
-        wheel, wcount, woffset, rail, rstart, rstep, rcount, y, psi, roll[0], True, prominence, gaps, cand
-    )
+        phi_y, left_y, right_y, _, _, _ = search.solve_pose(
+            packed, y + SLOPE_STEP, psi, roll[0], True, prominence, gaps, cand
+        )
+        phi_psi, left_psi, right_psi, _, _, _ = search.solve_pose(
+            packed, y, psi + SLOPE_STEP, roll[0], True, prominence, gaps, cand
+        )
+        moved_y, moved_psi = (phi_y, left_y, right_y), (phi_psi, left_psi, right_psi)
+    phi, axle_l, axle_r, ncand, _, status = search.solve_pose(packed, y, psi, roll[0], True, prominence, gaps, cand)
     if status & (search.STATUS_NO_CONTACT | search.STATUS_SEARCH_FAILED):
         return interp.NO_BRANCH
     roll[0] = phi

@@ -131,17 +131,42 @@ def saturated_spin_moment(a, b, c11, c22, c23, c33, shear_modulus, friction, nor
     return min(max(moment, -bound), bound)
 
 
+class CreepContact(NamedTuple):
+    """A contact as :func:`creep_forces` takes it: the first nine arguments of every law, in their order."""
+
+    a: float  # semi-axis along the rolling direction [m]
+    b: float  # lateral semi-axis [m]
+    c11: float  # Kalker's coefficients [1]
+    c22: float
+    c23: float
+    c33: float
+    shear_modulus: float  # G [Pa]
+    friction: float  # friction coefficient [1]
+    normal: float  # normal force [N]
+
+
+class PolachTraction(NamedTuple):
+    """The parameters of Polach's 2005 extension for traction (:func:`polach_extended`); all 1 but B: the 1999 model."""
+
+    k_adhesion: float  # k_A, the initial slope's reduction [1]
+    k_slip: float  # k_S, the slope's reduction in the slip area [1]
+    friction_ratio: float  # A = mu_inf / mu0 [1]
+    friction_decay: float  # B, the friction's decay with slip velocity [s m-1]
+
+
 @jit
 def polach(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
     """Polach's (1999) creep forces with spin: :func:`polach_extended` with k_A = k_S = A = 1."""
-    return polach_extended(1.0, 1.0, 1.0, 0.0, 0.0, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x,
-                           xi_y, spin)  # fmt: skip
+    contact = CreepContact(a, b, c11, c22, c23, c33, shear_modulus, friction, normal)
+    return polach_extended(PolachTraction(1.0, 1.0, 1.0, 0.0), 0.0, contact, xi_x, xi_y, spin)
 
 
 @jit
-def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a, b, c11, c22, c23, c33,
-                    shear_modulus, friction, normal, xi_x, xi_y, spin):  # fmt: skip
+def polach_extended(traction, speed, contact, xi_x, xi_y, spin):
     """Polach's closed-form creep forces with spin (1999), with his 2005 extension for traction.
+
+    ``contact`` a :class:`CreepContact`, ``traction`` a :class:`PolachTraction`, ``speed``
+    the rolling speed [m s-1].
 
     The spin enlarges the lateral creepage where it adds to it, ``xi_yc = xi_y + a spin`` if
     ``|xi_y + a spin| > |xi_y|`` (else ``xi_y``), and ``s_c = hypot(xi_x, xi_yc)``. With the
@@ -165,6 +190,10 @@ def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a
     A) exp(-B w) + A)``, ``friction_ratio`` A = mu_inf / mu0 and ``friction_decay`` B [s m-1].
     k_A = k_S = A = 1 is the 1999 model (then ``speed`` [m s-1] does not matter).
     """
+    a, b, c11, c22, c23, c33 = contact.a, contact.b, contact.c11, contact.c22, contact.c23, contact.c33
+    shear_modulus, friction, normal = contact.shear_modulus, contact.friction, contact.normal
+    k_adhesion, k_slip = traction.k_adhesion, traction.k_slip
+    friction_ratio, friction_decay = traction.friction_ratio, traction.friction_decay
     if normal <= 0.0 or friction <= 0.0:
         return 0.0, 0.0, 0.0
     with_spin = xi_y + a * spin
@@ -202,13 +231,15 @@ def polach_extended(k_adhesion, k_slip, friction_ratio, friction_decay, speed, a
 @jit
 def fastsim(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
     """FASTSIM on the default grid (:data:`FASTSIM_STRIPS` by :data:`FASTSIM_ELEMENTS`): :func:`fastsim_on_grid`."""
-    return fastsim_on_grid(FASTSIM_STRIPS, FASTSIM_ELEMENTS, a, b, c11, c22, c23, c33, shear_modulus, friction, normal,
-                           xi_x, xi_y, spin)  # fmt: skip
+    contact = CreepContact(a, b, c11, c22, c23, c33, shear_modulus, friction, normal)
+    return fastsim_on_grid(FASTSIM_STRIPS, FASTSIM_ELEMENTS, contact, xi_x, xi_y, spin)
 
 
 @jit
-def fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
-    """Kalker's simplified theory (FASTSIM) on ``strips`` strips across the ellipse of ``elements`` elements each.
+def fastsim_on_grid(strips, elements, contact, xi_x, xi_y, spin):
+    """Kalker's simplified theory (FASTSIM) at ``contact`` on ``strips`` strips of ``elements`` elements each.
+
+    ``contact`` a :class:`CreepContact`.
 
     Flexibilities ``L1 = 8a / (3 C11 G)``, ``L2 = 8a / (3 C22 G)``, ``L3 = pi a sqrt(a/b) /
     (4 C23 G)`` (kalker-hertz.md section 2, as in CONTACT ``simpflex``): in adhesion the
@@ -220,6 +251,8 @@ def fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, f
     Small-creepage forces equal Kalker's linear ones; the spin moment is the simplified
     theory's own (it does not use C33).
     """
+    a, b, c11, c22, c23 = contact.a, contact.b, contact.c11, contact.c22, contact.c23
+    shear_modulus, friction, normal = contact.shear_modulus, contact.friction, contact.normal
     if normal <= 0.0 or friction <= 0.0:
         return 0.0, 0.0, 0.0
     inverse_l1 = 3.0 * c11 * shear_modulus / (8.0 * a)
@@ -258,20 +291,6 @@ def fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, f
             fy += py * area
             mz += (x * py - y * px) * area
     return fx, fy, mz
-
-
-class CreepContact(NamedTuple):
-    """A contact as :func:`creep_forces` takes it: the first nine arguments of every law, in their order."""
-
-    a: float  # semi-axis along the rolling direction [m]
-    b: float  # lateral semi-axis [m]
-    c11: float  # Kalker's coefficients [1]
-    c22: float
-    c23: float
-    c33: float
-    shear_modulus: float  # G [Pa]
-    friction: float  # friction coefficient [1]
-    normal: float  # normal force [N]
 
 
 @jit
@@ -327,8 +346,9 @@ def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
     if isinstance(law, types.BaseNamedTuple) and law.instance_class is RegisteredCreepLaw:
 
         def registered(law, contact, xi_x, xi_y, spin, speed):
-            a, b, c11, c22, c23, c33, shear_modulus, friction, normal = contact
-            return law.function(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+            c = contact
+            return law.function(c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x,
+                                xi_y, spin)  # fmt: skip
 
         return registered
     return _built_in_law
@@ -337,17 +357,19 @@ def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
 def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
     """A built-in law by its code and options (the implementation of :func:`_law_forces` for them)."""
     code, options = law
-    a, b, c11, c22, c23, c33, shear_modulus, friction, normal = contact
     if code == POLACH:
-        return polach_extended(options[0], options[1], options[2], options[3], speed, a, b, c11, c22, c23, c33,
-                               shear_modulus, friction, normal, xi_x, xi_y, spin)  # fmt: skip
-    if code == SHEN_HEDRICK_ELKINS:
-        return shen_hedrick_elkins(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
-    if code == KALKER_LINEAR:
-        return kalker_linear(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
+        traction = PolachTraction(options[0], options[1], options[2], options[3])
+        return polach_extended(traction, speed, contact, xi_x, xi_y, spin)
     if code == FASTSIM:
         strips, elements = int(options[0]), int(options[1])
         if 1 <= strips <= MAX_FASTSIM_GRID and 1 <= elements <= MAX_FASTSIM_GRID:
-            return fastsim_on_grid(strips, elements, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x,
+            return fastsim_on_grid(strips, elements, contact, xi_x, xi_y, spin)
+        return np.nan, np.nan, np.nan
+    c = contact
+    if code == SHEN_HEDRICK_ELKINS:
+        return shen_hedrick_elkins(c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x,
                                    xi_y, spin)  # fmt: skip
+    if code == KALKER_LINEAR:
+        return kalker_linear(c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x, xi_y,
+                             spin)  # fmt: skip
     return np.nan, np.nan, np.nan

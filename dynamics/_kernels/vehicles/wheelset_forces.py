@@ -37,7 +37,9 @@ from ..contact.kinematics import (
 from ..contact.online import contact_at
 from ..creep.laws import CreepContact, creep_forces
 
-#: Per-candidate results, last axis of the candidate record.
+#: Per-candidate results, last axis of the candidate record (``CF_*``, candidate forces; not the
+#: search's per-candidate geometry ``contact_tables._kernels.search.C_*``, nor the table's
+#: ``interp.FIELDS``).
 CANDIDATE_FIELDS = (
     "normal_force",
     "creep_force_x",
@@ -51,9 +53,9 @@ CANDIDATE_FIELDS = (
     "contact_angle",
 )
 N_CANDIDATE_FIELDS = len(CANDIDATE_FIELDS)
-C_NORMAL, C_FX, C_FY, C_MZ, C_XI_X, C_XI_Y, C_SPIN, C_RADIUS, C_S_WHEEL, C_ANGLE = range(N_CANDIDATE_FIELDS)
+CF_NORMAL, CF_FX, CF_FY, CF_MZ, CF_XI_X, CF_XI_Y, CF_SPIN, CF_RADIUS, CF_S_WHEEL, CF_ANGLE = range(N_CANDIDATE_FIELDS)
 
-#: Per-wheel results, last axis of the wheel record.
+#: Per-wheel results, last axis of the wheel record (``W_*``).
 WHEEL_FIELDS = ("lateral_force", "vertical_force", "flange_angle", "wear_number", "dissipated_power")
 N_WHEEL_FIELDS = len(WHEEL_FIELDS)
 W_LATERAL, W_VERTICAL, W_FLANGE_ANGLE, W_WEAR, W_POWER = range(N_WHEEL_FIELDS)
@@ -190,9 +192,9 @@ def _contact_creep(contact, motion, f, side, normal, sd, cd, out):
     patch = CreepContact(f[_F_A] * size, f[_F_B] * size, f[_F_C11], f[_F_C11 + 1], f[_F_C11 + 2], f[_F_C11 + 3],
                          contact.shear_modulus, contact.friction, normal)  # fmt: skip
     fx, fy, mz = creep_forces(contact.law, patch, xi_x, xi_y, spin, motion.speed)
-    out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = normal, fx, fy, mz
-    out[C_XI_X], out[C_XI_Y], out[C_SPIN] = xi_x, xi_y, spin
-    out[C_RADIUS], out[C_S_WHEEL], out[C_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
+    out[CF_NORMAL], out[CF_FX], out[CF_FY], out[CF_MZ] = normal, fx, fy, mz
+    out[CF_XI_X], out[CF_XI_Y], out[CF_SPIN] = xi_x, xi_y, spin
+    out[CF_RADIUS], out[CF_S_WHEEL], out[CF_ANGLE] = f[_F_RADIUS], f[_F_S_WHEEL], f[_F_ANGLE]
 
 
 @jit_borrowing
@@ -244,7 +246,7 @@ def wheel_forces(contact, motion, fields, valid, side, per_candidate, load, out_
         # keeping each creep force's ratio to its normal force (the balance uses that ratio).
         for k in range(k_max):
             if normal[k] > 0.0:
-                ratio = out_candidates[k, C_FY] / normal[k]
+                ratio = out_candidates[k, CF_FY] / normal[k]
                 vertical_per_normal[k] = cosines[k] - sign * sines[k] * ratio
             first_normal[k] = normal[k]
         share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, valid, normal)
@@ -252,11 +254,11 @@ def wheel_forces(contact, motion, fields, valid, side, per_candidate, load, out_
             out = out_candidates[k]
             if first_normal[k] > 0.0 and normal[k] > 0.0:
                 scale = normal[k] / first_normal[k]
-                out[C_NORMAL], out[C_FX], out[C_FY], out[C_MZ] = (
+                out[CF_NORMAL], out[CF_FX], out[CF_FY], out[CF_MZ] = (
                     normal[k],
-                    out[C_FX] * scale,
-                    out[C_FY] * scale,
-                    out[C_MZ] * scale,
+                    out[CF_FX] * scale,
+                    out[CF_FY] * scale,
+                    out[CF_MZ] * scale,
                 )
             elif first_normal[k] > 0.0 or normal[k] > 0.0:  # out of, or into, contact in the second share
                 _contact_creep(contact, motion, fields[k], side, normal[k], sines[k], cosines[k], out)
@@ -269,21 +271,23 @@ def wheel_forces(contact, motion, fields, valid, side, per_candidate, load, out_
         out = out_candidates[k]
         sd, cd = (sines[k], cosines[k]) if with_contact_angle else (0.0, 1.0)
         # normal (0, sign sd, cd), lateral tangent (0, cd, -sign sd): docs of dynamics._kernels.contact.kinematics
-        force_x = out[C_FX]
-        force_y = normal[k] * sign * sd + out[C_FY] * cd
-        force_z = normal[k] * cd - out[C_FY] * sign * sd
+        force_x = out[CF_FX]
+        force_y = normal[k] * sign * sd + out[CF_FY] * cd
+        force_z = normal[k] * cd - out[CF_FY] * sign * sd
         px, py, pz = contact_point(f, side, sd, cd, motion)
         # moment of the force about the reference point plus the spin moment about the normal
         mx = py * force_z - pz * force_y
-        my = pz * force_x - px * force_z + out[C_MZ] * sign * sd
-        mz = px * force_y - py * force_x + out[C_MZ] * cd
+        my = pz * force_x - px * force_z + out[CF_MZ] * sign * sd
+        mz = px * force_y - py * force_x + out[CF_MZ] * cd
         wheel_x += force_x
         wheel_y += force_y
         wheel_z += force_z
         moment_z += mz
         axle_moment += mx * motion.ax + my * motion.ay + mz * motion.az
-        wear += wear_number(out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN], False)
-        power += dissipated_power(motion.speed, out[C_FX], out[C_FY], out[C_MZ], out[C_XI_X], out[C_XI_Y], out[C_SPIN])
+        wear += wear_number(out[CF_FX], out[CF_FY], out[CF_MZ], out[CF_XI_X], out[CF_XI_Y], out[CF_SPIN], False)
+        power += dissipated_power(
+            motion.speed, out[CF_FX], out[CF_FY], out[CF_MZ], out[CF_XI_X], out[CF_XI_Y], out[CF_SPIN]
+        )
         if normal[k] * cd > LOADED_SHARE * load:
             flange_angle = max(flange_angle, f[_F_ANGLE])
     out_wheel[W_LATERAL] = sign * wheel_y  # on the rail, towards the field side
