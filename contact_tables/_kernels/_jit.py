@@ -18,7 +18,15 @@ import numba
 from numba.core import caching, event
 from numba.misc.appdirs import AppDirs
 
-__all__ = ["jit", "parallel_jit", "prange", "thread_count", "drop_stale_compiled_code", "compile_notice"]
+__all__ = [
+    "jit",
+    "jit_borrowing",
+    "parallel_jit",
+    "prange",
+    "thread_count",
+    "drop_stale_compiled_code",
+    "compile_notice",
+]
 
 prange = numba.prange
 
@@ -103,8 +111,22 @@ drop_stale_compiled_code([_HERE], [_HERE])
 
 
 def jit(function):
-    """Compile a kernel: cached, GIL released, IEEE arithmetic."""
-    return numba.njit(cache=True, nogil=True)(function)
+    """Compile a kernel: cached, GIL released, IEEE arithmetic.
+
+    Reference counting is asked for explicitly: numba would otherwise compile a kernel called
+    from a :func:`jit_borrowing` one without it, and one that allocates would not compile.
+    """
+    return numba.njit(cache=True, nogil=True, _nrt=True)(function)
+
+
+def jit_borrowing(function):
+    """:func:`jit` without numba's reference counting: for kernels that neither allocate nor return arrays.
+
+    Counting costs an atomic increment and decrement per array each time a kernel takes or
+    unpacks one, and the search's inner kernels take the packed assembly (seven arrays) at
+    every gap evaluation. Such a kernel borrows the arrays its caller owns.
+    """
+    return numba.njit(cache=True, nogil=True, _nrt=False)(function)
 
 
 def parallel_jit(function):

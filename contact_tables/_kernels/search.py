@@ -38,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import jit, parallel_jit, prange
+from ._jit import jit, jit_borrowing, parallel_jit, prange
 from .flags import (
     CANDIDATE_EDGE,
     CANDIDATE_ILL_CONDITIONED,
@@ -175,7 +175,7 @@ class ScanOutputs(NamedTuple):
     ends: np.ndarray  # float64 (ny, npsi, 2, k_max, N_END_FIELDS): the E_* fields, NaN where none
 
 
-@jit
+@jit_borrowing
 def make_pose(y, psi, phi):
     """The :class:`Pose` of lateral displacement ``y`` [m], yaw ``psi`` and roll ``phi`` [rad]."""
     cpsi, spsi = math.cos(psi), math.sin(psi)
@@ -184,7 +184,7 @@ def make_pose(y, psi, phi):
     return Pose(y, cpsi, spsi, cphi, sphi, cpsi / rho, spsi * sphi / rho, rho)
 
 
-@jit
+@jit_borrowing
 def rail_height(packed, side, y):
     """Rail height, slope and flag at track ``y`` (cubic Hermite on the uniform grid)."""
     rail, start, step, count = packed.rail, packed.rail_start[side], packed.rail_step[side], packed.rail_count[side]
@@ -204,7 +204,7 @@ def rail_height(packed, side, y):
     return value, slope, flag
 
 
-@jit
+@jit_borrowing
 def rail_curvature(packed, side, y):
     """Smoothed transverse rail curvature at track ``y`` (linear interpolation). [m-1]"""
     rail, start, step, count = packed.rail, packed.rail_start[side], packed.rail_step[side], packed.rail_count[side]
@@ -214,14 +214,14 @@ def rail_curvature(packed, side, y):
     return (1.0 - f) * rail[side, RKAPPA, j] + f * rail[side, RKAPPA, j + 1]
 
 
-@jit
+@jit_borrowing
 def station_spacing(packed, side):
     """Mean arc-length spacing of the wheel stations of ``side``. [m]"""
     wheel, count = packed.wheel, packed.wheel_count[side]
     return (wheel[side, T, count - 1] - wheel[side, T, 0]) / (count - 1)
 
 
-@jit
+@jit_borrowing
 def _segment(wheel, side, count, t):
     """The station after which arc length ``t`` lies (binary search over ``count`` stations)."""
     lo, hi = 0, count - 1
@@ -234,7 +234,7 @@ def _segment(wheel, side, count, t):
     return lo
 
 
-@jit
+@jit_borrowing
 def wheel_point(packed, side, t):
     """Axle coordinate, radius, unit tangent and curvature at arc length ``t`` (Hermite)."""
     wheel = packed.wheel
@@ -257,7 +257,7 @@ def wheel_point(packed, side, t):
     return eta, r, eta_t / norm, r_t / norm, kappa
 
 
-@jit
+@jit_borrowing
 def locus_point(eta, r, eta_t, r_t, pose):
     """Contact-locus point of one wheel circle, relative to the axle centre, track axes.
 
@@ -281,7 +281,7 @@ def locus_point(eta, r, eta_t, r_t, pose):
     return x, y, z, True
 
 
-@jit
+@jit_borrowing
 def _locus_gap(packed, side, eta, r, eta_t, r_t, pose):
     """Vertical gap between the locus point of one wheel circle and the rail (axle at z = 0)."""
     _, y, z, ok = locus_point(eta, r, eta_t, r_t, pose)
@@ -293,14 +293,14 @@ def _locus_gap(packed, side, eta, r, eta_t, r_t, pose):
     return z - h
 
 
-@jit
+@jit_borrowing
 def gap_at(packed, side, pose, t):
     """Vertical gap at arc length ``t`` along the wheel profile (axle at z = 0)."""
     eta, r, eta_t, r_t, _ = wheel_point(packed, side, t)
     return _locus_gap(packed, side, eta, r, eta_t, r_t, pose)
 
 
-@jit
+@jit_borrowing
 def _station_gap(packed, side, k, pose):
     """Vertical gap at wheel station ``k`` (axle at z = 0)."""
     wheel = packed.wheel
@@ -308,7 +308,7 @@ def _station_gap(packed, side, k, pose):
                       pose)  # fmt: skip
 
 
-@jit
+@jit_borrowing
 def scan_side(packed, side, pose, gaps):
     """Vertical gap at every ``SCAN_STRIDE``-th wheel station over the rail; ``BIG`` elsewhere.
 
@@ -366,7 +366,7 @@ def find_minima(gaps, count, prominence, found):
     return kept, n - kept
 
 
-@jit
+@jit_borrowing
 def refine_minimum(packed, side, pose, a, b):
     """Brent's minimisation of the gap over arc length ``[a, b]``; returns ``(t, gap)``."""
     x = w = v = a + _GOLDEN * (b - a)
@@ -418,7 +418,7 @@ def refine_minimum(packed, side, pose, a, b):
     return x, fx
 
 
-@jit
+@jit_borrowing
 def follow_minimum(packed, side, pose, t0, width, max_moves=60):
     """Refine the minimum near ``t0``, moving the window while the minimum sits on its edge.
 
@@ -437,7 +437,7 @@ def follow_minimum(packed, side, pose, t0, width, max_moves=60):
     return t, g
 
 
-@jit
+@jit_borrowing
 def polish_minimum(packed, side, pose, t):
     """Newton steps on the slope of the gap from a refined minimum.
 
@@ -471,7 +471,7 @@ def polish_minimum(packed, side, pose, t):
     return t
 
 
-@jit
+@jit_borrowing
 def describe_contact(packed, side, side_pose, t, axle, row):
     """Fill ``row`` (fields ``C_*``) for the minimum at arc length ``t``; returns the candidate flag.
 
@@ -505,20 +505,20 @@ def describe_contact(packed, side, side_pose, t, axle, row):
     return candidate_flag
 
 
-@jit
+@jit_borrowing
 def _mirror(pose):
     """The mirrored pose (-y, -psi, -phi): the right side's problem as a left-side one."""
     return Pose(-pose.y, pose.cos_yaw, -pose.sin_yaw, pose.cos_roll, -pose.sin_roll, pose.cos_gamma, pose.sin_gamma,
                 pose.rho)  # fmt: skip
 
 
-@jit
+@jit_borrowing
 def _side_pose(pose, side):
     """``pose`` in the left-canonical frame of ``side``."""
     return pose if side == 0 else _mirror(pose)
 
 
-@jit
+@jit_borrowing
 def _side_minimum(packed, pose, side, minima, width):
     """Lowest gap of one side at ``pose``, each candidate followed from its scanned start.
 
@@ -535,7 +535,7 @@ def _side_minimum(packed, pose, side, minima, width):
     return best
 
 
-@jit
+@jit_borrowing
 def _roll_balance(packed, y, psi, phi, minima, width):
     """Left less right lowest gap at roll ``phi`` [m]: 0 where the wheelset rests on both rails."""
     pose = make_pose(y, psi, phi)
@@ -556,7 +556,7 @@ def _scan_candidates(packed, pose, side, prominence, gaps, found, minima):
     return overflow
 
 
-@jit
+@jit_borrowing
 def _merge_duplicates(minima, side):
     """Drop candidates that following has brought onto the same minimum (within 10 nm)."""
     cand_t, ncand = minima.reached, minima.count
@@ -573,7 +573,7 @@ def _merge_duplicates(minima, side):
     ncand[side] = kept
 
 
-@jit
+@jit_borrowing
 def _solve_roll(packed, y, psi, phi0, minima, width):
     """Bracket and solve the roll balance from ``phi0``; returns ``(phi, ok)``."""
     fa = _roll_balance(packed, y, psi, phi0, minima, width)
@@ -733,7 +733,7 @@ def solve_pose(packed, y, psi, phi_guess, solve_roll, prominence, gaps, cand, n_
     return phi, axle[0], axle[1], ncand, overflow, status
 
 
-@jit
+@jit_borrowing
 def _climb(gaps, count, left, right, g):
     """Climb [m] from gap ``g`` to a lower one over ``gaps``, walking down from ``left`` and up from ``right``.
 
@@ -754,7 +754,7 @@ def _climb(gaps, count, left, right, g):
     return climb
 
 
-@jit
+@jit_borrowing
 def climb_of(packed, side, gaps, count, t, g):
     """Climb [m] from a minimum of gap ``g`` at arc length ``t`` to a lower gap, over ``gaps``.
 
@@ -768,7 +768,7 @@ def climb_of(packed, side, gaps, count, t, g):
     return _climb(gaps, count, right - 1, right, g)
 
 
-@jit
+@jit_borrowing
 def sharing_weights(packed, side, gaps, count, axle, prominence, rows, n):
     """Fill ``C_CLIMB`` [m] and ``C_WEIGHT`` [1] of one side's ``n`` candidate ``rows``.
 
@@ -795,7 +795,7 @@ def sharing_weights(packed, side, gaps, count, axle, prominence, rows, n):
             rows[c, C_WEIGHT] = 1.0
 
 
-@jit
+@jit_borrowing
 def _active(cand, side, n):
     """The touching candidate of ``side``: the lowest gap of its ``n`` candidates (-1: none)."""
     best = -1
@@ -810,7 +810,7 @@ def _active(cand, side, n):
 _BRANCH_STEP = 5e-4
 
 
-@jit
+@jit_borrowing
 def _follow_branch(packed, side, psi, start, y_b, phi_b, jump_tol):
     """Follow one branch (local minimum of the gap) from ``start`` (a :class:`BranchPoint`) to pose ``y_b``.
 
@@ -991,7 +991,7 @@ def _branch_end(packed, settings, psi, side, gaps, cand, present, gap_present, w
     return present.y, gap_end, weight_end
 
 
-@jit
+@jit_borrowing
 def _in_jump(jumps, njumps, label, y_lo, y_hi):
     """Whether branch ``label`` is one of the two branches of a jump of this column side in ``(y_lo, y_hi)``."""
     for k in range(njumps):
