@@ -13,6 +13,8 @@ The schema (every value in SI units; paths relative to the config file)::
     [contact]
     table = "s1002_60e1.nc"      # a contact table file (single_wheel_table = FILE for the
                                  # articulated bogie), or build them (cached):
+    axle_tables = ["large.nc", "small.nc"]   # optional: a table per wheelset, leading first
+                                 # (single_wheel_axle_tables: per wheel pair of "articulated")
     creep = "polach"             # kalker_linear, shen_hedrick_elkins, polach, fastsim, fastsim:grid=20x30
     friction = 0.3
     [contact.assembly]           # as `wheelrail build --spec` ([assembly], [grid], [scan])
@@ -93,7 +95,7 @@ from profiles_db import resolve
 
 from .contact.table import ContactTable
 from .creep import CREEP_LAWS, accepted_specs, creep_law
-from .errors import ConfigError
+from .errors import ConfigError, TableMismatchError
 from .simulation.run import ADAPTIVE_INTEGRATORS, INTEGRATORS, STOP_EVENTS, UNLOADING_FRACTION, UNLOADING_TIME
 from .simulation.track import (
     ERRI_B176_ALIGNMENT,
@@ -111,7 +113,17 @@ __all__ = ["RunConfig", "load_config", "table_cache_dir", "simulate_options", "c
 
 _SECTIONS = {
     "vehicle": {"model", "preset", "car_body", "independent_wheels", "parameters"},
-    "contact": {"table", "single_wheel_table", "creep", "friction", "assembly", "grid", "scan"},
+    "contact": {
+        "table",
+        "single_wheel_table",
+        "axle_tables",
+        "single_wheel_axle_tables",
+        "creep",
+        "friction",
+        "assembly",
+        "grid",
+        "scan",
+    },
     "track": None,  # a list of sections, checked on its own
     "irregularities": {"file", "seed", "alignment_psd", "cross_level_psd", "wavelengths"},
     "run": {
@@ -155,7 +167,7 @@ class RunConfig:
     run: dict = field(default_factory=dict)
     critical_speed: dict = field(default_factory=dict)
     comparison: dict = field(default_factory=dict)
-    tables: dict = field(default_factory=dict)  # kind -> ContactTable: those the runs need
+    tables: dict = field(default_factory=dict)  # kind -> ContactTable, or a tuple of one per wheelset
     sweep: dict = field(default_factory=dict)
 
 
@@ -197,6 +209,26 @@ def _grid(entry, name: str) -> np.ndarray:
         count = int(round((entry["max"] - entry["min"]) / entry["step"])) + 1
         return np.round(entry["min"] + entry["step"] * np.arange(count), 12)
     return np.asarray(entry, dtype=float)
+
+
+def _axle_tables(contact: dict, base: Path, kind: str) -> tuple[ContactTable, ...]:
+    """``[contact] axle_tables`` (or ``single_wheel_axle_tables``): the files opened, each checked for ``kind``."""
+    key_name = "axle_tables" if kind == "wheelset" else "single_wheel_axle_tables"
+    files = contact[key_name]
+    if not isinstance(files, list) or not files or not all(isinstance(file, str) for file in files):
+        raise ConfigError(
+            f"[contact] {key_name} = {files!r}: give a list of table files, one per wheelset, leading first"
+        )
+    tables = []
+    for file in files:
+        path = (base / file).expanduser()
+        if not path.exists():
+            raise ConfigError(f"[contact] {key_name}: {file!r}: no such file ({path})")
+        table = ContactTable.open(path)
+        if (kind == "single_wheel") != table.single_wheel:
+            raise ConfigError(f"[contact] {key_name}: {file!r} is not a {kind.replace('_', '-')} table")
+        tables.append(table)
+    return tuple(tables)
 
 
 def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") -> ContactTable:
@@ -247,7 +279,7 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
     return ContactTable.open(cached)
 
 
-def _vehicle(data: dict, table: ContactTable) -> Vehicle:
+def _vehicle(data: dict, table: ContactTable | tuple[ContactTable, ...]) -> Vehicle:
     _check_keys("vehicle", data, _SECTIONS["vehicle"])
     model = data.get("model", "bogie")
     if model not in VEHICLE_MODELS:
@@ -265,7 +297,12 @@ def _vehicle(data: dict, table: ContactTable) -> Vehicle:
         raise ConfigError(f"[vehicle.parameters]: {error}") from None
     options = {"car_body": bool(data.get("car_body", True))} if VEHICLE_MODELS[model].car_body else {}
     options["independent_wheels"] = bool(data.get("independent_wheels", False))
-    return Vehicle(parameters, model, table, **options)
+    if not isinstance(table, tuple):
+        return Vehicle(parameters, model, table, **options)
+    try:
+        return Vehicle(parameters, model, table, **options)
+    except TableMismatchError as error:
+        raise ConfigError(f"[contact] axle tables of [vehicle] model = {model!r}: {error}") from None
 
 
 def _track(sections: list, irregularities: dict, base: Path) -> Track:
@@ -350,7 +387,12 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     kinds = {kind}
     for bogie in comparison.get("bogies", []):
         kinds.add("single_wheel" if bogie == "BA" else "wheelset")  # the comparison's articulated bogie
-    tables = {kind: _table(contact, base, progress, kind) for kind in sorted(kinds)}
+    tables = {}
+    for needed in sorted(kinds):
+        per_axle = "axle_tables" if needed == "wheelset" else "single_wheel_axle_tables"
+        tables[needed] = (
+            _axle_tables(contact, base, needed) if per_axle in contact else _table(contact, base, progress, needed)
+        )
     vehicle = _vehicle(vehicle_data, tables[kind])
     track = _track(data.get("track", []), data.get("irregularities", {}), base)
     run = data.get("run", {})

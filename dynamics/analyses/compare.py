@@ -7,8 +7,9 @@ their figures 9-10), their lateral positions and the contact's dissipated power 
 :func:`compare_bogies` does the same for the bogies of :data:`BOGIES` from one run
 configuration (``wheelrail compare-bogies CONFIG.toml``; the frozen tram case is
 ``examples/tram_comparison.toml``). The way back runs the mirrored track (sections in
-reverse order, curves turning the other way, irregularities mirrored); every result carries
-``track_distance``, the distance in the track's own frame, so go and back overlay.
+reverse order, curves turning the other way, irregularities mirrored) with the bogie turned
+round (:func:`turned_round`: with a table per axle, the trailing wheels now lead); every result
+carries ``track_distance``, the distance in the track's own frame, so go and back overlay.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ __all__ = [
     "DIRECTIONS",
     "bogie_vehicle",
     "reverse_track",
+    "turned_round",
     "compare_bogies",
     "summarise",
     "section_spans",
@@ -56,6 +58,18 @@ def bogie_vehicle(config: RunConfig, name: str, parameters=None) -> Vehicle:
         raise ValueError(f"{config.path}: no {kind.replace('_', '-')} table for {name}; list it in [comparison] bogies")
     return Vehicle(parameters or config.vehicle.parameters, model, config.tables[kind],
                    car_body=config.vehicle.car_body, **options)  # fmt: skip
+
+
+def turned_round(vehicle: Vehicle) -> Vehicle:
+    """The vehicle running the other way: its wheelsets' tables in reverse order (the same vehicle with one table).
+
+    The models are front/rear symmetric but for their wheels: the seed paper's tram bogie has
+    300 mm wheels at the tram's end and 195 mm inner ones, so "back" runs small wheels first.
+    """
+    if not vehicle.axle_tables:
+        return vehicle
+    tables = vehicle.axle_tables[::-1]
+    return dataclasses.replace(vehicle, table=tables[0], axle_tables=tables)
 
 
 def reverse_track(track: Track) -> Track:
@@ -137,7 +151,8 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
     for name in bogies:
         vehicle = bogie_vehicle(config, name)
         for direction in directions:
-            result = simulate(vehicle, tracks[direction], progress=progress, **options)
+            running = vehicle if direction == "go" else turned_round(vehicle)
+            result = simulate(running, tracks[direction], progress=progress, **options)
             distance = result["distance"].values
             along = distance if direction == "go" else config.track.length - distance
             attrs = {"units": "m", "long_name": "distance in the track's frame"}

@@ -27,7 +27,7 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
         raise ValueError(f"friction coefficient must be in (0, 2), got {friction}")
     p = vehicle.kernel_parameters(friction)
     if vehicle.online is None:
-        sources = tuple(vehicle.table.packed for _ in range(vehicle.wheelsets))
+        sources = tuple(table.packed for table in vehicle.tables)
     else:  # the same contact searched at every call (for comparisons)
         from ..contact.online import online_source
 
@@ -35,13 +35,14 @@ def kernel_inputs(vehicle: Vehicle, track: Track, creep: str, friction: float, e
             online_source(vehicle.online, pose_slopes=vehicle.online_pose_slopes) for _ in range(vehicle.wheelsets)
         )
     failed_query = np.full(4, np.nan)  # shared: the run's last failed lookup
-    scratch = tuple(new_scratch(vehicle.table.candidates, failed_query) for _ in range(vehicle.wheelsets))
+    scratch = tuple(new_scratch(table.candidates, failed_query) for table in vehicle.tables)
+    geometry = tuple(vehicle.wheelset_geometry(w) for w in range(vehicle.wheelsets))
     samples, start, step = track.sampled(end=end)
     bump_x = np.asarray(vehicle.parameters.bump_travel, dtype=float)
     bump_f = np.asarray(vehicle.parameters.bump_force, dtype=float)
     return models.ModelInputs(
-        parameters=p, sources=sources, scratch=scratch, creep_law=law, track=samples, track_start=start,
-        track_step=step, bump_travel=bump_x, bump_force=bump_f,
+        parameters=p, sources=sources, geometry=geometry, scratch=scratch, creep_law=law, track=samples,
+        track_start=start, track_step=step, bump_travel=bump_x, bump_force=bump_f,
         equations=0 if vehicle.description.equations is None else vehicle.description.equations,
     )  # fmt: skip
 

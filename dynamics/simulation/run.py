@@ -117,6 +117,7 @@ RECORD_UNITS = {
     "flange_angle": ("rad", "largest contact angle of a loaded contact"),
     "wear_number": ("N", "wear number T gamma"),
     "dissipated_power": ("W", "power dissipated in the contacts"),
+    "angle_of_attack": ("rad", "the wheel's yaw relative to the rails at it, + nose to the left"),
 }
 
 
@@ -372,7 +373,7 @@ def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on,
             f"{CLIMB_WINDOW / (4.0 * fastest):.2g} s",
             RuntimeWarning, stacklevel=3,
         )  # fmt: skip
-    nadal = nadal_limit(vehicle.table.flange_angles(), friction)
+    nadal = nadal_limit(vehicle.flange_angles(), friction)
     limits = np.empty(5)
     limits[events.UNLOADING_LOAD] = unloading_fraction * vehicle.parameters.wheel_load()
     limits[events.UNLOADING_TIME] = unloading_time
@@ -537,7 +538,7 @@ class _Run:
                  "side": "", "value": math.nan, "limit": math.nan, "unit": "", "problem": ""}  # fmt: skip
         wheelset, y, psi, status = self.inputs.scratch[0].failed_query  # shared by the wheelsets' scratch
         if self.event == models.EVENT_LEFT_TABLE and math.isfinite(status):
-            table = self.vehicle.table
+            table = self.vehicle.tables[int(wheelset)]
             event["wheelset"], event["problem"] = int(wheelset), table.query_problem(int(status), y, psi)
             if int(status) in OUT_OF_RANGE:
                 coordinate = OUT_OF_RANGE[int(status)]
@@ -621,7 +622,7 @@ def _dataset(vehicle, time, state, candidates, wheels, run_events, run, track):
     per_wheel = ("time", "wheelset", "side")
     data.update(record_variables(candidates, wheels, per_wheel))
     # The derived per-wheel quantities, in NumPy (one Dataset built at the end is much faster).
-    checks = wheel_checks(vehicle, wheels, nadal_limit(vehicle.table.flange_angles(), run["friction"]), per_wheel)
+    checks = wheel_checks(vehicle, wheels, nadal_limit(vehicle.flange_angles(), run["friction"]), per_wheel)
     data["y_over_q"] = checks.pop("y_over_q")
     data["y_over_q_2m"] = (per_wheel, _sliding_mean(data["y_over_q"][1], distance, 2.0),
                            {"units": "1", "long_name": "Y/Q, sliding mean over 2 m of track"})  # fmt: skip
@@ -644,7 +645,7 @@ def _dataset(vehicle, time, state, candidates, wheels, run_events, run, track):
         event_time=run["event_time"],
         event_distance=speed * run["event_time"] + 0.5 * acceleration * run["event_time"] ** 2,
         event_detail=ended["detail"] if ended is not None and run["event"] != models.EVENT_NONE else "",
-        table=vehicle.table.attrs.get("title", ""),
+        table=" | ".join(dict.fromkeys(table.attrs.get("title", "") for table in vehicle.tables)),
         conventions="docs/conventions.md (track frame, signs)",
     )
     return ds

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+from collections.abc import Sequence
 from dataclasses import dataclass
 from importlib import resources
 
@@ -83,9 +84,15 @@ class VehicleParameters:
         Articulated bogie: yaw spring [N m rad-1] and damper [N m s rad-1] between its two
         half-frames.
     steering_gain : float
-        Articulated bogie: the linkage turns each wheel pair relative to its half-frame by
-        this times the articulation angle (the front pair further into the turn, the rear
-        pair out of it). [1]
+        Articulated bogie without a ``steering_arm``: the linkage turns each wheel pair
+        relative to its half-frame by this times the articulation angle (the front pair
+        further into the turn, the rear pair out of it). [1]
+    steering_arm, rod_anchor_x, rod_anchor_offset : float
+        Articulated bogie: the wheel-alignment linkage (:mod:`dynamics.vehicles.linkage`):
+        each wheel's steering arm, pointing inwards from its kingpin; where its connecting
+        rod is anchored on the other half-frame, behind the joint; and the anchor's lateral
+        offset from the arm's tip (0: the rod along x; + away from the centre line). The
+        steer then closes each rod's loop; ``steering_arm = 0``: no linkage. [m]
     car_body_mass : float
         Whole car body. [kg]
     half_bogie_distance : float
@@ -129,6 +136,9 @@ class VehicleParameters:
     articulation_stiffness: float = 0.0
     articulation_damping: float = 0.0
     steering_gain: float = 0.0
+    steering_arm: float = 0.0
+    rod_anchor_x: float = 0.0
+    rod_anchor_offset: float = 0.0
     primary_vertical_stiffness: float = 0.0
     primary_vertical_damping: float = 0.0
     frame_roll_inertia: float = 0.0
@@ -139,9 +149,10 @@ class VehicleParameters:
     secondary_lateral_height: float = 0.0
 
     def __post_init__(self):
+        signed = ("steering_gain", "rod_anchor_offset")  # may be negative
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if isinstance(value, float | int) and not isinstance(value, bool) and f.name != "steering_gain":
+            if isinstance(value, float | int) and not isinstance(value, bool) and f.name not in signed:
                 if not value >= 0.0:
                     raise ValueError(f"vehicle parameter {f.name} = {value} must be a number >= 0")
         for name in ("wheelset_mass", "wheelset_yaw_inertia", "wheelset_spin_inertia", "frame_mass",
@@ -153,8 +164,9 @@ class VehicleParameters:
                 f"vehicle parameter frame_roll_inertia must be > 0 with primary_vertical_stiffness > 0 (the frame "
                 f"rolls on it), got {self.frame_roll_inertia}; set it, or primary_vertical_stiffness = 0 for no roll"
             )
-        if not np.isfinite(self.steering_gain):
-            raise ValueError(f"vehicle parameter steering_gain = {self.steering_gain} must be finite")
+        for name in ("steering_gain", "rod_anchor_offset"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"vehicle parameter {name} = {getattr(self, name)} must be finite")
         if len(self.bump_travel) != len(self.bump_force) or np.any(np.diff(self.bump_travel) <= 0):
             raise ValueError("bump_travel and bump_force must be equally long, bump_travel increasing")
 
@@ -219,7 +231,9 @@ class Vehicle:
     table : ContactTable
         Contact table of every wheelset; for ``"articulated"`` a single-wheel table
         (``ContactTable.open`` of ``contact_tables.build_single_wheel_table``'s output), whose
-        wheels share no axle.
+        wheels share no axle. Given a sequence of tables, one per wheelset (wheel pair),
+        leading first: wheels that differ from axle to axle (radii, profiles, wear); then
+        ``table`` is the leading one's and ``axle_tables`` holds them all.
     car_body : bool
         Bogie models: True adds a half car body moving laterally on the secondary
         suspension; False lets the body follow the track.
@@ -242,6 +256,9 @@ class Vehicle:
         With ``online``: find the roll's and heights' slopes too (three searches an
         evaluation), so that the model is the table's; without, the roll and height rates
         are left out of the creepages (one search, as ``tools/bench_dynamics.py`` times it).
+    axle_tables : tuple of ContactTable
+        One table per wheelset, leading first, or empty: ``table`` for every one
+        (:attr:`tables`).
     """
 
     parameters: VehicleParameters
@@ -255,18 +272,57 @@ class Vehicle:
     flange_angle: float = 0.35
     online: object = None
     online_pose_slopes: bool = False
+    axle_tables: tuple = ()
 
     def __post_init__(self):
         description = vehicle_model(self.model)
-        if (description.table_kind == "single_wheel") != self.table.single_wheel:
-            needed = "a single-wheel" if description.table_kind == "single_wheel" else "a wheelset"
-            raise TableMismatchError(
-                f"the {self.model} model takes {needed} table; {self.table.attrs.get('title', 'this table')} is "
-                f"a {self.table.attrs.get('table_kind')} table (contact_tables.build_table builds wheelset tables, "
-                "build_single_wheel_table single-wheel ones)"
-            )
+        if isinstance(self.table, list | tuple):
+            object.__setattr__(self, "axle_tables", tuple(self.table))
+            object.__setattr__(self, "table", self.axle_tables[0] if self.axle_tables else None)
+        if self.axle_tables:
+            self._check_axle_tables(description)
+        for table in self.tables:
+            if not isinstance(table, ContactTable):
+                raise TypeError(
+                    f"a vehicle's table is a dynamics.ContactTable (ContactTable.open(FILE)), not {table!r}"
+                )
+            if (description.table_kind == "single_wheel") != table.single_wheel:
+                needed = "a single-wheel" if description.table_kind == "single_wheel" else "a wheelset"
+                raise TableMismatchError(
+                    f"the {self.model} model takes {needed} table; {table.attrs.get('title', 'this table')} is "
+                    f"a {table.attrs.get('table_kind')} table (contact_tables.build_table builds wheelset tables, "
+                    "build_single_wheel_table single-wheel ones)"
+                )
         if not description.wheels_on_axles:
             object.__setattr__(self, "independent_wheels", True)  # its wheels have no axle
+
+    def _check_axle_tables(self, description: VehicleModel) -> None:
+        """Refuse axle tables that are not one per wheelset, leading with ``table``, alike in what the kernels share."""
+        count, wheelsets = len(self.axle_tables), description.wheelsets
+        if count != wheelsets:
+            raise TableMismatchError(
+                f"the {self.model} model has {wheelsets} {description.unit}s and takes one table each, or one for all; "
+                f"got {count} tables"
+            )
+        if self.axle_tables[0] is not self.table:
+            raise TableMismatchError("axle_tables[0] is the leading wheelset's table and must be the vehicle's table")
+        first = self.axle_tables[0]
+        for w, table in enumerate(self.axle_tables[1:], start=1):
+            if table.candidates != first.candidates:
+                raise TableMismatchError(
+                    f"the table of {description.unit} {w} has {table.candidates} candidate slots, the leading one's "
+                    f"{first.candidates}: build them with the same --candidates"
+                )
+            if BuiltAssembly.of(table).shear_modulus != BuiltAssembly.of(first).shear_modulus:
+                raise TableMismatchError(
+                    f"the table of {description.unit} {w} is of another material (shear modulus) than the leading "
+                    "one's: the model takes one for all wheels"
+                )
+
+    @property
+    def tables(self) -> tuple[ContactTable, ...]:
+        """The contact table of each wheelset (wheel pair), leading first."""
+        return self.axle_tables or (self.table,) * self.wheelsets
 
     @property
     def description(self) -> VehicleModel:
@@ -283,13 +339,30 @@ class Vehicle:
         """Number of wheelsets in the model."""
         return self.description.wheelsets
 
+    def flange_angles(self) -> np.ndarray:
+        """Per side, the smallest flange angle of the tables (``ContactTable.flange_angles``): Nadal's lowest. [rad]"""
+        return np.fmin.reduce([table.flange_angles() for table in self.tables])
+
+    def wheelset_geometry(self, wheelset: int = 0) -> models.WheelsetGeometry:
+        """The :class:`~dynamics._kernels.vehicles.models.WheelsetGeometry` of ``wheelset`` (0 leads): its table's."""
+        table = self.tables[wheelset]
+        assembly = BuiltAssembly.of(table)
+        radius_l, radius_r = assembly.nominal_radius_left, assembly.nominal_radius_right
+        centred = table.touching(0.0, 0.0)
+        return models.WheelsetGeometry(
+            radius_l=float(radius_l),
+            radius_r=float(radius_r),
+            rolling_radius=float(np.mean(centred["rolling_radius"])),
+            reference_load=float(assembly.reference_load),
+            contact_half_distance=0.5 * float(centred["contact_y"][0] - centred["contact_y"][1]),
+            load_transfer_height=self.parameters.load_transfer_height(0.5 * (radius_l + radius_r)),
+            wheel_centre_offset=float(assembly.flange_back / 2.0 + assembly.tape_offset),
+        )
+
     def kernel_parameters(self, friction: float) -> models.ModelParameters:
         """The :class:`~dynamics._kernels.vehicles.models.ModelParameters` the kernels take."""
         p = self.parameters
-        assembly = BuiltAssembly.of(self.table)
-        radius_l, radius_r = assembly.nominal_radius_left, assembly.nominal_radius_right
-        shear_modulus = assembly.shear_modulus
-        centred = self.table.touching(0.0, 0.0)
+        shear_modulus = BuiltAssembly.of(self.table).shear_modulus
         has_body = self.description.car_body and self.car_body
         return models.ModelParameters(
             model=-1 if self.description.code is None else self.description.code,  # -1: registered equations
@@ -324,21 +397,17 @@ class Vehicle:
             half_bogie_distance=p.half_bogie_distance,
             wheel_load=p.wheel_load(),
             carried_mass=p.axle_mass,
-            load_transfer_height=p.load_transfer_height(0.5 * (radius_l + radius_r)),
-            contact_half_distance=0.5 * float(centred["contact_y"][0] - centred["contact_y"][1]),
             shear_modulus=shear_modulus,
             friction=float(friction),
-            reference_load=float(assembly.reference_load),
-            radius_l=float(radius_l),
-            radius_r=float(radius_r),
-            rolling_radius=float(np.mean(centred["rolling_radius"])),
             free_spin=self.free_spin,
             with_contact_angle=self.with_contact_angle,
             with_spin=self.with_spin,
-            wheel_centre_offset=float(assembly.flange_back / 2.0 + assembly.tape_offset),
             articulation_stiffness=p.articulation_stiffness,
             articulation_damping=p.articulation_damping,
             steering_gain=p.steering_gain,
+            steering_arm=p.steering_arm,
+            rod_anchor_x=p.rod_anchor_x,
+            rod_anchor_offset=p.rod_anchor_offset,
         )
 
 
@@ -365,19 +434,25 @@ def load_preset(name: str) -> VehicleParameters:
     return VehicleParameters(**values)
 
 
-def wheelset(preset: str | VehicleParameters, table: ContactTable, **options) -> Vehicle:
+def wheelset(preset: str | VehicleParameters, table: ContactTable | Sequence[ContactTable], **options) -> Vehicle:
     """The suspended single wheelset of a preset, on a frame that follows the track."""
     parameters = load_preset(preset) if isinstance(preset, str) else preset
     return Vehicle(parameters, "wheelset", table, **options)
 
 
-def bogie(preset: str | VehicleParameters, table: ContactTable, **options) -> Vehicle:
-    """The two-axle bogie of a preset (with a half car body unless ``car_body=False``)."""
+def bogie(preset: str | VehicleParameters, table: ContactTable | Sequence[ContactTable], **options) -> Vehicle:
+    """The two-axle bogie of a preset (with a half car body unless ``car_body=False``).
+
+    ``table``: one for every wheelset, or a sequence of one per wheelset (wheel pair), leading first.
+    """
     parameters = load_preset(preset) if isinstance(preset, str) else preset
     return Vehicle(parameters, "bogie", table, **options)
 
 
-def articulated(preset: str | VehicleParameters, table: ContactTable, **options) -> Vehicle:
-    """The articulated bogie (BA) of a preset on a single-wheel table (half car body unless ``car_body=False``)."""
+def articulated(preset: str | VehicleParameters, table: ContactTable | Sequence[ContactTable], **options) -> Vehicle:
+    """The articulated bogie (BA) of a preset on a single-wheel table (half car body unless ``car_body=False``).
+
+    ``table``: one for every wheelset, or a sequence of one per wheelset (wheel pair), leading first.
+    """
     parameters = load_preset(preset) if isinstance(preset, str) else preset
     return Vehicle(parameters, "articulated", table, **options)

@@ -113,7 +113,7 @@ def test_each_wheel_takes_its_own_pose_from_the_half_frames_and_the_linkage(whee
     first = result.isel(time=0)
     alpha = psi_front - psi_rear
     a = parameters.half_wheelbase
-    e = vehicle.kernel_parameters(0.3).wheel_centre_offset
+    e = vehicle.wheelset_geometry(0).wheel_centre_offset
     assert float(first["articulation_angle"]) == pytest.approx(alpha, abs=1e-15)
     for pair, (x_w, psi_f, steer) in enumerate(((a, psi_front, gain * alpha), (-a, psi_rear, -gain * alpha))):
         for side, e_w in ((0, e), (1, -e)):

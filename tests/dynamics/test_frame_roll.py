@@ -166,7 +166,7 @@ def test_track_twist_shifts_the_wheel_loads_through_the_primary_springs(table):
     grid = start + step * np.arange(samples.shape[0])
     a = parameters.half_wheelbase
     theta = np.interp([a, 0.0, -a], grid, samples[:, 1])  # leading axle, centre, trailing axle
-    half_distance = vehicle.kernel_parameters(0.3).contact_half_distance
+    half_distance = vehicle.wheelset_geometry(0).contact_half_distance
     primary = 2 * parameters.primary_vertical_stiffness * parameters.primary_half_spacing**2
     for w, theta_w in ((0, theta[0]), (1, theta[2])):
         gain = primary * (theta_w - theta[1]) / (2 * half_distance)

@@ -43,14 +43,15 @@ def table():
 
 def _forces(table, spin_momentum, y, psi, y_dot, psi_dot, yaw_rate, track_roll_rate):
     """``wheelset_forces`` of the Manchester wheelset: its outputs, the wheels, the lookup (scratch), parameters."""
-    p = dynamics.presets.wheelset("manchester-1", table).kernel_parameters(0.3)
+    vehicle = dynamics.presets.wheelset("manchester-1", table)
+    p, g = vehicle.kernel_parameters(0.3), vehicle.wheelset_geometry(0)
     scratch = new_scratch(table.candidates, np.full(4, np.nan))
     candidates = np.zeros((2, table.candidates, len(CANDIDATE_FIELDS)))
     wheels = np.zeros((2, len(WHEEL_FIELDS)))
-    spin = SPEED / p.rolling_radius
-    contact = ContactModel(creep_law("polach"), p.shear_modulus, p.friction, p.reference_load, True, True)
+    spin = SPEED / g.rolling_radius
+    contact = ContactModel(creep_law("polach"), p.shear_modulus, p.friction, g.reference_load, True, True)
     motion = WheelsetMotion(y, psi, y_dot, psi_dot, yaw_rate, spin, spin, spin_momentum, track_roll_rate, SPEED)
-    support = WheelsetSupport(p.radius_l, p.radius_r, p.contact_half_distance, p.wheel_load, p.wheel_load, 0.0, 0.0,
+    support = WheelsetSupport(g.radius_l, g.radius_r, g.contact_half_distance, p.wheel_load, p.wheel_load, 0.0, 0.0,
                               0.0, 0.0)  # fmt: skip
     result = wheelset_forces(table.packed, scratch, contact, motion, support, candidates, wheels)
     assert result[0] == interp.OK
@@ -77,9 +78,10 @@ def test_the_yaw_rate_shifts_load_to_the_right_wheel_when_turning_left(table):
     # The rails supply the roll moment -H psi_dot: Q_left - Q_right = -H psi_dot / b.
     momentum = 112.0 * SPEED / 0.46
     yaw_rate = 0.02  # rad/s, e.g. V / R on a 2500 m left-hand curve
-    _, wheels, _, p = _forces(table, momentum, 0.0, 0.0, 0.0, 0.0, yaw_rate, 0.0)
+    _, wheels, _, _ = _forces(table, momentum, 0.0, 0.0, 0.0, 0.0, yaw_rate, 0.0)
     _, wheels_0, _, _ = _forces(table, 0.0, 0.0, 0.0, 0.0, 0.0, yaw_rate, 0.0)
-    shift = momentum * yaw_rate / (2 * p.contact_half_distance)
+    half_distance = dynamics.presets.wheelset("manchester-1", table).wheelset_geometry(0).contact_half_distance
+    shift = momentum * yaw_rate / (2 * half_distance)
     change = wheels[:, W_VERTICAL] - wheels_0[:, W_VERTICAL]
     np.testing.assert_allclose(change, [-shift, shift], rtol=1e-6)  # 162 N: 12 174 N m s x 0.02 rad/s / 1.5 m
 
@@ -97,13 +99,13 @@ def test_the_linearised_wheelset_has_the_gyroscopic_couplings(table):
     matrices = [dynamics.jacobian(vehicle, SPEED, creep="kalker_linear") for vehicle in vehicles]
     names = vehicles[0].state_names
     vy, vpsi = names.index("lateral_velocity"), names.index("yaw_rate")
-    p = vehicles[0].kernel_parameters(0.3)
-    extra = parameters.wheelset_spin_inertia * SPEED / p.rolling_radius
+    p, g = vehicles[0].kernel_parameters(0.3), vehicles[0].wheelset_geometry(0)
+    extra = parameters.wheelset_spin_inertia * SPEED / g.rolling_radius
     _, _, (fields, _, active, pose, _, _, _), _ = _forces(table, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     angle = fields[0, active[0], interp.FIELDS.index("contact_angle")]
     change = matrices[1] - matrices[0]
     assert change[vpsi, vy] == pytest.approx(-extra * pose[interp.N_POSE] / p.wheelset_yaw_inertia, rel=1e-4)
-    lateral = extra * np.tan(angle) / (p.contact_half_distance * p.wheelset_mass)
+    lateral = extra * np.tan(angle) / (g.contact_half_distance * p.wheelset_mass)
     assert change[vy, vpsi] == pytest.approx(lateral, rel=1e-3)
     for row, column in ((vpsi, vy), (vy, vpsi)):
         change[row, column] = 0.0

@@ -129,14 +129,14 @@ def textbook_wheelset(model, t, x, dx, s, speed, acceleration, out_candidates, o
     )
     if status != 0:
         return EVENT_LEFT_TABLE
-    p = model.parameters
+    p, r0 = model.parameters, model.geometry[0].rolling_radius
     y, psi, vy, vpsi = x[WS_Y], x[WS_PSI], x[WS_VY], x[WS_VPSI]
     dx[WS_Y], dx[WS_PSI] = vy, vpsi
     dx[WS_VY] = (lateral - 2.0 * (p.primary_lateral_stiffness * y + p.primary_lateral_damping * vy)) / p.wheelset_mass
     yaw_spring = 2.0 * p.primary_half_spacing**2 * (p.primary_longitudinal_stiffness * psi
                                                    + p.primary_longitudinal_damping * vpsi)  # fmt: skip
     dx[WS_VPSI] = (yaw - yaw_spring) / p.wheelset_yaw_inertia
-    dx[WS_OMEGA_L] = dx[WS_OMEGA_R] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / p.rolling_radius
+    dx[WS_OMEGA_L] = dx[WS_OMEGA_R] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / r0
     return EVENT_NONE
 
 

@@ -153,11 +153,11 @@ def test_independent_wheels_in_a_curve_roll_at_their_own_speeds(cone_table):
     result = dynamics.simulate(vehicle, track, speed=speed, duration=25.0, creep="polach", friction=0.3)
     assert result.attrs["event"] == "none"
     end = result.isel(time=-1, wheelset=0)
-    p = vehicle.kernel_parameters(0.3)
+    g = vehicle.wheelset_geometry(0)
     touching = table.touching(float(end["lateral_displacement"]), float(end["yaw_angle"]))
     for side, sign, name in ((0, -1.0, "spin_perturbation_left"), (1, 1.0, "spin_perturbation_right")):
-        travel = speed * (1.0 + sign * p.contact_half_distance / radius)
-        spin = speed / p.rolling_radius + float(end[name])
+        travel = speed * (1.0 + sign * g.contact_half_distance / radius)
+        spin = speed / g.rolling_radius + float(end[name])
         assert spin == pytest.approx(travel / touching["rolling_radius"][side], rel=2e-6)
     assert np.abs(end["creepage_x"].values).max() < 1e-6
 
@@ -188,7 +188,7 @@ def test_linearised_wheelset_matches_the_textbook_two_dof_model(cone_table, spee
     p = vehicle.kernel_parameters(0.3)
     at = cone_table.touching(0.0, 0.0)
     normal = p.wheel_load / math.cos(at["contact_angle"][0])
-    scale = (normal / p.reference_load) ** (1 / 3)
+    scale = (normal / vehicle.wheelset_geometry(0).reference_load) ** (1 / 3)
     ab = at["semi_axis_a"][0] * at["semi_axis_b"][0] * scale**2
     f11, f22 = p.shear_modulus * ab * at["kalker_c11"][0], p.shear_modulus * ab * at["kalker_c22"][0]
     r0, b, conicity, _ = _centred_geometry(cone_table)
@@ -224,7 +224,7 @@ def test_yaw_free_wheelset_settles_at_pure_rolling_in_a_1200_m_curve():
     assert abs(float(result["lateral_displacement"][-100, 0]) - y) < 1e-6  # settled
     at = table.touching(y, psi)
     delta_r = at["rolling_radius"][0] - at["rolling_radius"][1]
-    r0, b = vehicle.kernel_parameters(0.3).rolling_radius, vehicle.kernel_parameters(0.3).contact_half_distance
+    r0, b = vehicle.wheelset_geometry(0).rolling_radius, vehicle.wheelset_geometry(0).contact_half_distance
     assert y < 0  # a left curve: the wheelset moves out, to the right
     assert delta_r == pytest.approx(-2 * b * r0 / radius, rel=0.05)
 

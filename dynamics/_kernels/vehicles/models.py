@@ -55,6 +55,7 @@ from .._jit import jit, jit_borrowing
 from ..contact import interp
 from ..contact.kinematics import WheelMotion, axle_direction
 from ..contact.online import contact_at
+from .linkage import Linkage, wheel_steer
 from .wheelset_forces import (
     ContactModel,
     WheelsetMotion,
@@ -151,21 +152,29 @@ class ModelParameters(NamedTuple):
     half_bogie_distance: float  # bogie position ahead of the car body centre [m]
     wheel_load: float  # static vertical load per wheel [N]
     carried_mass: float  # mass per axle whose lateral acceleration transfers load [kg]
-    load_transfer_height: float  # its centre of gravity above the rails [m]
-    contact_half_distance: float  # half the lateral distance of the contact points [m]
     shear_modulus: float
     friction: float
-    reference_load: float  # normal load of the table's semi-axes [N]
-    radius_l: float  # nominal rolling radii of the table's assembly [m]
-    radius_r: float
-    rolling_radius: float  # centred wheelset's rolling radius: Omega = V / r0 rolls freely [m]
     free_spin: bool  # False: Omega = V / r0 (no rotation perturbation)
     with_contact_angle: bool  # False: no gravitational stiffness (textbook model)
     with_spin: bool  # False: no spin creepage
-    wheel_centre_offset: float  # articulated: track y of a centred left wheel's centre [m]
     articulation_stiffness: float  # articulated: yaw stiffness between the half-frames [N m rad-1]
     articulation_damping: float  # [N m s rad-1]
     steering_gain: float  # articulated: wheel yaw relative to its half-frame per articulation angle [1]
+    steering_arm: float  # articulated: the linkage's steering arm; 0: no linkage, steering_gain instead [m]
+    rod_anchor_x: float  # the connecting rod's anchor behind the joint on the other half-frame [m]
+    rod_anchor_offset: float  # the anchor's lateral offset from the arm's tip, + away from the centre line [m]
+
+
+class WheelsetGeometry(NamedTuple):
+    """What a wheelset's (or wheel pair's) contact table gives its model: wheels' sizes and places (SI)."""
+
+    radius_l: float  # nominal rolling radii of the table's assembly [m]
+    radius_r: float
+    rolling_radius: float  # the centred wheelset's rolling radius: Omega = V / r0 rolls freely [m]
+    reference_load: float  # normal load of the table's semi-axes [N]
+    contact_half_distance: float  # half the lateral distance of the centred contact points [m]
+    load_transfer_height: float  # the carried mass's centre of gravity above the rails [m]
+    wheel_centre_offset: float  # articulated: track y of a centred left wheel's centre [m]
 
 
 class ModelInputs(NamedTuple):
@@ -173,6 +182,7 @@ class ModelInputs(NamedTuple):
 
     parameters: ModelParameters
     sources: tuple  # the contact's input per wheelset: a packed table's arrays, or an online search's
+    geometry: tuple  # a WheelsetGeometry per wheelset, from its table
     scratch: tuple  # a wheelset_forces.Scratch per wheelset
     creep_law: object  # dynamics.creep.CreepLaw
     track: np.ndarray  # (n, NT) track samples
@@ -258,16 +268,17 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
     the track frame [m s-2])``.
     """
     p, source, scratch, law = model.parameters, model.sources[w], model.scratch[w], model.creep_law
+    g = model.geometry[w]
     track, track_start, track_step = model.track, model.track_start, model.track_step
     offset = w * N_WHEELSET
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
     theta = track_at(track, track_start, track_step, s, T_THETA)
     lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
-    transfer = p.carried_mass * lateral_acceleration * p.load_transfer_height / (2.0 * p.contact_half_distance)
+    transfer = p.carried_mass * lateral_acceleration * g.load_transfer_height / (2.0 * g.contact_half_distance)
     y, psi, vy = wheelset_state_relative_to_rails(
         track, track_start, track_step, s, speed, x[offset + WS_Y], x[offset + WS_PSI], x[offset + WS_VY]
     )
-    rolling = speed / p.rolling_radius
+    rolling = speed / g.rolling_radius
     spin_l = rolling + (x[offset + WS_OMEGA_L] if p.free_spin else 0.0)
     spin_r = rolling + (x[offset + WS_OMEGA_R] if p.free_spin else 0.0)
     if p.independent_wheels:
@@ -275,10 +286,10 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
     else:
         spin_momentum = p.wheelset_spin_inertia * spin_l
     track_roll_rate = speed * track_slope(track, track_start, track_step, s, T_THETA)
-    contact = ContactModel(law, p.shear_modulus, p.friction, p.reference_load, p.with_contact_angle, p.with_spin)
+    contact = ContactModel(law, p.shear_modulus, p.friction, g.reference_load, p.with_contact_angle, p.with_spin)
     motion = WheelsetMotion(y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa, spin_l, spin_r,
                             spin_momentum, track_roll_rate, speed * (1.0 - kappa * y))  # fmt: skip
-    support = WheelsetSupport(p.radius_l, p.radius_r, p.contact_half_distance, p.wheel_load + transfer,
+    support = WheelsetSupport(g.radius_l, g.radius_r, g.contact_half_distance, p.wheel_load + transfer,
                               p.wheel_load - transfer, p.primary_roll_stiffness, p.primary_roll_damping, support_roll,
                               support_roll_rate)  # fmt: skip
     status, lateral, yaw, axle_l, axle_r, roll_moment = wheelset_forces(
@@ -290,9 +301,9 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
 
 
 @jit_borrowing
-def _wheelset_accelerations(p, x, dx, offset, forces, support, lateral_acceleration, track_yaw_acceleration,
-                            acceleration):  # fmt: skip
-    """Fill ``dx`` for one wheelset on primary springs to a support moving as given.
+def _wheelset_accelerations(p, rolling_radius, x, dx, offset, forces, support, lateral_acceleration,
+                            track_yaw_acceleration, acceleration):  # fmt: skip
+    """Fill ``dx`` for one wheelset (nominal rolling radius ``rolling_radius`` [m]) on primary springs to a support.
 
     ``forces``: the contacts' ``(lateral force, yaw moment, left and right axle moments)``
     (:func:`wheelset_contact`); ``support``: the support's lateral position, velocity, yaw and
@@ -316,10 +327,10 @@ def _wheelset_accelerations(p, x, dx, offset, forces, support, lateral_accelerat
     if not p.free_spin:
         dx[offset + WS_OMEGA_L] = dx[offset + WS_OMEGA_R] = 0.0
     elif p.independent_wheels:
-        dx[offset + WS_OMEGA_L] = axle_l / p.wheel_spin_inertia - acceleration / p.rolling_radius
-        dx[offset + WS_OMEGA_R] = axle_r / p.wheel_spin_inertia - acceleration / p.rolling_radius
+        dx[offset + WS_OMEGA_L] = axle_l / p.wheel_spin_inertia - acceleration / rolling_radius
+        dx[offset + WS_OMEGA_R] = axle_r / p.wheel_spin_inertia - acceleration / rolling_radius
     else:
-        dx[offset + WS_OMEGA_L] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / p.rolling_radius
+        dx[offset + WS_OMEGA_L] = (axle_l + axle_r) / p.wheelset_spin_inertia - acceleration / rolling_radius
         dx[offset + WS_OMEGA_R] = dx[offset + WS_OMEGA_L]
     return spring_y, spring_yaw
 
@@ -358,10 +369,12 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
 
     Each half-frame carries one pair of independent wheels rigidly (no primary suspension)
     and turns about the articulation point P at the bogie centre; the front pair sits at
-    ``+a``, the rear at ``-a`` (``a`` the half wheelbase). A linkage steers each pair by
-    ``steering_gain`` times the articulation angle ``alpha = psi_F - psi_R`` relative to its
-    half-frame (the front pair further into the turn, the rear pair out of it), each wheel
-    about its own centre, and a spring and damper act on ``alpha``. Every wheel has its own
+    ``+a``, the rear at ``-a`` (``a`` the half wheelbase). The linkage steers each wheel about
+    its own centre (its kingpin) relative to its half-frame from the articulation angle
+    ``alpha = psi_F - psi_R``: with a ``steering_arm``, as the connecting rods of
+    :mod:`dynamics._kernels.vehicles.linkage` close their loops; without, by ``steering_gain``
+    times ``alpha`` (the front pair further into the turn, the rear pair out of it). A spring
+    and damper act on ``alpha``. Every wheel has its own
     contact from a packed single-wheel table (``dynamics.ContactTable``) at its own pose:
     the left and right wheels of a pair share no axle. Coordinates ``q = (y_P, psi_F, psi_R)``
     with the mass matrix of the two half-frames (mass and yaw inertia each: half the frame's
@@ -372,18 +385,20 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
     p, sources, scratch, law = model.parameters, model.sources, model.scratch, model.creep_law
     track, track_start, track_step = model.track, model.track_start, model.track_step
     bump_x, bump_f = model.bump_travel, model.bump_force
-    contact = ContactModel(law, p.shear_modulus, p.friction, p.reference_load, p.with_contact_angle, p.with_spin)
-    a, e, gain = p.half_wheelbase, p.wheel_centre_offset, p.steering_gain
+    a, gain = p.half_wheelbase, p.steering_gain
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
     theta = track_at(track, track_start, track_step, s, T_THETA)
     lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
-    transfer = p.carried_mass * lateral_acceleration * p.load_transfer_height / (2.0 * p.contact_half_distance)
     y_p, v_p = x[FRAME], x[FRAME + 2]
     alpha = x[WS_PSI] - x[N_WHEELSET + WS_PSI]
     alpha_rate = x[WS_VPSI] - x[N_WHEELSET + WS_VPSI]
     q_y = q_front = q_rear = 0.0
-    rolling = speed / p.rolling_radius
     for w in range(2):
+        g = model.geometry[w]  # the pair's wheels
+        contact = ContactModel(law, p.shear_modulus, p.friction, g.reference_load, p.with_contact_angle, p.with_spin)
+        e = g.wheel_centre_offset
+        transfer = p.carried_mass * lateral_acceleration * g.load_transfer_height / (2.0 * g.contact_half_distance)
+        rolling = speed / g.rolling_radius
         offset = w * N_WHEELSET
         x_w = a if w == 0 else -a
         steer_sign = 1.0 if w == 0 else -1.0
@@ -391,10 +406,14 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
         s_w = s + x_w
         kappa_w = track_at(track, track_start, track_step, s_w, T_KAPPA)
         relative_yaw = psi_f - kappa_w * x_w  # the half-frame's yaw relative to the track at the pair
-        steer = steer_sign * gain * alpha
-        steer_rate = steer_sign * gain * alpha_rate
+        linkage = Linkage(a, e, p.steering_arm, p.rod_anchor_x, e - p.steering_arm + p.rod_anchor_offset)
         frame_moment = 0.0
         for side in range(2):
+            if p.steering_arm > 0.0:
+                steer, steer_slope = wheel_steer(linkage, alpha, w == 0, side == 0)
+            else:
+                steer, steer_slope = steer_sign * gain * alpha, steer_sign * gain
+            steer_rate = steer_slope * alpha_rate
             e_w = e if side == 0 else -e
             # the wheel centre relative to its nominal place (the half-frame turns it about P,
             # and inwards by e (1 - cos) about the pair's centre), then relative to the rails
@@ -419,7 +438,7 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
             ax, ay, az = axle_direction(cos_psi, sin_psi, 0.0)
             spin = rolling + (x[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] if p.free_spin else 0.0)
             centre_speed = speed * (1.0 - kappa_w * (y_centre + e_w)) - e_w * rate_f
-            radius = p.radius_l if side == 0 else p.radius_r
+            radius = g.radius_l if side == 0 else g.radius_r
             wheel = WheelMotion(e_w + y_w, radius + pose[1 + side], cos_psi, sin_psi, ax, ay, az, centre_speed, vy_w,
                                 rise_rate, psi_rate + speed * kappa_w, 0.0, spin)  # fmt: skip
             load = p.wheel_load + (transfer if side == 0 else -transfer)
@@ -429,10 +448,10 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
             )  # fmt: skip
             q_y += force_y
             frame_moment += x_w * force_y - e_w * force_x + moment_z
-            # the steering turns the wheel by steer_sign * gain * (psi_F - psi_R)
-            q_front += steer_sign * gain * moment_z
-            q_rear -= steer_sign * gain * moment_z
-            spin_rate = axle_moment / p.wheel_spin_inertia - acceleration / p.rolling_radius
+            # the linkage turns the wheel by steer(psi_F - psi_R)
+            q_front += steer_slope * moment_z
+            q_rear -= steer_slope * moment_z
+            spin_rate = axle_moment / p.wheel_spin_inertia - acceleration / g.rolling_radius
             dx[offset + (WS_OMEGA_L if side == 0 else WS_OMEGA_R)] = spin_rate if p.free_spin else 0.0
         if w == 0:
             q_front += frame_moment
@@ -521,8 +540,8 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         if status != interp.OK:
             return EVENT_LEFT_TABLE
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
-        _wheelset_accelerations(p, x, dx, 0, (lateral, yaw, axle_l, axle_r), (0.0, 0.0, 0.0, 0.0),
-                                lateral_acceleration, track_yaw, acceleration)  # fmt: skip
+        _wheelset_accelerations(p, model.geometry[0].rolling_radius, x, dx, 0, (lateral, yaw, axle_l, axle_r),
+                                (0.0, 0.0, 0.0, 0.0), lateral_acceleration, track_yaw, acceleration)  # fmt: skip
         return EVENT_NONE
     # Two-axle bogie: wheelset 0 leads at +a, wheelset 1 trails at -a.
     kappa = track_at(track, track_start, track_step, s, T_KAPPA)
@@ -556,8 +575,8 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         support_yaw = psi_f - kappa * x_w
         track_yaw = speed * speed * track_slope(track, track_start, track_step, s_w, T_KAPPA)
         spring_y, spring_yaw = _wheelset_accelerations(
-            p, x, dx, w * N_WHEELSET, (lateral, yaw, axle_l, axle_r), (support_y, support_vy, support_yaw, vpsi_f),
-            lateral_acceleration, track_yaw, acceleration,
+            p, model.geometry[w].rolling_radius, x, dx, w * N_WHEELSET, (lateral, yaw, axle_l, axle_r),
+            (support_y, support_vy, support_yaw, vpsi_f), lateral_acceleration, track_yaw, acceleration,
         )  # fmt: skip
         frame_force -= spring_y
         frame_moment -= spring_yaw + x_w * spring_y

@@ -56,9 +56,9 @@ N_CANDIDATE_FIELDS = len(CANDIDATE_FIELDS)
 CF_NORMAL, CF_FX, CF_FY, CF_MZ, CF_XI_X, CF_XI_Y, CF_SPIN, CF_RADIUS, CF_S_WHEEL, CF_ANGLE = range(N_CANDIDATE_FIELDS)
 
 #: Per-wheel results, last axis of the wheel record (``W_*``).
-WHEEL_FIELDS = ("lateral_force", "vertical_force", "flange_angle", "wear_number", "dissipated_power")
+WHEEL_FIELDS = ("lateral_force", "vertical_force", "flange_angle", "wear_number", "dissipated_power", "angle_of_attack")
 N_WHEEL_FIELDS = len(WHEEL_FIELDS)
-W_LATERAL, W_VERTICAL, W_FLANGE_ANGLE, W_WEAR, W_POWER = range(N_WHEEL_FIELDS)
+W_LATERAL, W_VERTICAL, W_FLANGE_ANGLE, W_WEAR, W_POWER, W_ATTACK = range(N_WHEEL_FIELDS)
 
 _F_CONTACT_Y = interp.FIELDS.index("contact_y")
 _F_CONTACT_Z = interp.FIELDS.index("contact_z")
@@ -295,6 +295,7 @@ def wheel_forces(contact, motion, fields, valid, side, per_candidate, load, out_
     out_wheel[W_FLANGE_ANGLE] = flange_angle
     out_wheel[W_WEAR] = wear
     out_wheel[W_POWER] = power
+    out_wheel[W_ATTACK] = math.atan2(motion.sin_psi, motion.cos_psi)  # the wheel's yaw relative to the rails
     return wheel_x, wheel_y, wheel_z, moment_z, axle_moment
 
 
