@@ -15,6 +15,7 @@ The schema (every value in SI units; paths relative to the config file)::
                                  # articulated bogie), or build them (cached):
     axle_tables = ["large.nc", "small.nc"]   # optional: a table per wheelset, leading first
                                  # (single_wheel_axle_tables: per wheel pair of "articulated")
+    axle_radii = [0.30, 0.195]   # or: built from [contact.assembly] with these nominal radii
     creep = "polach"             # kalker_linear, shen_hedrick_elkins, polach, fastsim, fastsim:grid=20x30
     friction = 0.3
     [contact.assembly]           # as `wheelrail build --spec` ([assembly], [grid], [scan])
@@ -118,6 +119,7 @@ _SECTIONS = {
         "single_wheel_table",
         "axle_tables",
         "single_wheel_axle_tables",
+        "axle_radii",
         "creep",
         "friction",
         "assembly",
@@ -229,6 +231,20 @@ def _axle_tables(contact: dict, base: Path, kind: str) -> tuple[ContactTable, ..
             raise ConfigError(f"[contact] {key_name}: {file!r} is not a {kind.replace('_', '-')} table")
         tables.append(table)
     return tuple(tables)
+
+
+def _axle_radii(contact: dict) -> list[float]:
+    """``[contact] axle_radii``: positive nominal radii [m], one per wheelset, for tables built from the assembly."""
+    radii = contact["axle_radii"]
+    if "assembly" not in contact:
+        raise ConfigError("[contact] axle_radii builds a table per axle from [contact.assembly]: give the assembly")
+    if (
+        not isinstance(radii, list) or not radii
+        or not all(isinstance(r, int | float) and not isinstance(r, bool) and 0.05 <= r <= 1.0 for r in radii)
+    ):  # fmt: skip
+        raise ConfigError(f"[contact] axle_radii = {radii!r}: give a list of nominal radii in metres, 0.05 to 1, "
+                          "one per wheelset, leading first")  # fmt: skip
+    return [float(r) for r in radii]
 
 
 def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") -> ContactTable:
@@ -390,9 +406,16 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     tables = {}
     for needed in sorted(kinds):
         per_axle = "axle_tables" if needed == "wheelset" else "single_wheel_axle_tables"
-        tables[needed] = (
-            _axle_tables(contact, base, needed) if per_axle in contact else _table(contact, base, progress, needed)
-        )
+        if per_axle in contact:
+            tables[needed] = _axle_tables(contact, base, needed)
+        elif "axle_radii" in contact:
+            tables[needed] = tuple(
+                _table({**contact, "assembly": {**contact.get("assembly", {}), "nominal_radius": radius}}, base,
+                       progress, needed)
+                for radius in _axle_radii(contact)
+            )  # fmt: skip
+        else:
+            tables[needed] = _table(contact, base, progress, needed)
     vehicle = _vehicle(vehicle_data, tables[kind])
     track = _track(data.get("track", []), data.get("irregularities", {}), base)
     run = data.get("run", {})

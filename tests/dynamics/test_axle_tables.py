@@ -115,3 +115,27 @@ def test_a_configuration_gives_a_table_per_axle_and_the_way_back_turns_the_bogie
     config_file.write_text(config_file.read_text().replace(f'"{files[1]}"', f'"{files[1]}", "{files[1]}"'))
     with pytest.raises(ConfigError, match="takes one table each"):
         load_config(config_file)
+
+
+def test_the_paper_case_builds_a_table_per_axle_from_its_radii(tmp_path, monkeypatch):
+    # examples/tram_paper.toml: the 300 mm end wheels lead, the 195 mm inner wheels trail
+    # (reference/001_fe11229b8cb67006.txt, section 1.1), for the wheelset and the articulated bogies.
+    from pathlib import Path
+
+    from dynamics.analyses.compare import bogie_vehicle
+    from dynamics.config import load_config
+    from dynamics.errors import ConfigError
+
+    monkeypatch.setenv("WHEELRAIL_CACHE", str(tmp_path / "tables"))
+    example = Path(__file__).parents[2] / "examples" / "tram_paper.toml"
+    text = example.read_text().replace("step = 1e-4}", "step = 4e-4}").replace("step = 0.005}", "step = 0.05}")
+    config_file = tmp_path / "tram_paper.toml"
+    config_file.write_text(text)  # the example on a coarse grid: this test checks the radii, not the contact
+    config = load_config(config_file)
+    for name in ("BW", "BA"):
+        vehicle = bogie_vehicle(config, name)
+        radii = [vehicle.wheelset_geometry(w).rolling_radius for w in range(2)]
+        assert radii == pytest.approx([LARGE, SMALL], abs=2e-3), name
+    config_file.write_text(text.replace("axle_radii = [0.30, 0.195]", "axle_radii = [0.30, 195]"))
+    with pytest.raises(ConfigError, match="axle_radii"):
+        load_config(config_file)
