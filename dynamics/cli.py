@@ -367,14 +367,15 @@ def _compare_bogies(args: argparse.Namespace) -> int:
     simulated = sum(float(result["time"][-1]) for result in results.values())
     print(f"wrote {len(results)} runs and summary.nc to {args.output}: {simulated:.1f} s simulated in "
           f"{seconds:.1f} s")  # fmt: skip
-    print(f"{'bogie':<6}{'way':<5}{'section':<8}{'power [W]':>11}{'energy [kJ]':>12}{'flange/km':>10}"
+    width = max(6, *(len(str(bogie)) + 1 for bogie in summary["bogie"].values))
+    print(f"{'bogie':<{width}}{'way':<5}{'section':<8}{'power [W]':>11}{'energy [kJ]':>12}{'flange/km':>10}"
           f"{'flanging':>9}{'y rms [mm]':>11}")  # fmt: skip
     for bogie in summary["bogie"].values:
         for direction in summary["direction"].values:
             for section in summary["section"].values:
                 row = summary.sel(bogie=bogie, direction=direction, section=section)
                 energy, per_km = float(row["dissipated_energy"]) / 1e3, float(row["flange_contacts_per_km"])
-                print(f"{bogie:<6}{direction:<5}{section:<8}{float(row['mean_dissipated_power']):>11.0f}"
+                print(f"{bogie:<{width}}{direction:<5}{section:<8}{float(row['mean_dissipated_power']):>11.0f}"
                       f"{energy:>12.2f}{per_km:>10.1f}{float(row['flange_time_fraction']):>9.1%}"
                       f"{float(row['lateral_rms']) * 1e3:>11.2f}")  # fmt: skip
     for name, figure in plots.comparison_figures(results, section_spans(config.track)).items():

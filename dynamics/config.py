@@ -54,7 +54,7 @@ The schema (every value in SI units; paths relative to the config file)::
     integrator = "auto"          # "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
 
     [comparison]                 # wheelrail compare-bogies (dynamics.analyses.compare)
-    bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies
+    bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies (and "BA-modified")
     directions = ["go", "back"]
 
     [sweep]                      # wheelrail sweep (dynamics.sweep, on dask)
@@ -402,7 +402,7 @@ def load_config(path: str | Path, progress: bool = True) -> RunConfig:
     kind = VEHICLE_MODELS.get(vehicle_data.get("model", "bogie"), VEHICLE_MODELS["bogie"]).table_kind
     kinds = {kind}
     for bogie in comparison.get("bogies", []):
-        kinds.add("single_wheel" if bogie == "BA" else "wheelset")  # the comparison's articulated bogie
+        kinds.add("single_wheel" if bogie.startswith("BA") else "wheelset")  # the comparison's articulated bogies
     tables = {}
     for needed in sorted(kinds):
         per_axle = "axle_tables" if needed == "wheelset" else "single_wheel_axle_tables"

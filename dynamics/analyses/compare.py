@@ -39,11 +39,16 @@ __all__ = [
     "linkage_sweep",
 ]
 
-#: Bogie variants by the paper's names: the vehicle model and its options.
+#: Bogie variants by the paper's and the lecture's names: the vehicle model, its options and
+#: the parameters it changes. The paper's three bogies are BW, BA (the original articulated
+#: bogie: the preset's linkage) and BA-modified (the linkage that keeps the two wheel pairs
+#: parallel, steering gain -0.5: the least unstable linear linkage on straight track); BI is
+#: the lecture's.
 BOGIES = {
-    "BW": ("bogie", {"independent_wheels": False}),  # two rigid wheelsets
-    "BI": ("bogie", {"independent_wheels": True}),  # independent wheels, axle bridges, rigid frame
-    "BA": ("articulated", {}),  # two half-frames with a yaw joint and a steering linkage
+    "BW": ("bogie", {"independent_wheels": False}, {}),  # two rigid wheelsets
+    "BI": ("bogie", {"independent_wheels": True}, {}),  # independent wheels, axle bridges, rigid frame
+    "BA": ("articulated", {}, {}),  # two half-frames with a yaw joint and a steering linkage
+    "BA-modified": ("articulated", {}, {"steering_gain": -0.5}),
 }
 DIRECTIONS = ("go", "back")
 
@@ -52,12 +57,12 @@ def bogie_vehicle(config: RunConfig, name: str, parameters=None) -> Vehicle:
     """The configuration's vehicle as the bogie variant ``name`` of :data:`BOGIES`."""
     if name not in BOGIES:
         raise ValueError(f"unknown bogie {name!r}; accepted: {', '.join(BOGIES)}")
-    model, options = BOGIES[name]
+    model, options, changes = BOGIES[name]
     kind = VEHICLE_MODELS[model].table_kind
     if kind not in config.tables:
         raise ValueError(f"{config.path}: no {kind.replace('_', '-')} table for {name}; list it in [comparison] bogies")
-    return Vehicle(parameters or config.vehicle.parameters, model, config.tables[kind],
-                   car_body=config.vehicle.car_body, **options)  # fmt: skip
+    parameters = dataclasses.replace(parameters or config.vehicle.parameters, **changes)
+    return Vehicle(parameters, model, config.tables[kind], car_body=config.vehicle.car_body, **options)
 
 
 def turned_round(vehicle: Vehicle) -> Vehicle:

@@ -1,0 +1,49 @@
+"""The seed paper's curving claim on its own case (examples/tram_paper.toml).
+
+Reference: Fisette et al. (reference/001_fe11229b8cb67006.txt): the articulated bogie "in curve
+correctly deforms, leading to a noticeable reduction of the wheel/rail angle of attack and
+thus of wear" (abstract), and its figure 11: the bogie with rigid wheelsets "dissipates quite a
+lot in curve" while the versions with independent wheels dissipate less. Checked in the
+middle 10 m of each curve (25 m right, 13 m left), with the large wheels leading: every wheel
+of each articulated bogie meets the rail at a smaller angle than the wheelset bogie's leading
+wheelset, and the articulated bogies dissipate less power in the curve.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dynamics.analyses.compare import compare_bogies, section_spans, summarise
+from dynamics.config import load_config
+
+EXAMPLE = Path(__file__).parents[2] / "examples" / "tram_paper.toml"
+
+
+@pytest.fixture(scope="module")
+def paper_case(tmp_path_factory):
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("WHEELRAIL_CACHE", str(tmp_path_factory.mktemp("tables")))
+        config = load_config(EXAMPLE, progress=False)
+    results = compare_bogies(config, bogies=["BW", "BA", "BA-modified"], directions=["go"])
+    return config, results, summarise(results, config.track)
+
+
+def test_the_articulated_bogies_curve_with_smaller_angles_of_attack_and_less_power(paper_case):
+    config, results, summary = paper_case
+    curves = [(label, start, end) for label, start, end in section_spans(config.track) if label[:2] in ("RC", "LC")]
+    assert [label for label, _, _ in curves] == ["RC1", "LC1"]
+    for label, start, end in curves:
+        middle = 0.5 * (start + end)
+        attack = {}
+        for bogie in ("BW", "BA", "BA-modified"):
+            result = results[(bogie, "go")]
+            inside = np.abs(result["track_distance"].values - middle) < 5.0
+            attack[bogie] = np.abs(result["angle_of_attack"].values[inside]).mean(axis=0)  # (wheelset, side)
+        leading = attack["BW"][0].max()
+        power = summary["mean_dissipated_power"].sel(direction="go", section=label)
+        for bogie in ("BA", "BA-modified"):
+            assert attack[bogie].max() < leading, (label, bogie)
+            assert float(power.sel(bogie=bogie)) < float(power.sel(bogie="BW")), (label, bogie)
