@@ -3,5 +3,7 @@
 :class:`~dynamics.vehicles.vehicle.Vehicle` pairs a model (a wheelset, a bogie, an
 articulated bogie) and its :class:`~dynamics.vehicles.vehicle.VehicleParameters` with a
 contact table; :mod:`dynamics.vehicles.presets` reads the TOML presets in
-``dynamics/data/vehicles/``. The models' equations: ``dynamics._kernels.vehicles``.
+``dynamics/data/vehicles/``; :mod:`dynamics.vehicles.linkage` is the articulated bogie's
+wheel-alignment linkage and its curve inscription. The models' equations:
+``dynamics._kernels.vehicles``.
 """
