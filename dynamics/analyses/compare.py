@@ -176,8 +176,10 @@ def summarise(results: dict, track: Track) -> xr.Dataset:
         Over ``(bogie, direction, section)``: ``mean_dissipated_power`` [W] (all wheels of the
         bogie), ``dissipated_energy`` [J], ``flange_contacts_per_km`` [km-1] (each wheel's
         flanging episodes in the section, one already running at its start included),
-        ``flange_time_fraction`` [1] and ``lateral_rms`` [m] (leading wheelset). Sections as
-        :func:`section_spans`, a row per section.
+        ``flange_time_fraction`` [1] and ``lateral_rms`` [m] (leading wheelset); over
+        ``(bogie, direction, section, wheelset, side)``, each wheel's ``mean_angle_of_attack``
+        (its mean absolute yaw relative to the rails) [rad] and ``max_y_over_q_2m`` (the largest
+        of its Y/Q averaged over 2 m) [1]. Sections as :func:`section_spans`, a row per section.
     """
     spans = section_spans(track)
     bogies = sorted({key[0] for key in results}, key=list(BOGIES).index)
@@ -185,6 +187,10 @@ def summarise(results: dict, track: Track) -> xr.Dataset:
     names = ("mean_dissipated_power", "dissipated_energy", "flange_contacts_per_km", "flange_time_fraction",
              "lateral_rms")  # fmt: skip
     values = {name: np.full((len(bogies), len(directions), len(spans)), np.nan) for name in names}
+    wheelsets = max(result.sizes["wheelset"] for result in results.values())
+    per_wheel = ("mean_angle_of_attack", "max_y_over_q_2m")
+    shape = (len(bogies), len(directions), len(spans), wheelsets, 2)
+    wheel_values = {name: np.full(shape, np.nan) for name in per_wheel}
     for (bogie, direction), result in results.items():
         i, j = bogies.index(bogie), directions.index(direction)
         along = result["track_distance"].values
@@ -205,11 +211,26 @@ def summarise(results: dict, track: Track) -> xr.Dataset:
             values["flange_time_fraction"][i, j, k] = flanging[inside].any(axis=(1, 2)).mean()
             lateral = result["lateral_displacement"].values[inside, 0]
             values["lateral_rms"][i, j, k] = np.sqrt(np.mean(lateral**2))
+            attack = np.abs(result["angle_of_attack"].values[inside])
+            wheel_values["mean_angle_of_attack"][i, j, k, : attack.shape[1]] = attack.mean(axis=0)
+            quotient = np.abs(result["y_over_q_2m"].values[inside])
+            finite = np.isfinite(quotient)
+            largest = np.where(finite, quotient, -np.inf).max(axis=0)
+            wheel_values["max_y_over_q_2m"][i, j, k, : quotient.shape[1]] = np.where(
+                finite.any(axis=0), largest, np.nan
+            )
     units = {"mean_dissipated_power": "W", "dissipated_energy": "J", "flange_contacts_per_km": "km-1",
-             "flange_time_fraction": "1", "lateral_rms": "m"}  # fmt: skip
+             "flange_time_fraction": "1", "lateral_rms": "m", "mean_angle_of_attack": "rad",
+             "max_y_over_q_2m": "1"}  # fmt: skip
+    variables = {name: (("bogie", "direction", "section"), values[name], {"units": units[name]}) for name in names}
+    for name in per_wheel:
+        dims = ("bogie", "direction", "section", "wheelset", "side")
+        variables[name] = (dims, wheel_values[name], {"units": units[name]})
     return xr.Dataset(
-        {name: (("bogie", "direction", "section"), values[name], {"units": units[name]}) for name in names},
+        variables,
         coords={
+            "wheelset": np.arange(wheelsets),
+            "side": ["left", "right"],
             "bogie": bogies,
             "direction": directions,
             "section": [label for label, _, _ in spans],

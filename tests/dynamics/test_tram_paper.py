@@ -47,3 +47,15 @@ def test_the_articulated_bogies_curve_with_smaller_angles_of_attack_and_less_pow
         for bogie in ("BA", "BA-modified"):
             assert attack[bogie].max() < leading, (label, bogie)
             assert float(power.sel(bogie=bogie)) < float(power.sel(bogie="BW")), (label, bogie)
+        # over the whole section, transitions included, as the summary gives it
+        section = summary["mean_angle_of_attack"].sel(direction="go", section=label)
+        expected = np.abs(results[("BA", "go")]["angle_of_attack"].values[_inside(results[("BA", "go")], start, end)])
+        np.testing.assert_allclose(section.sel(bogie="BA").values, expected.mean(axis=0), rtol=1e-12)
+        for bogie in ("BA", "BA-modified"):
+            assert float(section.sel(bogie=bogie).max()) < float(section.sel(bogie="BW", wheelset=0).max()), bogie
+
+
+def _inside(result, start, end):
+    """The rows of ``result`` whose track distance lies in the section from ``start`` to ``end`` [m]."""
+    along = result["track_distance"].values
+    return (along >= min(start, end)) & (along < max(start, end))
