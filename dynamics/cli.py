@@ -351,7 +351,7 @@ def _compare_bogies(args: argparse.Namespace) -> int:
     import time
 
     from . import plots
-    from .analyses.compare import compare_bogies, section_spans, summarise
+    from .analyses.compare import compare_bogies, section_spans, straight_track_damping, summarise
     from .config import load_config
     from .simulation.run import write_result
 
@@ -363,6 +363,7 @@ def _compare_bogies(args: argparse.Namespace) -> int:
         result.attrs["history"] = f"{getattr(args, 'command_line', 'wheelrail compare-bogies')} ({args.config})"
         write_result(result, args.output / f"{bogie}_{direction}.nc")
     summary = summarise(results, config.track)
+    summary["least_damping"] = straight_track_damping(config, summary["bogie"].values)
     write_result(summary, args.output / "summary.nc")
     simulated = sum(float(result["time"][-1]) for result in results.values())
     print(f"wrote {len(results)} runs and summary.nc to {args.output}: {simulated:.1f} s simulated in "
@@ -378,6 +379,10 @@ def _compare_bogies(args: argparse.Namespace) -> int:
                 print(f"{bogie:<{width}}{direction:<5}{section:<8}{float(row['mean_dissipated_power']):>11.0f}"
                       f"{energy:>12.2f}{per_km:>10.1f}{float(row['flange_time_fraction']):>9.1%}"
                       f"{float(row['lateral_rms']) * 1e3:>11.2f}")  # fmt: skip
+    damping = summary["least_damping"]
+    print(f"least damping on straight track ({damping.attrs['speed']:g} m/s, > 0 grows): "
+          + ", ".join(f"{bogie} {float(value):.3f} 1/s" for bogie, value in zip(damping["bogie"].values, damping.values,
+                                                                                strict=True)))  # fmt: skip
     for name, figure in plots.comparison_figures(results, section_spans(config.track)).items():
         _save_figure(figure, args.output / f"{name}.png")
     if args.sweep:

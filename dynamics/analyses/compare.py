@@ -35,6 +35,7 @@ __all__ = [
     "turned_round",
     "compare_bogies",
     "summarise",
+    "straight_track_damping",
     "section_spans",
     "linkage_sweep",
 ]
@@ -237,6 +238,25 @@ def summarise(results: dict, track: Track) -> xr.Dataset:
             "section_start": ("section", [start for _, start, _ in spans], {"units": "m"}),
             "section_end": ("section", [end for _, _, end in spans], {"units": "m"}),
         },
+    )
+
+
+def straight_track_damping(config: RunConfig, bogies) -> xr.DataArray:
+    """Each bogie's least damping on straight track at the run's speed [s-1] (> 0: a motion grows), over ``bogie``.
+
+    The largest real part of the eigenvalues of the model linearised about the centred state
+    (:func:`dynamics.analyses.stability.least_damping`), with the configuration's creep law and
+    friction.
+    """
+    speed = _run_options(config)["speed"]
+    damping = [least_damping(bogie_vehicle(config, name), speed, creep=config.creep, friction=config.friction)
+               for name in bogies]  # fmt: skip
+    return xr.DataArray(
+        damping,
+        coords={"bogie": list(bogies)},
+        dims="bogie",
+        name="least_damping",
+        attrs={"units": "s-1", "long_name": "least damping on straight track", "speed": speed},
     )
 
 
