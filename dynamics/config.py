@@ -221,16 +221,18 @@ def _axle_tables(contact: dict, base: Path, kind: str) -> tuple[ContactTable, ..
         raise ConfigError(
             f"[contact] {key_name} = {files!r}: give a list of table files, one per wheelset, leading first"
         )
-    tables = []
-    for file in files:
-        path = (base / file).expanduser()
-        if not path.exists():
-            raise ConfigError(f"[contact] {key_name}: {file!r}: no such file ({path})")
-        table = ContactTable.open(path)
-        if (kind == "single_wheel") != table.single_wheel:
-            raise ConfigError(f"[contact] {key_name}: {file!r} is not a {kind.replace('_', '-')} table")
-        tables.append(table)
-    return tuple(tables)
+    return tuple(_open_table(base, file, kind, f"[contact] {key_name}: {file!r}") for file in files)
+
+
+def _open_table(base: Path, file: str, kind: str, named: str) -> ContactTable:
+    """The table in ``file`` (relative to ``base``), checked to be of ``kind``; ``named``: its key, for errors."""
+    path = (base / file).expanduser()
+    if not path.exists():
+        raise ConfigError(f"{named}: no such file ({path})")
+    table = ContactTable.open(path)
+    if (kind == "single_wheel") != table.single_wheel:
+        raise ConfigError(f"{named} is not a {kind.replace('_', '-')} table")
+    return table
 
 
 def _axle_radii(contact: dict) -> list[float]:
@@ -257,13 +259,7 @@ def _table(contact: dict, base: Path, progress: bool, kind: str = "wheelset") ->
     if key_name in contact:
         if "assembly" in contact:
             raise ConfigError(f"[contact]: give either {key_name} = FILE or [contact.assembly], not both")
-        path = (base / contact[key_name]).expanduser()
-        if not path.exists():
-            raise ConfigError(f"[contact] {key_name} = {contact[key_name]!r}: no such file ({path})")
-        table = ContactTable.open(path)
-        if (kind == "single_wheel") != table.single_wheel:
-            raise ConfigError(f"[contact] {key_name} = {contact[key_name]!r} is not a {kind.replace('_', '-')} table")
-        return table
+        return _open_table(base, contact[key_name], kind, f"[contact] {key_name} = {contact[key_name]!r}")
     if "assembly" not in contact:
         raise ConfigError(f"[contact]: give {key_name} = FILE (a contact table) or a [contact.assembly] to build one")
     fields = dict(contact["assembly"])
@@ -313,11 +309,9 @@ def _vehicle(data: dict, table: ContactTable | tuple[ContactTable, ...]) -> Vehi
         raise ConfigError(f"[vehicle.parameters]: {error}") from None
     options = {"car_body": bool(data.get("car_body", True))} if VEHICLE_MODELS[model].car_body else {}
     options["independent_wheels"] = bool(data.get("independent_wheels", False))
-    if not isinstance(table, tuple):
-        return Vehicle(parameters, model, table, **options)
     try:
         return Vehicle(parameters, model, table, **options)
-    except TableMismatchError as error:
+    except TableMismatchError as error:  # the tables are of the model's kind: one per axle that do not fit it
         raise ConfigError(f"[contact] axle tables of [vehicle] model = {model!r}: {error}") from None
 
 
