@@ -82,7 +82,13 @@ N_END_FIELDS = 3
 _UNSOLVED = STATUS_NO_CONTACT | STATUS_SEARCH_FAILED
 
 _GOLDEN = 0.3819660112501051
-_T_TOL = 1e-10  # arc-length tolerance of a refined minimum [m]
+#: Arc-length tolerance of Brent's minimisation [m]. Its gap values feed the roll balance, where a
+#: position error d costs only curvature * d^2 / 2 of gap (below 1e-12 m); the contact itself is
+#: placed by :func:`polish_minimum`'s Newton steps, which need a start within their 2 um.
+_T_TOL = 1e-7
+#: Minima reached from two scanned starts are one when this close in arc length [m] (10 Brent
+#: tolerances); a minimum this close to the profile's end lies on its edge (Brent stops 2 tolerances short).
+_SAME_MINIMUM = 1e-6
 _ROLL_TOL = 1e-13  # roll tolerance [rad]
 _MAX_ROLL = 0.5  # the roll balance is bracketed within +-_MAX_ROLL [rad]
 #: The minima are scanned again at the solved roll when it differs from the scanned one by
@@ -441,10 +447,11 @@ def follow_minimum(packed, side, pose, t0, width, max_moves=60):
 def polish_minimum(packed, side, pose, t):
     """Newton steps on the slope of the gap from a refined minimum.
 
-    Brent's minimisation locates a minimum from gap values only, to about
-    sqrt(machine epsilon) in position; Newton on the central-difference slope (step 1 um)
-    brings it to about 1e-12 m. A step is kept only if it stays within 2 um and does not
-    raise the gap (a minimum at a kink is left where Brent put it).
+    Brent's minimisation locates a minimum from gap values only, to ``_T_TOL`` in position
+    (gap values alone cannot place it much closer than sqrt(machine epsilon)); Newton on the
+    central-difference slope (step 1 um) brings it to about 1e-12 m. A step is kept only if
+    it stays within 2 um and does not raise the gap (a minimum at a kink is left where Brent
+    put it).
     """
     h = 1e-6
     t_first, t_last = packed.wheel[side, T, 0] + h, packed.wheel[side, T, packed.wheel_count[side] - 1] - h
@@ -499,7 +506,7 @@ def describe_contact(packed, side, side_pose, t, axle, row):
     if flag == 1 or abs(slope) > STEEP_SLOPE or not ok:
         candidate_flag |= CANDIDATE_ILL_CONDITIONED
     wheel = packed.wheel
-    if t - wheel[side, T, 0] < 1e-7 or wheel[side, T, packed.wheel_count[side] - 1] - t < 1e-7:
+    if t - wheel[side, T, 0] < _SAME_MINIMUM or wheel[side, T, packed.wheel_count[side] - 1] - t < _SAME_MINIMUM:
         candidate_flag |= CANDIDATE_EDGE
     row[C_FLAG] = candidate_flag
     return candidate_flag
@@ -558,13 +565,13 @@ def _scan_candidates(packed, pose, side, prominence, gaps, found, minima):
 
 @jit_borrowing
 def _merge_duplicates(minima, side):
-    """Drop candidates that following has brought onto the same minimum (within 10 nm)."""
+    """Drop candidates that following has brought onto the same minimum (within ``_SAME_MINIMUM``)."""
     cand_t, ncand = minima.reached, minima.count
     kept = 0
     for c in range(ncand[side]):
         duplicate = False
         for k in range(kept):
-            if abs(cand_t[side, c] - cand_t[side, k]) < 1e-8:
+            if abs(cand_t[side, c] - cand_t[side, k]) < _SAME_MINIMUM:
                 duplicate = True
                 break
         if not duplicate:

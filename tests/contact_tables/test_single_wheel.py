@@ -19,7 +19,7 @@ from dynamics.cli import main
 from dynamics.errors import TableMismatchError
 
 ASSEMBLY = ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40)
-#: Solver tolerance of a contact position (Brent's 1e-10 m on the profile, then Newton) [m]
+#: Solver tolerance of a contact position (Brent's 1e-7 m on the profile, then Newton to 1e-12 m) [m]
 #: and of a contact angle (the rail slope there) [rad].
 POSITION_TOLERANCE = 1e-9
 ANGLE_TOLERANCE = 1e-8

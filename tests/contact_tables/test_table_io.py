@@ -239,7 +239,13 @@ def test_a_roll_jump_is_solved_again_from_the_last_solved_roll():
     psi = (-0.0225, 0.0225)
     again = [[ct.search_pose(assembly, float(y[i]), psi[j], roll_guess=float(roll[i, j]))["roll_angle"]
               for j in range(2)] for i in range(y.size)]  # fmt: skip
-    np.testing.assert_allclose(roll, again, rtol=0, atol=1e-12)
+    # Same solution to the search's accuracy: Brent leaves a minimum up to 4 of its tolerances
+    # (1e-7 m) from the true one, which raises the gap by up to curvature * d^2 / 2 with the gap's
+    # curvature along the profile at most the wheel's plus the rail's; the roll balance turns that
+    # into a roll through the lever between the two contacts (about the 1.5 m of their y).
+    kappa = np.nanmax(np.abs(table["wheel_curvature"].values)) + np.nanmax(np.abs(table["rail_curvature"].values))
+    roll_accuracy = 0.5 * kappa * (4 * 1e-7) ** 2 / 1.5  # per solve [rad]
+    np.testing.assert_allclose(roll, again, rtol=0, atol=2 * roll_accuracy)  # distinct solutions differ by 0.011
 
 
 def test_a_pose_with_two_rigid_solutions_keeps_the_one_reached_from_the_centre():
