@@ -16,11 +16,12 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
   a bogie's steps follow the accuracy its tolerance asks for;
 - ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
-  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a linear system with
-  ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the whole state kept for
-  :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
-  no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
-  again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
+  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a
+  linear system with ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the
+  whole state kept for :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any
+  ``J``; where an old one no longer matches the model's stiffness, steps fail the error test
+  and ``J`` is computed again (unless it is younger than :data:`JACOBIAN_RETRY_AGE` steps).
+  The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
   step is 23 ms, against 2.6 ms with RK23.
 
 :func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
@@ -256,11 +257,15 @@ _RW_B_HAT = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793
 _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian column as 0
 
 #: ROS34PW2 keeps its finite-difference Jacobian (one evaluation per state) for this many
-#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset
+#: steps, and computes it again after a rejected step if it is :data:`JACOBIAN_RETRY_AGE`
+#: steps old (a younger one still holds the stiffness: the step is retried shorter).
+#: Measured over 10 s from a 3 mm offset
 #: (with a largest step of 10 ms, before it became 50 ms),
 #: evaluations per simulated second at 10 / 20 / 50 / 100 steps: the wheelset at 50 m/s
 #: 553 / 515 / 504 / 498, the bogie at 30 m/s 918 / 797 / 708 / 737. [1]
 JACOBIAN_STEPS = 50
+#: A rejected step recomputes a Jacobian this many steps old or older. [1]
+JACOBIAN_RETRY_AGE = 10
 
 
 @jit_borrowing
@@ -307,9 +312,9 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
     f(t + h, x_new) whenever the step evaluates to finite numbers); ``matrices`` (2, n, n):
     the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age[0]``: steps
     since the Jacobian was computed. It is computed first (``control.perturbation[j]``: the
-    difference step of state ``j``) when that reaches
-    :data:`JACOBIAN_STEPS`, and marked for computing again when a step fails or its error
-    exceeds 1. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
+    difference step of state ``j``) when that reaches :data:`JACOBIAN_STEPS`, and marked for
+    computing again when a step fails or its error exceeds 1 with a Jacobian at least
+    :data:`JACOBIAN_RETRY_AGE` steps old. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
     evaluations included).
     """
     n = x.size
@@ -375,7 +380,7 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             code = _stage(model, t + h, x_new, f_new, ramp, candidates, wheels)
             evaluations += 1
     if code != EVENT_NONE or not error <= 1.0:
-        if state[0] > 0:
+        if state[0] >= JACOBIAN_RETRY_AGE:
             state[0] = JACOBIAN_STEPS
         return code, math.inf if code != EVENT_NONE else error, evaluations
     state[0] += 1
