@@ -43,9 +43,13 @@ def _cos_theta(m: np.ndarray) -> np.ndarray:
     k, e = _series_coefficients()
     c = 2 * e - np.concatenate([[0.0], e[:-1]]) - 2 * k + 2 * np.concatenate([[0.0], k[:-1]])
     ms = m[small]
-    powers = ms[:, None] ** np.arange(k.size)[None, :]
-    numerator = (powers[:, :-1] * c[None, 1:]).sum(axis=1)  # sum c_n m^(n-1)
-    out[small] = numerator / (powers * e[None, :]).sum(axis=1)
+    numerator = np.zeros_like(ms)  # sum of c_n m^(n-1) over n >= 1, by Horner's rule
+    for coefficient in c[:0:-1]:
+        numerator = numerator * ms + coefficient
+    denominator = np.zeros_like(ms)  # sum of e_n m^n
+    for coefficient in e[::-1]:
+        denominator = denominator * ms + coefficient
+    out[small] = numerator / denominator
     mb = m[~small]
     big_e, big_k = ellipe(mb), ellipk(mb)
     out[~small] = ((2 - mb) * big_e - 2 * (1 - mb) * big_k) / (mb * big_e)
