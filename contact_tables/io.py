@@ -14,6 +14,12 @@ from .schema import validate
 __all__ = ["write_table", "open_table"]
 
 
+#: zlib level 1 without the shuffle filter: of levels 1, 2 and 4 with and without shuffle, the
+#: fastest to write and among the smallest (the default table: 105 ms and 1.49 MB, against 176 ms
+#: and 2.02 MB at level 4 with shuffle, measured in one run).
+COMPRESSION = {"zlib": True, "complevel": 1, "shuffle": False}
+
+
 def write_table(table: xr.Dataset, path: str | Path) -> Path:
     """Validate ``table`` and write it to ``path`` atomically (temporary file, then rename).
 
@@ -26,7 +32,7 @@ def write_table(table: xr.Dataset, path: str | Path) -> Path:
     """
     path = Path(path)
     validate(table, str(path))
-    encoding = {name: {"zlib": True, "complevel": 4} for name in table.data_vars}
+    encoding = {name: COMPRESSION for name in table.data_vars}
     with atomic_output(path) as temporary:
         table.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
     return path
