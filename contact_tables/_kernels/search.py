@@ -91,6 +91,10 @@ _T_TOL = 1e-7
 _SAME_MINIMUM = 1e-6
 _ROLL_TOL = 1e-13  # roll tolerance [rad]
 _MAX_ROLL = 0.5  # the roll balance is bracketed within +-_MAX_ROLL [rad]
+#: About how fast the roll balance grows with roll: the lateral distance between the two
+#: contacts (1.5 m on standard gauge); a bracket from it that misses the root is widened. [m]
+_BALANCE_SLOPE = 1.5
+_FIRST_ROLL_BRACKET = 2e-4  # [rad]
 #: The minima are scanned again at the solved roll when it differs from the scanned one by
 #: more than this (a roll change tilts the gap across a 0.1 m wide wheel by 0.1 * this). [rad]
 _RESCAN_ROLL = 1e-5
@@ -588,14 +592,17 @@ def _solve_roll(packed, y, psi, phi0, minima, width):
     if fa == 0.0:
         return phi0, True
     direction = 1.0 if fa < 0.0 else -1.0  # the balance increases with roll
-    step = 2e-4
+    # The first bracket reaches a quarter beyond the root that the balance's usual slope
+    # predicts; if that misses, the brackets widen from 0.2 mrad by fourfold steps (where a
+    # pose has two rigid solutions, these find the same one whatever the first step).
+    step = min(max(1.25 * abs(fa) / _BALANCE_SLOPE, 1e-12), _FIRST_ROLL_BRACKET)
     b = a + direction * step
     fb = _roll_balance(packed, y, psi, b, minima, width)
     while fa * fb > 0.0:
         if abs(b) >= _MAX_ROLL:
             return phi0, False
         a, fa = b, fb
-        step *= 4.0
+        step = _FIRST_ROLL_BRACKET if step < _FIRST_ROLL_BRACKET else 4.0 * step
         b = min(max(phi0 + direction * step, -_MAX_ROLL), _MAX_ROLL)
         fb = _roll_balance(packed, y, psi, b, minima, width)
     # Brent's root finder on [a, b].
