@@ -90,6 +90,11 @@ def _rail_rows(placed: Profile, step: float, wavelength: float, noise_wavelength
     return float(start), np.vstack([height, slope, kappa, flag])
 
 
+def _same_points(profile: Profile, other: Profile) -> bool:
+    """Whether two profiles have the same points (then their packed rows are the same)."""
+    return np.array_equal(profile.s, other.s) and np.array_equal(profile.z, other.z)
+
+
 def pack(
     assembly: Assembly,
     station_spacing: float = STATION_SPACING,
@@ -118,17 +123,21 @@ def pack(
     -------
     PackedAssembly
     """
-    wheels = [
-        _wheel_rows(assembly.wheel_profile(side), assembly.wheel_offset, assembly.radius(side), station_spacing,
-                    curvature_wavelength, geometry_wavelength)
-        for side in SIDES
-    ]  # fmt: skip
-    rails = []
-    for side in SIDES:
+    wheels, rails = [], []
+    for side in SIDES:  # a right side like the left (a symmetric assembly) takes the left's rows
+        profile, radius = assembly.wheel_profile(side), assembly.radius(side)
+        if wheels and radius == assembly.radius(SIDES[0]) and _same_points(profile, assembly.wheel_profile(SIDES[0])):
+            wheels.append(wheels[0])
+        else:
+            wheels.append(_wheel_rows(profile, assembly.wheel_offset, radius, station_spacing, curvature_wavelength,
+                                      geometry_wavelength))  # fmt: skip
         placement = assembly.placement(side)
         used = placement.profile
         placed = used.replace(s=placement.lateral_offset + used.s, z=placement.vertical_offset + used.z)
-        rails.append(_rail_rows(placed, rail_step, curvature_wavelength, geometry_wavelength))
+        if rails and _same_points(placed, rails[0][2]):
+            rails.append(rails[0])
+        else:
+            rails.append((*_rail_rows(placed, rail_step, curvature_wavelength, geometry_wavelength), placed))
     n_max = max(w.shape[1] for w in wheels)
     m_max = max(r[1].shape[1] for r in rails)
     wheel = np.zeros((2, 8, n_max))
@@ -136,7 +145,7 @@ def pack(
     rail[:, search.RFLAG, :] = 2.0
     for k, rows in enumerate(wheels):
         wheel[k, :, : rows.shape[1]] = rows
-    for k, (_, rows) in enumerate(rails):
+    for k, (_, rows, _) in enumerate(rails):
         rail[k, :, : rows.shape[1]] = rows
     for k, side in enumerate(SIDES):
         if not np.any(wheels[k][search.ET0] > 0.1):

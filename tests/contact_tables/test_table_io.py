@@ -263,3 +263,20 @@ def test_a_pose_with_two_rigid_solutions_keeps_the_one_reached_from_the_centre()
     active = table["active"].values[..., None]
     touching = np.take_along_axis(angle, active, axis=-1)[..., 0]
     np.testing.assert_array_equal(touching[:, :, 0], touching[::-1, ::-1, 1])
+
+
+def test_each_side_is_packed_from_its_own_profiles():
+    # A symmetric assembly's right side reuses the left's rows; an assembly whose sides differ
+    # (a worn wheel on the right, a larger left wheel, a rail of another section on the right)
+    # must pack each side as the symmetric assembly of that side's own profiles packs it.
+    worn = "wear-simulation-wheel-288"
+    mixed = ct.pack(ct.Assembly(wheel_left="S1002", wheel_right=worn, rail_left="60E1", rail_right="54E1",
+                                inclination=1 / 40, nominal_radius_left=0.46))  # fmt: skip
+    left = ct.pack(ct.Assembly(wheel="S1002", rail="60E1", inclination=1 / 40, nominal_radius=0.46))
+    right = ct.pack(ct.Assembly(wheel=worn, rail="54E1", inclination=1 / 40))
+    for name in ("wheel", "rail"):
+        n, m = getattr(left, f"{name}_count")[0], getattr(right, f"{name}_count")[1]
+        np.testing.assert_array_equal(getattr(mixed, name)[0, :, :n], getattr(left, name)[0, :, :n])
+        np.testing.assert_array_equal(getattr(mixed, name)[1, :, :m], getattr(right, name)[1, :, :m])
+    assert (mixed.rail_start[0], mixed.rail_start[1]) == (left.rail_start[0], right.rail_start[1])
+    np.testing.assert_array_equal(left.wheel[0], left.wheel[1])  # a symmetric assembly's sides are alike
