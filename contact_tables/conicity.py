@@ -11,7 +11,8 @@ points either side of ``y0`` where ``S`` reaches ``C``); the amplitude is ``(y2 
 independent of ``e r0``. ``delta_r`` is taken piecewise linear between the table's nodes
 and, at each contact jump, switches at the refined jump position (values just before and
 after it), so the jumps are resolved, not smeared over a grid step. The integral is done
-with ``y = y_m - A cos(t)``, which removes the turning-point singularities.
+with ``y = y_m - A cos(t)``, which removes the turning-point singularities, by Gauss-Legendre
+between the nodes of ``delta_r``.
 
 Where ``delta_r`` stops restoring beyond ``y0`` (``delta_r <= 0`` at some ``y > y0``, or
 ``>= 0`` at some ``y < y0``, as on a worn rail where the contact jumps inwards), ``S`` falls
@@ -46,7 +47,10 @@ __all__ = [
 
 #: EN 15302 amplitudes, 1.0 to 7.4 mm in 0.2 mm steps. [m]
 DEFAULT_AMPLITUDES = np.round(np.arange(1.0, 7.4 + 1e-9, 0.2), 10) * 1e-3
-_QUADRATURE_POINTS = 20000
+_QUADRATURE_POINTS = 20000  # of method C's midpoint rule
+#: Gauss-Legendre points per piece of method A's integral (:func:`_period_integral`).
+_GAUSS_POINTS = 16
+_GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
 #: Relative step in energy taken either side of a peak of ``S``, to stay off the jump of the
 #: amplitude there. [1]
 _ENERGY_STEP = 1e-12
@@ -373,13 +377,29 @@ def _method_a(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
             return np.nan, 3, gap.reason
         low = gap.energy * (1 + _ENERGY_STEP)
     energy = brentq(lambda c: dr.amplitude(c) - amplitude, low, high, xtol=1e-30, rtol=1e-14)
-    y1, y2 = dr._turning_point(energy, -1), dr._turning_point(energy, +1)
-    mid, half = 0.5 * (y1 + y2), 0.5 * (y2 - y1)
-    t = (np.arange(_QUADRATURE_POINTS) + 0.5) * np.pi / _QUADRATURE_POINTS
-    y = mid - half * np.cos(t)
-    remaining = np.maximum(energy - dr.integral(y), 1e-300)
-    integral = np.sum(half * np.sin(t) / np.sqrt(remaining)) * np.pi / _QUADRATURE_POINTS
+    integral = _period_integral(dr, energy, dr._turning_point(energy, -1), dr._turning_point(energy, +1))
     return float((np.pi / integral) ** 2), 0, ""
+
+
+def _period_integral(dr: DeltaR, energy: float, y1: float, y2: float) -> float:
+    """``I = int_{y1}^{y2} dy / sqrt(C - S(y))`` between the turning points of the motion of energy ``C``. [1]
+
+    With ``y = y_m - A cos(t)`` the integrand ``A sin(t) / sqrt(C - S(y))`` has no
+    singularity at the turning points (``C - S`` vanishes there like ``t^2``) and is
+    analytic between the nodes of ``delta_r`` (``S`` is quadratic there), so Gauss-Legendre
+    on each piece between them converges fast: :data:`_GAUSS_POINTS` points per piece agree
+    with 32 to 1e-9 on the new, worn and measured wheels of the tests (a midpoint rule of
+    20,000 points over the whole motion: 1e-10). A node within 1e-9 A of a turning point
+    bounds no piece: rounding would put ``C - S`` below 0 in it.
+    """
+    mid, half = 0.5 * (y1 + y2), 0.5 * (y2 - y1)
+    nodes = dr.y[(dr.y > y1 + 1e-9 * half) & (dr.y < y2 - 1e-9 * half)]
+    bounds = np.concatenate([[0.0], np.arccos(np.clip((mid - nodes) / half, -1.0, 1.0)), [np.pi]])
+    centre, width = 0.5 * (bounds[1:] + bounds[:-1]), 0.5 * (bounds[1:] - bounds[:-1])
+    t = centre[:, None] + width[:, None] * _GAUSS_NODES[None, :]
+    y = mid - half * np.cos(t)
+    remaining = np.maximum(energy - dr.integral(y.ravel()).reshape(y.shape), 1e-300)
+    return float(np.sum(width[:, None] * _GAUSS_WEIGHTS[None, :] * half * np.sin(t) / np.sqrt(remaining)))
 
 
 def _outside_window(dr: DeltaR, amplitude: float) -> tuple[float, int, str] | None:
