@@ -83,8 +83,9 @@ _UNSOLVED = STATUS_NO_CONTACT | STATUS_SEARCH_FAILED
 
 _GOLDEN = 0.3819660112501051
 #: Arc-length tolerance of Brent's minimisation [m]. Its gap values feed the roll balance, where a
-#: position error d costs only curvature * d^2 / 2 of gap (below 1e-12 m); the contact itself is
-#: placed by :func:`polish_minimum`'s Newton steps, which need a start within their 2 um.
+#: position error d costs only curvature * d^2 / 2 of gap (5e-11 m with the 573 m-1 of a worn
+#: wheel and rail and d = 4 tolerances); the contact itself is placed by :func:`polish_minimum`'s
+#: Newton steps, which need a start within their 2 um.
 _T_TOL = 1e-7
 #: Minima reached from two scanned starts are one when this close in arc length [m] (10 Brent
 #: tolerances); a minimum this close to the profile's end lies on its edge (Brent stops 2 tolerances short).
