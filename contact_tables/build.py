@@ -439,8 +439,9 @@ def _headlines(assembly: Assembly, table: xr.Dataset) -> dict[str, object]:
     from profiles_db.parameters import wheel_parameters
 
     out: dict[str, object] = {}
-    for millimetres in (2, 3, 4):
-        value = table["equivalent_conicity"].interp(amplitude=millimetres * 1e-3).item()
+    amplitude, conicity = table["amplitude"].values, table["equivalent_conicity"].values
+    for millimetres in (2, 3, 4):  # linear between the amplitudes, NaN beyond them (as xarray's interp)
+        value = np.interp(millimetres * 1e-3, amplitude, conicity, left=np.nan, right=np.nan)
         out[f"equivalent_conicity_{millimetres}mm"] = float(value)
     at_zero = table.sel(psi=0.0, method="nearest")
     for side in SIDES:
@@ -458,9 +459,9 @@ def _headlines(assembly: Assembly, table: xr.Dataset) -> dict[str, object]:
     out["delta_r_decreasing"] = json.dumps(spans)
     out["max_contact_angle"] = max_touching_angle(table)
     try:
-        thickness = sum(
-            wheel_parameters(assembly.wheel_profile(side), assembly.tape_offset).flange_thickness for side in SIDES
-        )
+        left, right = (assembly.wheel_profile(side) for side in SIDES)
+        thickness = wheel_parameters(left, assembly.tape_offset).flange_thickness
+        thickness += thickness if right is left else wheel_parameters(right, assembly.tape_offset).flange_thickness
         out["flangeway_clearance"] = float((assembly.gauge - assembly.flange_back - thickness) / 2)
     except ProfileError:
         out["flangeway_clearance"] = float("nan")
