@@ -16,14 +16,11 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
   a bogie's steps follow the accuracy its tolerance asks for;
 - ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
-  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a
-  linear system with ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the
-  whole state kept for :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any
-  ``J``; where an old one no longer matches the model's stiffness, steps fail the error test
-  and ``J`` is computed again (unless it is younger than :data:`JACOBIAN_RETRY_AGE` steps).
-  The factorised matrix serves the following steps while their length stays near the one
-  it was made for (:data:`LU_REUSE_LOW`).
-  The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
+  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a linear system with
+  ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the whole state kept for
+  :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
+  no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
+  again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
   step is 23 ms, against 2.6 ms with RK23.
 
 :func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
@@ -55,13 +52,12 @@ class AdaptiveControl(NamedTuple):
 class AdaptiveWork(NamedTuple):
     """Work arrays of the adaptive steps (:func:`rosenbrock_step` says what each holds)."""
 
-    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (1,) int64, lu_step (1,)
+    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (1,) int64
 
     vectors: np.ndarray
     matrices: np.ndarray
     pivots: np.ndarray
     jacobian_age: np.ndarray
-    lu_step: np.ndarray
 
 
 @jit_borrowing
@@ -260,19 +256,11 @@ _RW_B_HAT = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793
 _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian column as 0
 
 #: ROS34PW2 keeps its finite-difference Jacobian (one evaluation per state) for this many
-#: steps, and computes it again after a rejected step if it is :data:`JACOBIAN_RETRY_AGE`
-#: steps old (a younger one still holds the stiffness: the step is retried shorter).
-#: Measured over 10 s from a 3 mm offset
+#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset
 #: (with a largest step of 10 ms, before it became 50 ms),
 #: evaluations per simulated second at 10 / 20 / 50 / 100 steps: the wheelset at 50 m/s
 #: 553 / 515 / 504 / 498, the bogie at 30 m/s 918 / 797 / 708 / 737. [1]
 JACOBIAN_STEPS = 50
-#: A rejected step recomputes a Jacobian this many steps old or older. [1]
-JACOBIAN_RETRY_AGE = 10
-#: The LU of ``I - gamma h_LU J`` serves a step ``h`` within these fractions of ``h_LU``: as the
-#: W-matrix ``I - gamma h A`` with ``A = (h_LU / h) J``, which the stages then use in place of
-#: ``J`` (a W-method keeps its order for any ``A``). [1]
-LU_REUSE_LOW, LU_REUSE_HIGH = 0.7, 1.5
 
 
 @jit_borrowing
@@ -317,16 +305,15 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
 
     ``work`` (:class:`AdaptiveWork`): ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives
     f(t + h, x_new) whenever the step evaluates to finite numbers); ``matrices`` (2, n, n):
-    the Jacobian and the LU factors of the W-matrix; ``pivots`` (n,) their row swaps;
-    ``lu_step[0]``: the step they were factorised for (:data:`LU_REUSE_LOW`; 0: none yet);
-    ``jacobian_age[0]``: steps since the Jacobian was computed. It is computed first (``control.perturbation[j]``: the
-    difference step of state ``j``) when that reaches :data:`JACOBIAN_STEPS`, and marked for
-    computing again when a step fails or its error exceeds 1 with a Jacobian at least
-    :data:`JACOBIAN_RETRY_AGE` steps old. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
+    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age[0]``: steps
+    since the Jacobian was computed. It is computed first (``control.perturbation[j]``: the
+    difference step of state ``j``) when that reaches
+    :data:`JACOBIAN_STEPS`, and marked for computing again when a step fails or its error
+    exceeds 1. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
     evaluations included).
     """
     n = x.size
-    vectors, pivots, state, lu_step = work.vectors, work.pivots, work.jacobian_age, work.lu_step
+    vectors, pivots, state = work.vectors, work.pivots, work.jacobian_age
     scale, perturbation = control.scale, control.perturbation
     f, f_new, ks, trial, coupled = vectors[0], vectors[1], vectors[2:6], vectors[6], vectors[7]
     jacobian, lu = work.matrices[0], work.matrices[1]
@@ -343,14 +330,10 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             for i in range(n):
                 jacobian[i, j] = (f_new[i] - f[i]) / perturbation[j]
         state[0] = 0
-        lu_step[0] = 0.0
-    if not LU_REUSE_LOW * lu_step[0] <= h <= LU_REUSE_HIGH * lu_step[0]:
-        for i in range(n):
-            for j in range(n):
-                lu[i, j] = (1.0 if i == j else 0.0) - h * _RW_GAMMA * jacobian[i, j]
-        _lu_factor(lu, pivots)
-        lu_step[0] = h
-    coupling = lu_step[0] / h  # the stages' A = coupling J, that of the W-matrix factorised
+    for i in range(n):
+        for j in range(n):
+            lu[i, j] = (1.0 if i == j else 0.0) - h * _RW_GAMMA * jacobian[i, j]
+    _lu_factor(lu, pivots)
     code, error = EVENT_NONE, 0.0
     for stage in range(4):
         k = ks[stage]
@@ -371,10 +354,10 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             if code != EVENT_NONE:
                 break
         for i in range(n):
-            total = 0.0
+            total = k[i]
             for j in range(n):
                 total += jacobian[i, j] * coupled[j]
-            k[i] = h * (k[i] + coupling * total)
+            k[i] = h * total
         _lu_solve(lu, pivots, k)
     if code == EVENT_NONE:
         finite = True
@@ -392,7 +375,7 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             code = _stage(model, t + h, x_new, f_new, ramp, candidates, wheels)
             evaluations += 1
     if code != EVENT_NONE or not error <= 1.0:
-        if state[0] >= JACOBIAN_RETRY_AGE:
+        if state[0] > 0:
             state[0] = JACOBIAN_STEPS
         return code, math.inf if code != EVENT_NONE else error, evaluations
     state[0] += 1
@@ -454,8 +437,7 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     t0 = ramp.t0
     vectors, x_new = np.empty((8, n)), np.empty(n)
     # the Jacobian is computed before the first step (its age starts at JACOBIAN_STEPS)
-    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.full(1, JACOBIAN_STEPS),
-                        np.zeros(1))  # fmt: skip
+    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.full(1, JACOBIAN_STEPS))
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
     code = _stage(model, t0, x, vectors[0], ramp, out_candidates[0], out_wheels[0])
     out_counts[0] += 1
