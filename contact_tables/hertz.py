@@ -121,7 +121,8 @@ def hertz_ellipse(A, B, load, youngs_modulus, poisson_ratio):
     valid = (A > 0) & (B > 0)
     total = np.where(valid, A + B, np.nan)
     cos_theta = np.abs(B - A) / total
-    coef_m, coef_n, coef_r = hertz_coefficients(np.where(valid, np.minimum(cos_theta, 1 - 1e-15), 0.5))
+    coef_m, coef_n, coef_r = (np.full(total.shape, np.nan) for _ in range(3))
+    coef_m[valid], coef_n[valid], coef_r[valid] = hertz_coefficients(np.minimum(cos_theta[valid], 1 - 1e-15))
     c0 = (3 * load * (1 - poisson_ratio**2) / (2 * youngs_modulus * total)) ** (1 / 3)
     rolling_major = A < B
     a = np.where(rolling_major, coef_m, coef_n) * c0
