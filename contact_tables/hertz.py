@@ -205,8 +205,9 @@ def kalker_coefficients(a: np.ndarray, b: np.ndarray, poisson_ratio: float) -> d
     """
     a = np.asarray(a, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    rolling_short = a <= b
-    g = np.where(rolling_short, a / b, b / a)
+    ratio = np.where(a <= b, a / b, b / a)
+    finite = np.isfinite(ratio)  # computed only there: a table's empty candidate slots are NaN
+    g, rolling_short = ratio[finite], (a <= b)[finite]
     out = {}
     asymptotic = _asymptotic(np.clip(g, 1e-6, 0.1), poisson_ratio, rolling_short)
     for name in ("c11", "c22", "c23", "c33"):
@@ -216,5 +217,6 @@ def kalker_coefficients(a: np.ndarray, b: np.ndarray, poisson_ratio: float) -> d
         value = np.where(rolling_short, np.interp(gc, _G, short), np.interp(gc, _G, long))
         if name != "c33":
             value = np.where(g < 0.1, asymptotic[name], value)
-        out[name] = np.where(np.isfinite(g), value, np.nan)
+        out[name] = np.full(ratio.shape, np.nan)
+        out[name][finite] = value
     return out
