@@ -388,9 +388,10 @@ def _period_integral(dr: DeltaR, energy: float, y1: float, y2: float) -> float:
     singularity at the turning points (``C - S`` vanishes there like ``t^2``) and is
     analytic between the nodes of ``delta_r`` (``S`` is quadratic there), so Gauss-Legendre
     on each piece between them converges fast: :data:`_GAUSS_POINTS` points per piece agree
-    with 32 to 1e-9 on the new, worn and measured wheels of the tests (a midpoint rule of
-    20,000 points over the whole motion: 1e-10). A node within 1e-9 A of a turning point
-    bounds no piece: rounding would put ``C - S`` below 0 in it.
+    with 32 to 6e-10 over the EN 15302 amplitudes of S1002 on 60E1 1:40 and 54E1 1:20, the
+    wear-simulation pair and the averaged measured wheel (a midpoint rule of 20,000 points
+    over the whole motion: 4e-9). A node within 1e-9 A of a turning point bounds no piece:
+    rounding would put ``C - S`` below 0 in it.
     """
     mid, half = 0.5 * (y1 + y2), 0.5 * (y2 - y1)
     nodes = dr.y[(dr.y > y1 + 1e-9 * half) & (dr.y < y2 - 1e-9 * half)]
