@@ -123,21 +123,26 @@ def pack(
     -------
     PackedAssembly
     """
-    wheels, rails = [], []
-    for side in SIDES:  # a right side like the left (a symmetric assembly) takes the left's rows
-        profile, radius = assembly.wheel_profile(side), assembly.radius(side)
-        if wheels and radius == assembly.radius(SIDES[0]) and _same_points(profile, assembly.wheel_profile(SIDES[0])):
-            wheels.append(wheels[0])
-        else:
-            wheels.append(_wheel_rows(profile, assembly.wheel_offset, radius, station_spacing, curvature_wavelength,
-                                      geometry_wavelength))  # fmt: skip
+    wheel_profiles = [assembly.wheel_profile(side) for side in SIDES]
+    radii = [assembly.radius(side) for side in SIDES]
+    placed_rails = []
+    for side in SIDES:
         placement = assembly.placement(side)
         used = placement.profile
-        placed = used.replace(s=placement.lateral_offset + used.s, z=placement.vertical_offset + used.z)
-        if rails and _same_points(placed, rails[0][2]):
-            rails.append(rails[0])
-        else:
-            rails.append((*_rail_rows(placed, rail_step, curvature_wavelength, geometry_wavelength), placed))
+        placed_rails.append(used.replace(s=placement.lateral_offset + used.s, z=placement.vertical_offset + used.z))
+    wheels = [_wheel_rows(wheel_profiles[0], assembly.wheel_offset, radii[0], station_spacing, curvature_wavelength,
+                          geometry_wavelength)]  # fmt: skip
+    rails = [_rail_rows(placed_rails[0], rail_step, curvature_wavelength, geometry_wavelength)]
+    # A right side like the left (a symmetric assembly) takes the left's rows.
+    if radii[1] == radii[0] and _same_points(wheel_profiles[1], wheel_profiles[0]):
+        wheels.append(wheels[0])
+    else:
+        wheels.append(_wheel_rows(wheel_profiles[1], assembly.wheel_offset, radii[1], station_spacing,
+                                  curvature_wavelength, geometry_wavelength))  # fmt: skip
+    if _same_points(placed_rails[1], placed_rails[0]):
+        rails.append(rails[0])
+    else:
+        rails.append(_rail_rows(placed_rails[1], rail_step, curvature_wavelength, geometry_wavelength))
     n_max = max(w.shape[1] for w in wheels)
     m_max = max(r[1].shape[1] for r in rails)
     wheel = np.zeros((2, 8, n_max))
@@ -145,7 +150,7 @@ def pack(
     rail[:, search.RFLAG, :] = 2.0
     for k, rows in enumerate(wheels):
         wheel[k, :, : rows.shape[1]] = rows
-    for k, (_, rows, _) in enumerate(rails):
+    for k, (_, rows) in enumerate(rails):
         rail[k, :, : rows.shape[1]] = rows
     for k, side in enumerate(SIDES):
         if not np.any(wheels[k][search.ET0] > 0.1):
