@@ -24,9 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from scipy import sparse
 from scipy.interpolate import CubicSpline
-from scipy.sparse.linalg import spsolve
+from scipy.linalg import solveh_banded
 
 from .errors import ProfileGeometryError
 from .profile import Profile
@@ -326,13 +325,26 @@ def _penalty_for_wavelength(spacing: float, wavelength: float) -> float:
 
 
 def _smooth_uniform(values: np.ndarray, penalty: float) -> np.ndarray:
-    """Penalised least squares with second differences (Whittaker), ends pinned."""
+    """Penalised least squares with second differences (Whittaker), ends pinned.
+
+    The normal equations ``(W + lam D^T D) f = W y`` are symmetric positive definite and
+    five-diagonal (``D``: the second differences), solved by banded Cholesky.
+    """
     n = values.size
-    second = sparse.diags([np.ones(n - 2), -2.0 * np.ones(n - 2), np.ones(n - 2)], [0, 1, 2], shape=(n - 2, n))
     weights = np.ones(n)
     weights[[0, -1]] = 1e8  # pin the piece ends: kinks and end points stay in place
-    system = sparse.diags(weights) + penalty * (second.T @ second)
-    return spsolve(system.tocsc(), weights * values)
+    # Row r of D is (1, -2, 1) at columns r, r + 1, r + 2 (r = 0 .. n - 3); the bands of D^T D
+    # sum each row's products over the pairs of columns it covers.
+    rows = np.zeros(n + 2)
+    rows[2:n] = 1.0  # rows[c + 2] = 1 where row c of D exists
+    main = rows[2:] + 4.0 * rows[1:-1] + rows[:-2]  # rows c, c - 1, c - 2 cover column c
+    first = -2.0 * (rows[2:-1] + rows[1:-2])  # (c, c + 1): rows c and c - 1
+    second = rows[2:-2]  # (c, c + 2): row c
+    bands = np.zeros((3, n))
+    bands[2] = weights + penalty * main
+    bands[1, 1:] = penalty * first
+    bands[0, 2:] = penalty * second
+    return solveh_banded(bands, weights * values)
 
 
 def smooth_curve(profile: Profile, wavelength: float, kink_angle: float = KINK_ANGLE) -> SmoothedCurve:

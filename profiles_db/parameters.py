@@ -96,16 +96,26 @@ def flange_front_position(wheel: Profile, height: float) -> float:
     ProfileGeometryError
         If the flange front does not reach down to ``height``.
     """
-    s, z = wheel.s, wheel.z
+    return float(_flange_front_positions(wheel, np.array([height]))[0])
+
+
+def _flange_front_positions(wheel: Profile, heights: np.ndarray) -> np.ndarray:
+    """:func:`flange_front_position` at each of ``heights`` [m]: on the polyline from the tip, the first crossing.
+
+    Exact on the straight flank, as MiniProf measures.
+    """
     tip = _tip_index(wheel)
-    for i in range(tip, s.size - 1):  # on the polyline: exact on the straight flank, as MiniProf measures
-        if z[i + 1] < height <= z[i]:
-            fraction = (z[i] - height) / (z[i] - z[i + 1])
-            return float(s[i] + fraction * (s[i + 1] - s[i]))
-    raise ProfileGeometryError(
-        f"{wheel.name}: the flange front never comes down to {height * 1e3:.2f} mm above the "
-        "tape circle; is this a wheel profile with a flange?"
-    )
+    s, z = wheel.s[tip:], wheel.z[tip:]
+    crossing = (z[None, 1:] < heights[:, None]) & (heights[:, None] <= z[None, :-1])  # (height, segment)
+    first = np.argmax(crossing, axis=1)
+    missing = ~crossing[np.arange(heights.size), first]
+    if missing.any():
+        raise ProfileGeometryError(
+            f"{wheel.name}: the flange front never comes down to {heights[missing][0] * 1e3:.2f} mm above the "
+            "tape circle; is this a wheel profile with a flange?"
+        )
+    fraction = (z[first] - heights) / (z[first] - z[first + 1])
+    return s[first] + fraction * (s[first + 1] - s[first])
 
 
 def wheel_parameters(wheel: Profile, tape_offset: float = 0.070) -> WheelParameters:
@@ -146,15 +156,14 @@ def wheel_parameters(wheel: Profile, tape_offset: float = 0.070) -> WheelParamet
     sd_point = flange_front_position(wheel, SD_HEIGHT)
     qr_point = flange_front_position(wheel, height - QR_DEPTH)
     centres = np.arange(0.002 + _ANGLE_RISE / 2, height - QR_DEPTH - _ANGLE_RISE / 2, 0.25e-3)
-    runs = [
-        flange_front_position(wheel, c - _ANGLE_RISE / 2) - flange_front_position(wheel, c + _ANGLE_RISE / 2)
-        for c in centres
-    ]
+    runs = _flange_front_positions(wheel, centres - _ANGLE_RISE / 2) - _flange_front_positions(
+        wheel, centres + _ANGLE_RISE / 2
+    )
     return WheelParameters(
         flange_height=height,
         flange_thickness=sd_point + tape_offset,
         flange_slope=sd_point - qr_point,
-        flange_angle=float(np.arctan2(_ANGLE_RISE, max(min(runs), 1e-12))),
+        flange_angle=float(np.arctan2(_ANGLE_RISE, max(float(runs.min()), 1e-12))),
         flange_tip=float(wheel.s[tip]),
     )
 
