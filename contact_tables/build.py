@@ -33,7 +33,6 @@ from .schema import (
     SCHEMA_VERSION,
     STATUS_FLAGS,
     VARIABLES,
-    touching,
     validate,
     variable_attrs,
 )
@@ -403,7 +402,10 @@ def max_touching_angle(table: xr.Dataset) -> float:
     A candidate that does not touch does not count: it can face the rail's near-vertical side
     far away (88.6 degrees on the measured wheel of car 7216, 7.7 mm from touching).
     """
-    return float(touching(table, "contact_angle").max())  # NaN where no pose touches
+    active = table["active"].values  # (y, psi, side)
+    angle = np.take_along_axis(table["contact_angle"].values, np.clip(active, 0, None)[..., None], axis=-1)[..., 0]
+    angle = angle[(active >= 0) & np.isfinite(angle)]
+    return float(angle.max()) if angle.size else float("nan")  # NaN where no pose touches
 
 
 @functools.cache
@@ -423,6 +425,7 @@ def builder_fingerprint() -> str:
     return digest.hexdigest()
 
 
+@functools.cache
 def software_version() -> str:
     """The installed wheelrail version (package metadata; "unknown" in a source tree not installed)."""
     from importlib.metadata import PackageNotFoundError, version
@@ -443,12 +446,12 @@ def _headlines(assembly: Assembly, table: xr.Dataset) -> dict[str, object]:
     for millimetres in (2, 3, 4):  # linear between the amplitudes, NaN beyond them (as xarray's interp)
         value = np.interp(millimetres * 1e-3, amplitude, conicity, left=np.nan, right=np.nan)
         out[f"equivalent_conicity_{millimetres}mm"] = float(value)
-    at_zero = table.sel(psi=0.0, method="nearest")
-    for side in SIDES:
-        jumps = at_zero["jump_y"].sel(side=side).values
+    at_zero = int(table.indexes["psi"].get_indexer([0.0], method="nearest")[0])  # the psi column nearest 0
+    for k, side in enumerate(SIDES):
+        jumps = table["jump_y"].values[at_zero, k]  # (psi, side, jump)
         out[f"jump_y_{side}"] = json.dumps([round(float(v), 9) for v in jumps[np.isfinite(jumps)]])
-    delta_r = at_zero["delta_r"].values
-    y = at_zero["y"].values
+    delta_r = table["delta_r"].values[:, at_zero]  # (y, psi)
+    y = table["y"].values
     falling = np.flatnonzero(np.diff(delta_r) < 0)
     spans: list[list[float]] = []
     for i in falling:  # merge neighbouring decreasing steps into spans

@@ -209,26 +209,27 @@ def validate(ds: xr.Dataset, source: str = "table") -> xr.Dataset:
     if missing:
         raise TableSchemaError(f"{source}: missing global attributes {missing}")
     coordinates = SINGLE_WHEEL_COORDINATES if single else COORDINATES
+    variables = ds.variables  # xarray Variables: their dims and attrs, without building DataArrays
     for name, (units, _) in coordinates.items():
         if name not in ds.coords:
             raise TableSchemaError(f"{source}: missing coordinate {name!r}")
-        if ds[name].attrs.get("units") != units:
+        if variables[name].attrs.get("units") != units:
             raise TableSchemaError(
-                f"{source}: coordinate {name!r} has units {ds[name].attrs.get('units')!r}, not {units!r}"
+                f"{source}: coordinate {name!r} has units {variables[name].attrs.get('units')!r}, not {units!r}"
             )
-    if not single and list(ds["side"].values) != ["left", "right"]:
-        raise TableSchemaError(f"{source}: side must be ['left', 'right'], got {list(ds['side'].values)}")
+    if not single and list(variables["side"].values) != ["left", "right"]:
+        raise TableSchemaError(f"{source}: side must be ['left', 'right'], got {list(variables['side'].values)}")
     for name, (dims, units, _, _) in (SINGLE_WHEEL_VARIABLES if single else VARIABLES).items():
-        if name not in ds:
+        if name not in variables:
             raise TableSchemaError(f"{source}: missing variable {name!r}")
-        if ds[name].dims != dims:
-            raise TableSchemaError(f"{source}: variable {name!r} has dims {ds[name].dims}, expected {dims}")
-        if ds[name].attrs.get("units") != units:
+        if variables[name].dims != dims:
+            raise TableSchemaError(f"{source}: variable {name!r} has dims {variables[name].dims}, expected {dims}")
+        if variables[name].attrs.get("units") != units:
             raise TableSchemaError(
-                f"{source}: variable {name!r} has units {ds[name].attrs.get('units')!r}, not {units!r}"
+                f"{source}: variable {name!r} has units {variables[name].attrs.get('units')!r}, not {units!r}"
             )
     for name in coordinates:
-        values = ds[name].values
+        values = variables[name].values
         if values.size > 1 and not (values[1:] > values[:-1]).all():
             raise TableSchemaError(f"{source}: coordinate {name!r} is not strictly increasing")
     return ds
