@@ -87,7 +87,9 @@ def hertz_coefficients(cos_theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     """
     c = np.clip(np.asarray(cos_theta, dtype=np.float64), 1e-300, None)
     log_m = np.interp(np.log(c), _LOG_COS, _LOG_M)
-    for _ in range(3):  # Newton polish on log cos(theta)(log m), derivative from the table
+    # Newton polish on log cos(theta)(log m), derivative from the table: the first guess is within
+    # 1.7e-6 in log m, one step within 1.5e-11, two at the rounding floor (4e-15, as three or five).
+    for _ in range(2):
         slope = np.interp(log_m, _LOG_M, _SLOPE)
         log_m = log_m - (np.log(_cos_theta(np.exp(log_m))) - np.log(c)) / slope
     m_par = np.exp(log_m)
