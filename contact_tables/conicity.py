@@ -449,7 +449,7 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
     """
     if not np.any(np.isclose(table["psi"].values, 0.0, rtol=0, atol=1e-12)):
         raise ValueError("equivalent conicity needs a psi = 0 column in the table")
-    column = table.sel(psi=0.0, method="nearest")
+    column = table[list(_COLUMN_VARIABLES)].sel(psi=0.0, method="nearest")  # not every variable of the table
     y = column["y"].values
     delta_r = column["delta_r"].values
     ok = np.isfinite(delta_r)
@@ -470,6 +470,11 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
     for value in extra_y:  # a node closer than the jump points would break monotone y
         keep &= np.abs(y - value) > 0.25e-6
     return DeltaR(np.concatenate([y[keep], extra_y]), np.concatenate([delta_r[keep], extra_dr]))
+
+
+#: The variables of a table that :func:`delta_r_function` reads.
+_COLUMN_VARIABLES = ("delta_r", "active", "rolling_radius", "jump_y", "jump_rolling_radius_before",
+                     "jump_rolling_radius_after")  # fmt: skip
 
 
 def _jump_events(column: xr.Dataset) -> list[tuple[float, dict[str, tuple[float, float]]]]:
