@@ -32,7 +32,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import xarray as xr
-from scipy.optimize import brentq
 
 __all__ = [
     "DeltaR",
@@ -54,6 +53,11 @@ _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
 #: Relative step in energy taken either side of a peak of ``S``, to stay off the jump of the
 #: amplitude there. [1]
 _ENERGY_STEP = 1e-12
+#: Iterations of :func:`_energies_of_amplitudes`: far more than it takes.
+_MAX_FALSI_STEPS = 100
+#: Relative mismatch of a solved motion's amplitude beyond which method A reports it unresolved
+#: (the solver leaves ~1e-14). [1]
+_AMPLITUDE_RESOLUTION = 1e-9
 
 #: Status codes of a :class:`ConicityResult`, one per amplitude (SciPy style).
 STATUS = {
@@ -252,34 +256,39 @@ class DeltaR:
         highest[inside] = np.maximum(highest[inside], self._s_nodes[order][inside] + 0.5 * d0[inside] * h[inside])
         return order, np.maximum.accumulate(highest)
 
-    def _turning_point(self, energy: float, side: int) -> float:
+    def _turning_point(self, energy, side: int):
         """The first ``y`` on ``side`` (-1 left, +1 right) of ``y0`` where ``S = energy``. [m]
 
-        The segment is the first whose running maximum of ``S`` reaches ``energy``; ``S`` is
-        quadratic on it, so the point is the root of a quadratic there, the one met first.
-        NaN if ``S`` never reaches ``energy`` inside the samples.
+        ``energy`` a float or an array (then an array of the same shape). The segment is the
+        first whose running maximum of ``S`` reaches ``energy``; ``S`` is quadratic on it, so
+        the point is the root of a quadratic there, the one met first. NaN if ``S`` never
+        reaches ``energy`` inside the samples.
         """
         order, highest = self._walks[side]
-        if highest.size == 0 or energy > highest[-1]:
-            return np.nan
-        i = int(order[int(np.searchsorted(highest, energy, side="left"))])
-        low, high = self._part(i, side)
-        width = float(self.y[i + 1] - self.y[i])
-        d0 = float(self.delta_r[i])
-        half_curvature = 0.5 * float(self.delta_r[i + 1] - d0) / width
+        energy = np.asarray(energy, dtype=np.float64)
+        if highest.size == 0:
+            return np.full(energy.shape, np.nan)[()]
+        reached = energy <= highest[-1]
+        i = order[np.minimum(np.searchsorted(highest, energy, side="left"), highest.size - 1)]
+        width = self.y[i + 1] - self.y[i]
+        offset = self.y0 - self.y[i]
+        holds_y0 = (offset >= 0.0) & (offset <= width)  # the segment holding y0 counts from y0 on
+        low = np.where(holds_y0 & (side > 0), offset, 0.0)
+        high = np.where(holds_y0 & (side < 0), offset, width)
+        d0 = self.delta_r[i]
+        half_curvature = 0.5 * (self.delta_r[i + 1] - d0) / width
+        roots = _quadratic_roots(half_curvature, d0, self._s_nodes[i] - energy)
         slack = 1e-12 * width
-        roots = [
-            min(max(h, low), high)
-            for h in _quadratic_roots(half_curvature, d0, float(self._s_nodes[i]) - energy)
-            if low - slack <= h <= high + slack
-        ]
-        if not roots:  # energy at the segment's peak, lost to rounding: the peak itself
-            peak = -d0 / (2.0 * half_curvature) if half_curvature < 0 else (high if side > 0 else low)
-            roots = [min(max(peak, low), high)]
-        return float(self.y[i]) + (min(roots) if side > 0 else max(roots))
+        kept = [np.where((low - slack <= h) & (h <= high + slack), np.clip(h, low, high), np.nan) for h in roots]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            # No root: the energy at the segment's peak, lost to rounding; the peak itself.
+            peak = np.where(half_curvature < 0, -d0 / (2.0 * half_curvature), high if side > 0 else low)
+        first = np.fmin(*kept) if side > 0 else np.fmax(*kept)
+        first = np.where(np.isnan(first), np.clip(peak, low, high), first)
+        return np.where(reached, self.y[i] + first, np.nan)[()]
 
-    def amplitude(self, energy: float) -> float:
-        """Half the distance between the turning points of the motion of ``energy``. [m]"""
+    def amplitude(self, energy):
+        """Half the distance between the turning points of the motion of ``energy`` (float or array). [m]"""
         return 0.5 * (self._turning_point(energy, +1) - self._turning_point(energy, -1))
 
     def max_amplitude(self) -> float:
@@ -338,15 +347,19 @@ class DeltaR:
         return tuple(gaps)
 
 
-def _quadratic_roots(a: float, b: float, c: float) -> tuple[float, ...]:
-    """Real roots of ``a h^2 + b h + c`` (stable form; linear when ``a`` vanishes)."""
-    if abs(a) * 1e12 < abs(b) or a == 0.0:
-        return (-c / b,) if b != 0.0 else ()
-    discriminant = b * b - 4.0 * a * c
-    if discriminant < 0.0:
-        return ()
-    q = -0.5 * (b + np.copysign(np.sqrt(discriminant), b))
-    return (q / a, c / q) if q != 0.0 else (0.0,)
+def _quadratic_roots(a, b, c) -> tuple[np.ndarray, np.ndarray]:
+    """The two real roots of ``a h^2 + b h + c`` elementwise (stable form), NaN where there are fewer.
+
+    Linear where ``a`` vanishes against ``b`` (one root, or none if ``b`` is 0 too).
+    """
+    a, b, c = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (a, b, c)))
+    linear = (np.abs(a) * 1e12 < np.abs(b)) | (a == 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        discriminant = b * b - 4.0 * a * c
+        q = -0.5 * (b + np.copysign(np.sqrt(np.where(discriminant < 0.0, np.nan, discriminant)), b))
+        first = np.where(linear, np.where(b != 0.0, -c / b, np.nan), np.where(q != 0.0, q / a, 0.0))
+        second = np.where(linear | (q == 0.0), np.nan, c / q)
+    return first, second
 
 
 def _beyond_table(dr: DeltaR, amplitude: float, reach: float) -> str:
@@ -356,33 +369,93 @@ def _beyond_table(dr: DeltaR, amplitude: float, reach: float) -> str:
     )
 
 
-def _method_a(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
-    """Method A at one amplitude: ``(tan(gamma_e), status, reason)``.
+def _method_a(dr: DeltaR, amplitudes: np.ndarray) -> list[tuple[float, int, str]]:
+    """Method A at each amplitude: rows ``(tan(gamma_e), status, reason)``.
 
     The energies of the motions are split at the peaks of ``S`` (:attr:`DeltaR.gaps`);
     within each piece the amplitude grows continuously with the energy, and every ``y``
-    strictly between the turning points has ``S(y) < C``.
+    strictly between the turning points has ``S(y) < C``. The energies of all amplitudes
+    are found together (:func:`_energies_of_amplitudes`). Where ``delta_r`` is about 0 at a
+    turning point the amplitude can run over a band within the energy's last digits: an
+    amplitude in such a band has no resolvable motion (status 3).
     """
-    if not amplitude > 0:
-        return np.nan, 1, f"amplitude {amplitude * 1e3:g} mm is not positive; give amplitudes > 0"
+    rows: list[tuple[float, int, str] | None] = [None] * len(amplitudes)
     reach = dr.max_amplitude()
-    if not amplitude < reach:
-        return np.nan, 2, _beyond_table(dr, amplitude, reach)
-    low, high = 1e-30, dr.top_energy * (1 - _ENERGY_STEP)
-    for gap in dr.gaps:
-        if amplitude <= gap.low:
-            high = gap.energy * (1 - _ENERGY_STEP)
+    solved, lows, highs = [], [], []
+    for n, amplitude in enumerate(amplitudes):
+        if not amplitude > 0:
+            rows[n] = np.nan, 1, f"amplitude {amplitude * 1e3:g} mm is not positive; give amplitudes > 0"
+            continue
+        if not amplitude < reach:
+            rows[n] = np.nan, 2, _beyond_table(dr, amplitude, reach)
+            continue
+        low, high = 1e-30, dr.top_energy * (1 - _ENERGY_STEP)
+        for gap in dr.gaps:
+            if amplitude <= gap.low:
+                high = gap.energy * (1 - _ENERGY_STEP)
+                break
+            if amplitude < gap.high:
+                rows[n] = np.nan, 3, gap.reason
+                break
+            low = gap.energy * (1 + _ENERGY_STEP)
+        if rows[n] is None:
+            solved.append(n)
+            lows.append(low)
+            highs.append(high)
+    if not solved:
+        return rows
+    wanted = np.asarray(amplitudes, dtype=np.float64)[solved]
+    energies = _energies_of_amplitudes(dr, wanted, np.array(lows), np.array(highs))
+    left, right = dr._turning_point(energies, -1), dr._turning_point(energies, +1)
+    integrals = _period_integrals(dr, energies, left, right)
+    for n, amplitude, reached, integral in zip(solved, wanted, 0.5 * (right - left), integrals, strict=True):
+        if abs(reached - amplitude) > _AMPLITUDE_RESOLUTION * amplitude:
+            rows[n] = np.nan, 3, (
+                f"no oscillation of this amplitude resolved (EN 15302 method A): energies equal to the last digit "
+                f"give amplitudes {reached * 1e3:.6f} and {amplitude * 1e3:.6f} mm and none between (delta_r about "
+                "0 at a turning point)"
+            )  # fmt: skip
+        else:
+            rows[n] = float((np.pi / integral) ** 2), 0, ""
+    return rows
+
+
+def _energies_of_amplitudes(dr: DeltaR, amplitudes: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """The energies ``C`` in ``(low, high)`` whose motions have ``amplitudes`` [m], to 1e-14 relative. [m2]
+
+    Regula falsi with the Illinois modification (an end kept twice running has its value
+    halved), elementwise, in ``u = sqrt(C)``, in which a cone's amplitude is linear: ``A``
+    grows continuously with ``C`` on each bracket, a piece between two amplitude gaps, but
+    it can rise steeply where ``delta_r`` is about 0 at a turning point. The bracket closes
+    to 1e-14; of its two ends the one whose amplitude is nearer is returned.
+    """
+    u_low, u_high = np.sqrt(low), np.sqrt(high)
+    excess_low, excess_high = dr.amplitude(low) - amplitudes, dr.amplitude(high) - amplitudes
+    f_low, f_high = excess_low, excess_high  # the values regula falsi uses (Illinois halves them)
+    moved = np.zeros(amplitudes.size)  # the end replaced last: -1 the low one, +1 the high one
+    for _ in range(_MAX_FALSI_STEPS):
+        closed = (u_high - u_low <= 0.5e-14 * u_high) | (excess_low == 0.0) | (excess_high == 0.0)
+        if closed.all():
             break
-        if amplitude < gap.high:
-            return np.nan, 3, gap.reason
-        low = gap.energy * (1 + _ENERGY_STEP)
-    energy = brentq(lambda c: dr.amplitude(c) - amplitude, low, high, xtol=1e-30, rtol=1e-14)
-    integral = _period_integral(dr, energy, dr._turning_point(energy, -1), dr._turning_point(energy, +1))
-    return float((np.pi / integral) ** 2), 0, ""
+        with np.errstate(invalid="ignore", divide="ignore"):
+            following = u_high - f_high * (u_high - u_low) / (f_high - f_low)
+        outside = ~((following > u_low) & (following < u_high))
+        following = np.where(outside, 0.5 * (u_low + u_high), following)
+        excess = dr.amplitude(following * following) - amplitudes
+        below = (excess < 0.0) & ~closed
+        above = ~below & ~closed
+        f_high = np.where(below & (moved < 0), 0.5 * f_high, f_high)
+        f_low = np.where(above & (moved > 0), 0.5 * f_low, f_low)
+        u_low, f_low = np.where(below, following, u_low), np.where(below, excess, f_low)
+        u_high, f_high = np.where(above, following, u_high), np.where(above, excess, f_high)
+        excess_low, excess_high = np.where(below, excess, excess_low), np.where(above, excess, excess_high)
+        moved = np.where(below, -1.0, np.where(above, 1.0, moved))
+    u = np.where(np.abs(excess_low) <= np.abs(excess_high), u_low, u_high)
+    return u * u
 
 
-def _period_integral(dr: DeltaR, energy: float, y1: float, y2: float) -> float:
-    """``I = int_{y1}^{y2} dy / sqrt(C - S(y))`` between the turning points of the motion of energy ``C``. [1]
+def _period_integrals(dr: DeltaR, energies: np.ndarray, y1: np.ndarray, y2: np.ndarray) -> np.ndarray:
+    """``I = int_{y1}^{y2} dy / sqrt(C - S(y))`` between the turning points of the motions of energies ``C``. [1]
 
     With ``y = y_m - A cos(t)`` the integrand ``A sin(t) / sqrt(C - S(y))`` has no
     singularity at the turning points (``C - S`` vanishes there like ``t^2``) and is
@@ -391,16 +464,24 @@ def _period_integral(dr: DeltaR, energy: float, y1: float, y2: float) -> float:
     with 32 to 6e-10 over the EN 15302 amplitudes of S1002 on 60E1 1:40 and 54E1 1:20, the
     wear-simulation pair and the averaged measured wheel (a midpoint rule of 20,000 points
     over the whole motion: 4e-9). A node within 1e-9 A of a turning point bounds no piece:
-    rounding would put ``C - S`` below 0 in it.
+    rounding would put ``C - S`` below 0 in it. All motions' pieces are evaluated together.
     """
     mid, half = 0.5 * (y1 + y2), 0.5 * (y2 - y1)
-    nodes = dr.y[(dr.y > y1 + 1e-9 * half) & (dr.y < y2 - 1e-9 * half)]
-    bounds = np.concatenate([[0.0], np.arccos(np.clip((mid - nodes) / half, -1.0, 1.0)), [np.pi]])
-    centre, width = 0.5 * (bounds[1:] + bounds[:-1]), 0.5 * (bounds[1:] - bounds[:-1])
+    inside = (dr.y[None, :] > (y1 + 1e-9 * half)[:, None]) & (dr.y[None, :] < (y2 - 1e-9 * half)[:, None])
+    lowers, uppers, owners = [], [], []
+    for n in range(energies.size):
+        angles = np.arccos(np.clip((mid[n] - dr.y[inside[n]]) / half[n], -1.0, 1.0))
+        bounds = np.concatenate([[0.0], angles, [np.pi]])
+        lowers.append(bounds[:-1])
+        uppers.append(bounds[1:])
+        owners.append(np.full(bounds.size - 1, n))
+    lower, upper, owner = (np.concatenate(parts) for parts in (lowers, uppers, owners))
+    centre, width = 0.5 * (upper + lower), 0.5 * (upper - lower)
     t = centre[:, None] + width[:, None] * _GAUSS_NODES[None, :]
-    y = mid - half * np.cos(t)
-    remaining = np.maximum(energy - dr.integral(y.ravel()).reshape(y.shape), 1e-300)
-    return float(np.sum(width[:, None] * _GAUSS_WEIGHTS[None, :] * half * np.sin(t) / np.sqrt(remaining)))
+    y = mid[owner, None] - half[owner, None] * np.cos(t)
+    remaining = np.maximum(energies[owner, None] - dr.integral(y.ravel()).reshape(y.shape), 1e-300)
+    pieces = np.sum(width[:, None] * _GAUSS_WEIGHTS[None, :] * half[owner, None] * np.sin(t) / np.sqrt(remaining), 1)
+    return np.bincount(owner, weights=pieces, minlength=energies.size)
 
 
 def _outside_window(dr: DeltaR, amplitude: float) -> tuple[float, int, str] | None:
@@ -436,7 +517,12 @@ def _method_c(dr: DeltaR, amplitude: float) -> tuple[float, int, str]:
     return float(values.sum() * (2 * np.pi / _QUADRATURE_POINTS) / (2 * np.pi * amplitude)), 0, ""
 
 
-_METHODS = {"A": _method_a, "B": _method_b, "C": _method_c}
+def _each(method):
+    """A method of one amplitude, as a method of several: its rows, one per amplitude."""
+    return lambda dr, amplitudes: [method(dr, float(amplitude)) for amplitude in amplitudes]
+
+
+_METHODS = {"A": _method_a, "B": _each(_method_b), "C": _each(_method_c)}
 
 
 def delta_r_function(table: xr.Dataset) -> DeltaR:
@@ -539,7 +625,7 @@ def conicity_result(table, amplitude, method: str = "A") -> ConicityResult:
         raise ValueError(f"method={str(method)!r}; use one of {', '.join(sorted(_METHODS))}")
     dr = table if isinstance(table, DeltaR) else delta_r_function(table)
     amplitudes = np.atleast_1d(np.asarray(amplitude, dtype=np.float64))
-    rows = [_METHODS[method](dr, float(a)) for a in amplitudes]
+    rows = _METHODS[method](dr, amplitudes)
     return ConicityResult(
         amplitude=amplitudes,
         conicity=np.array([row[0] for row in rows], dtype=np.float64),

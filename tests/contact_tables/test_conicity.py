@@ -221,3 +221,22 @@ def test_the_conicity_command_prints_why_an_amplitude_has_none(worn_rail_288_col
     reason = ct.conicity_result(worn_rail_288_column, [3e-3]).reason[0]  # the same column, built the same way
     assert lines[0].startswith("amplitude  2.00 mm   tan(gamma_e) = 0.") and not lines[0].endswith(")")
     assert lines[1] == f"amplitude  3.00 mm   tan(gamma_e) = nan   ({reason})" and "delta_r <= 0" in reason
+
+
+def test_an_amplitude_that_no_energy_resolves_has_no_conicity():
+    # delta_r falls linearly to 1e-20 m at |y| = 1.5 mm, stays there to 1.6 mm and restores
+    # again. Across that band S rises by 1e-20 * 1e-4 = 1e-24 m2 over C = S(1.5 mm) = 7.5e-8 m2
+    # (0.5 * 1e-4 * 1e-3 + 0.5 * 1e-4 * 0.5e-3), 1.3e-17 relative, below float64's 2.2e-16:
+    # the energies that round to C give amplitudes up to 1.6 mm and none strictly between, so
+    # 1.55 mm has no motion. At 1.4 mm delta_r is 2e-5 m: one rounding step of C (1.7e-23 m2)
+    # moves the amplitude by 1.7e-23 / 2e-5 = 8e-19 m (dA/dC = 1 / delta_r on a symmetric
+    # delta_r), resolved.
+    nodes = np.array([0.0, 1.0e-3, 1.5e-3, 1.6e-3, 2.0e-3, 12e-3])
+    values = np.array([0.0, 1e-4, 1e-20, 1e-20, 2e-4, 2e-3])
+    y = np.concatenate([-nodes[:0:-1], nodes])
+    delta_r = np.concatenate([-values[:0:-1], values])
+    result = ct.conicity_result(DeltaR(y, delta_r), np.array([1.0e-3, 1.4e-3, 1.55e-3]))
+    assert result.status.tolist() == [0, 0, 3]
+    assert result.conicity[0] == pytest.approx(0.05, rel=1e-9)  # inside the cone delta_r = 2 * 0.05 * y
+    assert np.isfinite(result.conicity[1]) and np.isnan(result.conicity[2])
+    assert "resolved" in result.reason[2] and "1.550000" in result.reason[2]
