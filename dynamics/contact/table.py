@@ -220,10 +220,14 @@ class ContactTable:
         near-vertical side 7.7 mm away (88.6 degrees on the wheel of car 7216 on the default
         grid, against 70.7 for the touching contacts), and Nadal's limit at mu = 0.3 would be
         3.05, not 1.38. The table's ``max_contact_angle`` headline is the larger of the two.
+        Computed once per table (every run asks twice).
         """
-        touches = (self.valid > 0).any(axis=3)
-        angles = np.where(touches, self.touching_fields[..., FIELDS.index("contact_angle")], -np.inf)
-        return np.where(touches.any(axis=(0, 1)), angles.max(axis=(0, 1)), np.nan)
+        if "_flange_angles" not in self.__dict__:
+            touches = (self.valid > 0).any(axis=3)
+            angles = np.where(touches, self.touching_fields[..., FIELDS.index("contact_angle")], -np.inf)
+            found = np.where(touches.any(axis=(0, 1)), angles.max(axis=(0, 1)), np.nan)
+            object.__setattr__(self, "_flange_angles", found)  # set once on the frozen dataclass, as a cached property
+        return self.__dict__["_flange_angles"].copy()
 
     @property
     def packed(self) -> interp.PackedTable:
