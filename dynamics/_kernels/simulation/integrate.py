@@ -355,7 +355,7 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
                 break
         for i in range(n):
             total = k[i]
-            for j in range(n):
+            for j in range(n if stage > 0 else 0):  # the first stage has no coupling
                 total += jacobian[i, j] * coupled[j]
             k[i] = h * total
         _lu_solve(lu, pivots, k)
