@@ -52,7 +52,7 @@ class AdaptiveControl(NamedTuple):
 class AdaptiveWork(NamedTuple):
     """Work arrays of the adaptive steps (:func:`rosenbrock_step` says what each holds)."""
 
-    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (1,) int64
+    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (2,) int64
 
     vectors: np.ndarray
     matrices: np.ndarray
@@ -256,7 +256,7 @@ _RW_B_HAT = np.array([3.7810903145819369e-1, -9.6042292212423178e-2, 0.5, 2.1793
 _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian column as 0
 
 #: ROS34PW2 keeps its finite-difference Jacobian (one evaluation per state) for this many
-#: steps, and computes it again after a rejected step. Measured over 10 s from a 3 mm offset
+#: steps, and through a first rejected step, not a second. Measured over 10 s from a 3 mm offset
 #: (with a largest step of 10 ms, before it became 50 ms),
 #: evaluations per simulated second at 10 / 20 / 50 / 100 steps: the wheelset at 50 m/s
 #: 553 / 515 / 504 / 498, the bogie at 30 m/s 918 / 797 / 708 / 737. [1]
@@ -305,12 +305,13 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
 
     ``work`` (:class:`AdaptiveWork`): ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives
     f(t + h, x_new) whenever the step evaluates to finite numbers); ``matrices`` (2, n, n):
-    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age[0]``: steps
-    since the Jacobian was computed. It is computed first (``control.perturbation[j]``: the
-    difference step of state ``j``) when that reaches
-    :data:`JACOBIAN_STEPS`, and marked for computing again when a step fails or its error
-    exceeds 1. Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's
-    evaluations included).
+    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age``: steps
+    since the Jacobian was computed, and steps rejected since the last one kept. It is
+    computed first (``control.perturbation[j]``: the difference step of state ``j``) when
+    the age reaches :data:`JACOBIAN_STEPS`, and marked for computing again when a stage
+    fails or a second step running is rejected (a first rejection retries the step shorter
+    with the same Jacobian). Returns ``(code, error, evaluations)`` as :func:`bs_step` (the
+    Jacobian's evaluations included).
     """
     n = x.size
     vectors, pivots, state = work.vectors, work.pivots, work.jacobian_age
@@ -375,10 +376,13 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             code = _stage(model, t + h, x_new, f_new, ramp, candidates, wheels)
             evaluations += 1
     if code != EVENT_NONE or not error <= 1.0:
-        if state[0] > 0:
+        first_rejection = code == EVENT_NONE and error < math.inf and state[1] == 0
+        if state[0] > 0 and not first_rejection:
             state[0] = JACOBIAN_STEPS
+        state[1] += 1
         return code, math.inf if code != EVENT_NONE else error, evaluations
     state[0] += 1
+    state[1] = 0
     return EVENT_NONE, error, evaluations
 
 
@@ -437,7 +441,7 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     t0 = ramp.t0
     vectors, x_new = np.empty((8, n)), np.empty(n)
     # the Jacobian is computed before the first step (its age starts at JACOBIAN_STEPS)
-    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.full(1, JACOBIAN_STEPS))
+    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.array([JACOBIAN_STEPS, 0]))
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
     code = _stage(model, t0, x, vectors[0], ramp, out_candidates[0], out_wheels[0])
     out_counts[0] += 1
