@@ -53,7 +53,8 @@ _GAUSS_NODES, _GAUSS_WEIGHTS = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
 #: Relative step in energy taken either side of a peak of ``S``, to stay off the jump of the
 #: amplitude there. [1]
 _ENERGY_STEP = 1e-12
-#: Iterations of :func:`_energies_of_amplitudes`: far more than it takes.
+#: Iterations of :func:`_energies_of_amplitudes`: it takes 10 to 15, up to 55 where the amplitude
+#: rises steeply with the energy (S1002 on 54E1 1:20 at 1 mm).
 _MAX_FALSI_STEPS = 100
 #: Relative mismatch of a solved motion's amplitude beyond which method A reports it unresolved
 #: (the solver leaves ~1e-14). [1]
@@ -227,13 +228,12 @@ class DeltaR:
         """``S(y)``, the exact integral of ``delta_r`` from ``y0``. [m2]"""
         return self._integral_from_nodes(np.asarray(y, dtype=np.float64), self._s_nodes)
 
-    def _part(self, i: int, side: int) -> tuple[float, float]:
-        """The offsets ``h`` from ``y[i]`` of segment ``i`` that lie on ``side`` of ``y0``. [m]"""
-        width = float(self.y[i + 1] - self.y[i])
-        offset = self.y0 - float(self.y[i])
-        if 0.0 <= offset <= width:  # the segment holding y0
-            return (offset, width) if side > 0 else (0.0, offset)
-        return 0.0, width
+    def _part(self, i, side: int) -> tuple[np.ndarray, np.ndarray]:
+        """The offsets ``h`` from ``y[i]`` of segment(s) ``i`` that lie on ``side`` of ``y0``: ``(low, high)``. [m]"""
+        width = self.y[i + 1] - self.y[i]
+        offset = self.y0 - self.y[i]
+        holds_y0 = (offset >= 0.0) & (offset <= width)  # the segment holding y0 counts from y0 on
+        return np.where(holds_y0 & (side > 0), offset, 0.0), np.where(holds_y0 & (side < 0), offset, width)
 
     def _walk(self, side: int) -> tuple[np.ndarray, np.ndarray]:
         """Segments on ``side`` of ``y0`` in the order a motion meets them, and the running maximum of ``S``.
@@ -271,10 +271,7 @@ class DeltaR:
         reached = energy <= highest[-1]
         i = order[np.minimum(np.searchsorted(highest, energy, side="left"), highest.size - 1)]
         width = self.y[i + 1] - self.y[i]
-        offset = self.y0 - self.y[i]
-        holds_y0 = (offset >= 0.0) & (offset <= width)  # the segment holding y0 counts from y0 on
-        low = np.where(holds_y0 & (side > 0), offset, 0.0)
-        high = np.where(holds_y0 & (side < 0), offset, width)
+        low, high = self._part(i, side)
         d0 = self.delta_r[i]
         half_curvature = 0.5 * (self.delta_r[i + 1] - d0) / width
         roots = _quadratic_roots(half_curvature, d0, self._s_nodes[i] - energy)
