@@ -462,9 +462,9 @@ def _headlines(assembly: Assembly, table: xr.Dataset) -> dict[str, object]:
     out["delta_r_decreasing"] = json.dumps(spans)
     out["max_contact_angle"] = max_touching_angle(table)
     try:
-        left, right = (assembly.wheel_profile(side) for side in SIDES)
-        thickness = wheel_parameters(left, assembly.tape_offset).flange_thickness
-        thickness += thickness if right is left else wheel_parameters(right, assembly.tape_offset).flange_thickness
+        thickness = sum(
+            wheel_parameters(assembly.wheel_profile(side), assembly.tape_offset).flange_thickness for side in SIDES
+        )
         out["flangeway_clearance"] = float((assembly.gauge - assembly.flange_back - thickness) / 2)
     except ProfileError:
         out["flangeway_clearance"] = float("nan")
