@@ -16,12 +16,13 @@ reproducible, evenly sampled output and no step-size chatter at contact jumps.
   A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
   a bogie's steps follow the accuracy its tolerance asks for;
 - ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
-  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a linear system with
-  ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the whole state kept for
-  :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any ``J``; where an old one
-  no longer matches the model's stiffness, steps fail the error test and ``J`` is computed
-  again. The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean
-  step is 23 ms, against 2.6 ms with RK23.
+  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a
+  linear system with ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the
+  whole state kept for :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any
+  ``J``; a rejected step is retried shorter with the same ``J``, and a second rejection
+  running (where an old ``J`` no longer matches the model's stiffness) computes it again.
+  The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean step is
+  23 ms, against 2.6 ms with RK23.
 
 :func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
 rather than its step function, which numba's on-disk cache could not key on.
@@ -52,12 +53,12 @@ class AdaptiveControl(NamedTuple):
 class AdaptiveWork(NamedTuple):
     """Work arrays of the adaptive steps (:func:`rosenbrock_step` says what each holds)."""
 
-    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_age (2,) int64
+    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_state (2,) int64
 
     vectors: np.ndarray
     matrices: np.ndarray
     pivots: np.ndarray
-    jacobian_age: np.ndarray
+    jacobian_state: np.ndarray
 
 
 @jit_borrowing
@@ -305,8 +306,8 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
 
     ``work`` (:class:`AdaptiveWork`): ``vectors`` (8, n) as :func:`bs_step`'s (row 1 receives
     f(t + h, x_new) whenever the step evaluates to finite numbers); ``matrices`` (2, n, n):
-    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_age``: steps
-    since the Jacobian was computed, and steps rejected since the last one kept. It is
+    the Jacobian and work space; ``pivots`` (n,) int work space; ``jacobian_state``: the
+    steps since the Jacobian was computed, and the steps rejected since the last one kept. It is
     computed first (``control.perturbation[j]``: the difference step of state ``j``) when
     the age reaches :data:`JACOBIAN_STEPS`, and marked for computing again when a stage
     fails or a second step running is rejected (a first rejection retries the step shorter
@@ -314,7 +315,7 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
     Jacobian's evaluations included).
     """
     n = x.size
-    vectors, pivots, state = work.vectors, work.pivots, work.jacobian_age
+    vectors, pivots, state = work.vectors, work.pivots, work.jacobian_state
     scale, perturbation = control.scale, control.perturbation
     f, f_new, ks, trial, coupled = vectors[0], vectors[1], vectors[2:6], vectors[6], vectors[7]
     jacobian, lu = work.matrices[0], work.matrices[1]
