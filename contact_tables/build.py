@@ -23,7 +23,7 @@ from profiles_db.io import check_memory
 from ._kernels import search
 from ._kernels._jit import thread_count
 from .assembly import SIDES, Assembly
-from .conicity import DEFAULT_AMPLITUDES, conicity_result
+from .conicity import DEFAULT_AMPLITUDES, DELTA_R_VARIABLES, conicity_result
 from .errors import GridError
 from .hertz import hertz_ellipse, kalker_coefficients
 from .packing import CURVATURE_WAVELENGTH, PROMINENCE, RAIL_STEP, STATION_SPACING, PackedAssembly, pack
@@ -368,16 +368,17 @@ def scan_dataset(assembly: Assembly, spec: ScanSpec, y, psi, raw, derived: bool 
         "jump": ("jump", np.arange(jumps.shape[2])),
         "amplitude": ("amplitude", np.array(spec.amplitudes), _coord_attrs("amplitude")),
     }
-    variables = {}
-    for name, (dims, *_rest) in VARIABLES.items():
-        if name == "equivalent_conicity":
-            continue
-        variables[name] = (dims, data[name], variable_attrs(name))
+    variables = {
+        name: (dims, data[name], variable_attrs(name))
+        for name, (dims, *_rest) in VARIABLES.items()
+        if name != "equivalent_conicity"
+    }
+    if derived:  # from a Dataset of the few variables the conicity reads: the whole table is assembled once
+        conicity, comment = _conicity_or_nan(xr.Dataset({n: variables[n] for n in DELTA_R_VARIABLES}, coords), spec)
+        attrs = variable_attrs("equivalent_conicity") | ({"comment": comment} if comment else {})
+        variables["equivalent_conicity"] = ("amplitude", conicity, attrs)
     table = xr.Dataset(variables, coords=coords)
     if derived:
-        conicity, comment = _conicity_or_nan(table, spec)
-        attrs = variable_attrs("equivalent_conicity") | ({"comment": comment} if comment else {})
-        table["equivalent_conicity"] = ("amplitude", conicity, attrs)
         table.attrs.update(_global_attrs(assembly, spec, table))
     return table
 

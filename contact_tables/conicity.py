@@ -532,21 +532,18 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
     """
     if not np.any(np.isclose(table["psi"].values, 0.0, rtol=0, atol=1e-12)):
         raise ValueError("equivalent conicity needs a psi = 0 column in the table")
-    column = table[list(_COLUMN_VARIABLES)].sel(psi=0.0, method="nearest")  # not every variable of the table
-    y = column["y"].values
-    delta_r = column["delta_r"].values
+    column = _psi0_column(table)
+    delta_r = column["delta_r"]
     ok = np.isfinite(delta_r)
-    y, delta_r = y[ok], delta_r[ok]
+    y, delta_r = table["y"].values[ok], delta_r[ok]
     radii = {}
-    for side in ("left", "right"):
-        active = column["active"].sel(side=side).values[ok]
-        radius = column["rolling_radius"].sel(side=side).values[ok]
-        radii[side] = radius[np.arange(y.size), np.clip(active, 0, None)]
+    for side, active, radius in zip(_SIDES, column["active"], column["rolling_radius"], strict=True):
+        radii[side] = radius[ok][np.arange(y.size), np.clip(active[ok], 0, None)]
     extra_y, extra_dr = [], []
     for y_jump, radius_of in _jump_events(column):
         for offset, half in ((-0.5e-6, 0), (0.5e-6, 1)):
             left, right = (radius_of[side][half] if side in radius_of else float(np.interp(y_jump, y, radii[side]))
-                           for side in ("left", "right"))  # fmt: skip
+                           for side in _SIDES)  # fmt: skip
             extra_y.append(y_jump + offset)
             extra_dr.append(left - right)
     keep = np.ones(y.size, dtype=bool)
@@ -556,21 +553,35 @@ def delta_r_function(table: xr.Dataset) -> DeltaR:
 
 
 #: The variables of a table that :func:`delta_r_function` reads.
-_COLUMN_VARIABLES = ("delta_r", "active", "rolling_radius", "jump_y", "jump_rolling_radius_before",
+DELTA_R_VARIABLES = ("delta_r", "active", "rolling_radius", "jump_y", "jump_rolling_radius_before",
                      "jump_rolling_radius_after")  # fmt: skip
+_SIDES = ("left", "right")
 
 
-def _jump_events(column: xr.Dataset) -> list[tuple[float, dict[str, tuple[float, float]]]]:
+def _psi0_column(table: xr.Dataset) -> dict[str, np.ndarray]:
+    """The :data:`DELTA_R_VARIABLES` of the table's psi = 0 column, as arrays with the side first (left, right).
+
+    Read from the Variables: selecting on the Dataset builds indexes and costs ten times as much.
+    """
+    psi = int(np.argmin(np.abs(table["psi"].values)))
+    sides = [list(table.indexes["side"]).index(side) for side in _SIDES]
+    column = {}
+    for name in DELTA_R_VARIABLES:
+        variable = table.variables[name].isel(psi=psi)
+        column[name] = variable.transpose("side", ...).values[sides] if "side" in variable.dims else variable.values
+    return column
+
+
+def _jump_events(column: dict[str, np.ndarray]) -> list[tuple[float, dict[str, tuple[float, float]]]]:
     """The jumps of a psi column in y order, those of the two wheels within 2 um merged.
 
     Each is ``(y, {side: (rolling radius before, after)})`` [m]. A jump of one wheel moves
     the wheelset's roll, and the other wheel's contact may jump with it, at the same y.
     """
     found = []
-    for side in ("left", "right"):
-        jumps = column["jump_y"].sel(side=side).values
-        before = column["jump_rolling_radius_before"].sel(side=side).values
-        after = column["jump_rolling_radius_after"].sel(side=side).values
+    for n, side in enumerate(_SIDES):
+        jumps = column["jump_y"][n]
+        before, after = column["jump_rolling_radius_before"][n], column["jump_rolling_radius_after"][n]
         found += [
             (float(jumps[k]), side, float(before[k]), float(after[k])) for k in np.flatnonzero(np.isfinite(jumps))
         ]
