@@ -26,8 +26,8 @@ from scipy.special import ellipe, ellipk
 __all__ = ["hertz_coefficients", "hertz_ellipse", "kalker_coefficients"]
 
 
-def _series_coefficients(terms: int = 80) -> tuple[np.ndarray, np.ndarray]:
-    """Series of K and E in the parameter m = e^2, divided by pi/2."""
+def _series_coefficients(terms: int = 56) -> tuple[np.ndarray, np.ndarray]:
+    """Series of K and E in the parameter m = e^2, divided by pi/2 (56 terms: below m = 0.5 as 80 to the last bit)."""
     n = np.arange(terms)
     log_binomial = np.cumsum(np.concatenate([[0.0], np.log((2 * n[1:] - 1) / (2 * n[1:]))]))
     k = np.exp(2 * log_binomial)
@@ -35,19 +35,27 @@ def _series_coefficients(terms: int = 80) -> tuple[np.ndarray, np.ndarray]:
     return k, e
 
 
+def _cos_theta_series() -> tuple[np.ndarray, np.ndarray]:
+    """Coefficients of cos(theta)'s numerator (in powers m^(n-1), n >= 1) and denominator (m^n) below m = 0.5."""
+    k, e = _series_coefficients()
+    c = 2 * e - np.concatenate([[0.0], e[:-1]]) - 2 * k + 2 * np.concatenate([[0.0], k[:-1]])
+    return c[1:], e
+
+
+_NUMERATOR, _DENOMINATOR = _cos_theta_series()
+
+
 def _cos_theta(m: np.ndarray) -> np.ndarray:
     """cos(theta) of a Hertz ellipse of parameter m = e^2, without cancellation for small m."""
     m = np.asarray(m, dtype=np.float64)
     out = np.empty_like(m)
     small = m < 0.5
-    k, e = _series_coefficients()
-    c = 2 * e - np.concatenate([[0.0], e[:-1]]) - 2 * k + 2 * np.concatenate([[0.0], k[:-1]])
     ms = m[small]
-    numerator = np.zeros_like(ms)  # sum of c_n m^(n-1) over n >= 1, by Horner's rule
-    for coefficient in c[:0:-1]:
+    numerator = np.zeros_like(ms)  # by Horner's rule
+    for coefficient in _NUMERATOR[::-1]:
         numerator = numerator * ms + coefficient
-    denominator = np.zeros_like(ms)  # sum of e_n m^n
-    for coefficient in e[::-1]:
+    denominator = np.zeros_like(ms)
+    for coefficient in _DENOMINATOR[::-1]:
         denominator = denominator * ms + coefficient
     out[small] = numerator / denominator
     mb = m[~small]
@@ -85,13 +93,16 @@ def hertz_coefficients(cos_theta: np.ndarray) -> tuple[np.ndarray, np.ndarray, n
     >>> [round(float(v), 3) for v in (*m, *n)]
     [2.731, 1.486, 0.493, 0.717]
     """
-    c = np.clip(np.asarray(cos_theta, dtype=np.float64), 1e-300, None)
-    log_m = np.interp(np.log(c), _LOG_COS, _LOG_M)
-    # Newton polish on log cos(theta)(log m), derivative from the table: the first guess is within
-    # 1.7e-6 in log m, one step within 1.5e-11, two at the rounding floor (4e-15, as three or five).
+    log_c = np.log(np.clip(np.asarray(cos_theta, dtype=np.float64), 1e-300, None))
+    # The first guess and the slope d log cos(theta) / d log m interpolated in the table's cell
+    # (np.interp's values, its search done once), then Newton steps with that slope: the guess is
+    # within 1.7e-6 in log m, one step within 1.5e-11, two at the rounding floor (4e-15, as three or five).
+    cell = np.clip(np.searchsorted(_LOG_COS, log_c) - 1, 0, _LOG_COS.size - 2)
+    fraction = np.clip((log_c - _LOG_COS[cell]) / (_LOG_COS[cell + 1] - _LOG_COS[cell]), 0.0, 1.0)
+    log_m = _LOG_M[cell] + fraction * (_LOG_M[cell + 1] - _LOG_M[cell])
+    slope = _SLOPE[cell] + fraction * (_SLOPE[cell + 1] - _SLOPE[cell])
     for _ in range(2):
-        slope = np.interp(log_m, _LOG_M, _SLOPE)
-        log_m = log_m - (np.log(_cos_theta(np.exp(log_m))) - np.log(c)) / slope
+        log_m = log_m - (np.log(_cos_theta(np.exp(log_m))) - log_c) / slope
     m_par = np.exp(log_m)
     big_e, big_k = ellipe(m_par), ellipk(m_par)
     coef_m = (2 * big_e / (np.pi * (1 - m_par))) ** (1 / 3)
@@ -210,15 +221,16 @@ def kalker_coefficients(a: np.ndarray, b: np.ndarray, poisson_ratio: float) -> d
     ratio = np.where(a <= b, a / b, b / a)
     finite = np.isfinite(ratio)  # computed only there: a table's empty candidate slots are NaN
     g, rolling_short = ratio[finite], (a <= b)[finite]
+    slender = g < 0.1
+    asymptotic = _asymptotic(np.clip(g[slender], 1e-6, 0.1), poisson_ratio, rolling_short[slender])
+    gc = np.clip(g, 0.1, 1.0)
     out = {}
-    asymptotic = _asymptotic(np.clip(g, 1e-6, 0.1), poisson_ratio, rolling_short)
     for name in ("c11", "c22", "c23", "c33"):
-        short = _lagrange_inverse(np.array(_A_OVER_B[name]), poisson_ratio)
-        long = _lagrange_inverse(np.array(_B_OVER_A[name]), poisson_ratio)
-        gc = np.clip(g, 0.1, 1.0)
-        value = np.where(rolling_short, np.interp(gc, _G, short), np.interp(gc, _G, long))
+        value = np.empty(g.shape)
+        for rows, table in ((rolling_short, _A_OVER_B), (~rolling_short, _B_OVER_A)):
+            value[rows] = np.interp(gc[rows], _G, _lagrange_inverse(np.array(table[name]), poisson_ratio))
         if name != "c33":
-            value = np.where(g < 0.1, asymptotic[name], value)
+            value[slender] = asymptotic[name]
         out[name] = np.full(ratio.shape, np.nan)
         out[name][finite] = value
     return out
