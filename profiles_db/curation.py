@@ -274,7 +274,7 @@ class SmoothedCurve:
     """
 
     breaks: np.ndarray
-    pieces: tuple
+    pieces: tuple  # a CubicSpline per piece, of the (s, z) columns together
 
     @property
     def length(self) -> float:
@@ -293,10 +293,9 @@ class SmoothedCurve:
         t = np.asarray(t, dtype=np.float64)
         piece = self._piece(t, side)
         s, z = np.empty_like(t), np.empty_like(t)
-        for k, (spline_s, spline_z) in enumerate(self.pieces):
+        for k, spline in enumerate(self.pieces):
             mask = piece == k
-            s[mask] = spline_s(t[mask], derivative)
-            z[mask] = spline_z(t[mask], derivative)
+            s[mask], z[mask] = spline(t[mask], derivative).T
         return s, z
 
     def curvature(self, t: np.ndarray) -> np.ndarray:
@@ -325,12 +324,12 @@ def _penalty_for_wavelength(spacing: float, wavelength: float) -> float:
 
 
 def _smooth_uniform(values: np.ndarray, penalty: float) -> np.ndarray:
-    """Penalised least squares with second differences (Whittaker), ends pinned.
+    """Penalised least squares with second differences (Whittaker), ends pinned, of each column of ``values`` (n, k).
 
     The normal equations ``(W + lam D^T D) f = W y`` are symmetric positive definite and
     five-diagonal (``D``: the second differences), solved by banded Cholesky.
     """
-    n = values.size
+    n = values.shape[0]
     weights = np.ones(n)
     weights[[0, -1]] = 1e8  # pin the piece ends: kinks and end points stay in place
     # Row r of D is (1, -2, 1) at columns r, r + 1, r + 2 (r = 0 .. n - 3); the bands of D^T D
@@ -344,7 +343,7 @@ def _smooth_uniform(values: np.ndarray, penalty: float) -> np.ndarray:
     bands[2] = weights + penalty * main
     bands[1, 1:] = penalty * first
     bands[0, 2:] = penalty * second
-    return solveh_banded(bands, weights * values)
+    return solveh_banded(bands, weights[:, None] * values)
 
 
 def smooth_curve(profile: Profile, wavelength: float, kink_angle: float = KINK_ANGLE) -> SmoothedCurve:
@@ -365,6 +364,7 @@ def smooth_curve(profile: Profile, wavelength: float, kink_angle: float = KINK_A
     """
     s, z = profile.s, profile.z
     t = _arc_length(s, z)
+    points = np.column_stack([s, z])
     cuts = [0, *find_kinks(s, z, kink_angle).tolist(), s.size - 1]
     pieces = []
     for start, stop in zip(cuts[:-1], cuts[1:], strict=True):
@@ -372,12 +372,7 @@ def smooth_curve(profile: Profile, wavelength: float, kink_angle: float = KINK_A
         if index.size < 5:  # too short to smooth: a cubic through its points
             index = np.arange(max(0, start - 2), min(s.size, stop + 3))
         if wavelength <= 0:  # interpolation: the not-a-knot cubic spline through the points
-            pieces.append(
-                (
-                    CubicSpline(t[index], s[index]),
-                    CubicSpline(t[index], z[index]),
-                )
-            )
+            pieces.append(CubicSpline(t[index], points[index]))
             continue
         # Resample the piece uniformly in arc length, filter, and interpolate the result.
         length = t[index[-1]] - t[index[0]]
@@ -385,12 +380,7 @@ def smooth_curve(profile: Profile, wavelength: float, kink_angle: float = KINK_A
         count = max(5, int(np.ceil(length / min(mean_spacing, wavelength / 8.0))) + 1)
         uniform = np.linspace(t[index[0]], t[index[-1]], count)
         penalty = _penalty_for_wavelength(uniform[1] - uniform[0], wavelength)
-        pieces.append(
-            tuple(
-                CubicSpline(uniform, _smooth_uniform(CubicSpline(t[index], values[index])(uniform), penalty))
-                for values in (s, z)
-            )
-        )
+        pieces.append(CubicSpline(uniform, _smooth_uniform(CubicSpline(t[index], points[index])(uniform), penalty)))
     return SmoothedCurve(breaks=np.array([t[c] for c in cuts]), pieces=tuple(pieces))
 
 
