@@ -1,0 +1,356 @@
+"""Exact rolling contact on the elastic half-space: Kalker's complete theory, discretised (CONTACT's method).
+
+::
+
+    from contact_tables import rolling
+    grid = rolling.hertz_grid(a=6e-3, b=4e-3)                   # the potential contact area
+    normal = rolling.solve_normal(grid, rolling.quadratic_gap(grid, A, B), load=1e5,
+                                  shear_modulus=8.1e10, poisson_ratio=0.28)
+    result = rolling.solve_rolling(normal, creepage=(1e-3, 0.0), spin=0.0, friction=0.3)
+    result.force_x, result.force_y, result.moment_z, result.stick
+
+Method and formulas: ``shared/reference/rolling-contact.md`` (sections 1-3). A rectangular
+grid of elements with constant tractions; influence coefficients of uniform tractions on a
+rectangle (Love; Boussinesq and Cerruti for both half-spaces, :func:`influence_coefficients`);
+elastically similar (quasi-identical) bodies, so the normal problem is solved first and the
+tangential one with its traction bound ``mu p_n`` ("Johnson's process").
+
+- Normal: the pressure ``p >= 0``, the deformed gap ``e = h - approach + u_n >= 0`` and ``p e
+  = 0``, for a total load, by the constrained conjugate gradients of Polonsky & Keer (1999)
+  with the displacements by FFT (an exact linear convolution on a zero-padded grid).
+- Tangential, steady rolling at speed ``V`` in +x (the leading edge at +x, particles moving
+  through the contact at -V): the slip over one element step ``dx`` is ``S = dx w + u(x) - u(x +
+  dx)`` with the rigid slip ``w = (xi - phi y, eta + phi x)``; adhesion ``S = 0`` where ``|p_t|
+  <= mu p_n``, slip ``p_t = -mu p_n S / |S|`` elsewhere. A shift (Cattaneo) is the same with ``S
+  = shift + u(x)``. Solved by block Gauss-Seidel from the leading to the trailing edge
+  (:mod:`contact_tables._kernels.rolling`).
+
+Signs (the reference's): tractions act on body 1 (the upper body, z into it), displacements
+and velocities are body 1's relative to body 2, so a positive creepage gives ``F_x < 0``
+(``F_x = -G ab C11 xi`` in the linear limit). SI units throughout.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import fft
+
+from ._kernels import rolling as kernels
+
+__all__ = [
+    "ContactGrid",
+    "Influence",
+    "NormalSolution",
+    "RollingSolution",
+    "hertz_grid",
+    "hertz_pressure",
+    "quadratic_gap",
+    "influence_coefficients",
+    "solve_normal",
+    "solve_rolling",
+    "solve_shift",
+]
+
+
+@dataclass(frozen=True)
+class ContactGrid:
+    """The potential contact area: a uniform grid of rectangular elements (:func:`hertz_grid` builds one)."""
+
+    x: np.ndarray  # (mx,) element centres along the rolling direction [m]
+    y: np.ndarray  # (my,) element centres across it [m]
+    dx: float  # element length [m]
+    dy: float  # element width [m]; a strip's whole width for the 2D problem
+    strip: bool = False  # one row of elements standing for the plane (2D) problem
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """Elements ``(mx, my)``."""
+        return self.x.size, self.y.size
+
+    def mesh(self) -> tuple[np.ndarray, np.ndarray]:
+        """Element centres as (mx, my) arrays ``(x, y)``. [m]"""
+        return np.meshgrid(self.x, self.y, indexing="ij")
+
+
+def hertz_grid(a: float, b: float, elements: int = 40, margin: int = 2,
+               strip_width: float | None = None) -> ContactGrid:  # fmt: skip
+    """Grid around a Hertz ellipse of semi-axes ``a`` (x) and ``b`` (y) [m].
+
+    ``elements`` across each axis of the ellipse, its bounding box on element edges, and
+    ``margin`` exterior elements on each side (the reference's recommended 2). With
+    ``strip_width`` [m] the grid is one row that wide in y (a 2D problem; the reference uses
+    200 a).
+    """
+    if elements < 2 or margin < 0:
+        raise ValueError(f"hertz_grid needs elements >= 2 and margin >= 0 (got {elements}, {margin})")
+    dx = 2.0 * a / elements
+    x = -a - margin * dx + dx * (np.arange(elements + 2 * margin) + 0.5)
+    if strip_width is not None:
+        return ContactGrid(x, np.zeros(1), dx, float(strip_width), strip=True)
+    dy = 2.0 * b / elements
+    y = -b - margin * dy + dy * (np.arange(elements + 2 * margin) + 0.5)
+    return ContactGrid(x, y, dx, dy)
+
+
+def quadratic_gap(grid: ContactGrid, A: float, B: float) -> np.ndarray:
+    """Hertz's undeformed gap ``A x^2 + B y^2`` at the element centres [m]; A, B: half the relative curvatures [m-1]."""
+    x, y = grid.mesh()
+    return A * x * x + B * y * y
+
+
+def _corners(function, grid: ContactGrid, kx: np.ndarray, ky: np.ndarray) -> np.ndarray:
+    """``[[f]]`` of the reference: ``f`` over the corners of the element at offset ``(kx, ky)`` (mesh arrays)."""
+    dx, dy = grid.dx, grid.dy
+    x, y = kx * dx, ky * dy
+    return (
+        function(x - dx / 2, y - dy / 2)
+        - function(x + dx / 2, y - dy / 2)
+        - function(x - dx / 2, y + dy / 2)
+        + function(x + dx / 2, y + dy / 2)
+    )
+
+
+def _j1(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``Y ln(X + r)`` less a function of Y alone: ``Y asinh(X / |Y|)``, 0 at Y = 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(y == 0.0, 0.0, y * np.arcsinh(x / np.abs(y)))
+
+
+def _j2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``X ln(Y + r)`` less a function of X alone."""
+    return _j1(y, x)
+
+
+@dataclass(frozen=True)
+class Influence:
+    """Displacement per unit uniform traction on an element, by offset of element indices. [m Pa-1]
+
+    Arrays ``(2 mx + 1, 2 my - 1)`` over offsets ``kx = -mx .. mx`` and ``ky = -(my - 1) .. my - 1``
+    (index ``[kx + mx, ky + my - 1]``): the normal ``nn`` and the tangential ``xx``, ``xy`` (=
+    ``yx``), ``yy`` of both half-spaces together (quasi-identical bodies: no coupling between
+    the normal and the tangential problems).
+    """
+
+    nn: np.ndarray
+    xx: np.ndarray
+    xy: np.ndarray
+    yy: np.ndarray
+
+
+def influence_coefficients(grid: ContactGrid, shear_modulus: float, poisson_ratio: float) -> Influence:
+    """Love's and Cerruti's coefficients of uniform tractions on the grid's rectangles (the reference's table).
+
+    ``A_nn = (1 - nu) [[j1 + j2]] / (pi G)``, ``A_xx = [[j1 + (1 - nu) j2]] / (pi G)``, ``A_yy =
+    [[j2 + (1 - nu) j1]] / (pi G)``, ``A_xy = -nu [[r]] / (pi G)``, with ``G`` the combined
+    shear modulus [Pa] and ``nu`` Poisson's ratio.
+    """
+    mx, my = grid.shape
+    kx, ky = np.meshgrid(np.arange(-mx, mx + 1), np.arange(-(my - 1), my), indexing="ij")
+    nu, scale = poisson_ratio, 1.0 / (np.pi * shear_modulus)
+    j1, j2 = _corners(_j1, grid, kx, ky), _corners(_j2, grid, kx, ky)
+    return Influence(
+        nn=(1.0 - nu) * scale * (j1 + j2),
+        xx=scale * (j1 + (1.0 - nu) * j2),
+        xy=-nu * scale * _corners(np.hypot, grid, kx, ky),
+        yy=scale * (j2 + (1.0 - nu) * j1),
+    )
+
+
+class _Convolution:
+    """``u = sum_J K(I - J) p_J`` on the grid by FFT (zero padding: a linear convolution, no wrap-around)."""
+
+    def __init__(self, kernel: np.ndarray, shape: tuple[int, int]) -> None:
+        mx, my = shape
+        self.shape, self.padded = shape, (2 * mx, 2 * my)
+        periodic = np.zeros(self.padded)
+        kx, ky = np.meshgrid(np.arange(-(mx - 1), mx), np.arange(-(my - 1), my), indexing="ij")
+        periodic[kx % (2 * mx), ky % (2 * my)] = kernel[kx + (kernel.shape[0] - 1) // 2, ky + my - 1]
+        self.spectrum = fft.rfft2(periodic)
+
+    def __call__(self, p: np.ndarray) -> np.ndarray:
+        mx, my = self.shape
+        return fft.irfft2(self.spectrum * fft.rfft2(p, s=self.padded), s=self.padded)[:mx, :my]
+
+
+@dataclass(frozen=True)
+class NormalSolution:
+    """The normal problem's solution on a grid (:func:`solve_normal`)."""
+
+    grid: ContactGrid
+    influence: Influence
+    shear_modulus: float  # [Pa]
+    poisson_ratio: float  # [1]
+    pressure: np.ndarray  # (mx, my) [Pa]
+    approach: float  # [m]
+    load: float  # [N]
+    iterations: int
+
+    @property
+    def in_contact(self) -> np.ndarray:
+        """(mx, my) True where the pressure is positive."""
+        return self.pressure > 0.0
+
+    @property
+    def area(self) -> float:
+        """Area of the elements in contact. [m2]"""
+        return float(self.in_contact.sum()) * self.grid.dx * self.grid.dy
+
+
+def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus: float, poisson_ratio: float,
+                 tolerance: float = 1e-10, max_iterations: int = 2000) -> NormalSolution:  # fmt: skip
+    """Pressure of the normal problem of an undeformed ``gap`` (mx, my) [m] under ``load`` [N].
+
+    Polonsky & Keer's conjugate gradients (the reference, section 3): on the elements in
+    contact the mean deformed gap is the approach; pressures are clipped at 0, elements that
+    would overlap are re-admitted with the conjugacy restarted, and the pressures are scaled
+    to the load after each step. Stops when the relative change of the pressures is below
+    ``tolerance``.
+
+    Raises
+    ------
+    ValueError
+        If the load is not positive, the gap's shape is not the grid's, or the iteration does
+        not converge within ``max_iterations``.
+    """
+    gap = np.asarray(gap, dtype=np.float64)
+    if gap.shape != grid.shape:
+        raise ValueError(f"the gap has shape {gap.shape}, the grid {grid.shape}: give one value per element")
+    if not load > 0:
+        raise ValueError(f"the normal load must be positive (got {load} N)")
+    influence = influence_coefficients(grid, shear_modulus, poisson_ratio)
+    displacement = _Convolution(influence.nn, grid.shape)
+    element_area = grid.dx * grid.dy
+    # first guess: a uniform pressure where the gap is below its median
+    pressure = np.where(gap <= np.median(gap), 1.0, 0.0)
+    pressure *= load / (pressure.sum() * element_area)
+    direction = np.zeros_like(pressure)
+    previous_norm, conjugate = 1.0, False
+    for iteration in range(1, max_iterations + 1):
+        contact = pressure > 0.0
+        residual = displacement(pressure) + gap
+        approach = residual[contact].mean()
+        residual -= approach
+        norm = float(np.sum(residual[contact] ** 2))
+        direction = np.where(contact, residual + (norm / previous_norm if conjugate else 0.0) * direction, 0.0)
+        previous_norm = norm
+        response = displacement(direction)
+        response -= response[contact].mean()
+        curvature = float(np.sum(response[contact] * direction[contact]))
+        step = float(np.sum(residual[contact] * direction[contact])) / curvature if curvature > 0 else 0.0
+        old = pressure.copy()
+        pressure = np.where(contact, pressure - step * direction, 0.0)
+        pressure[pressure < 0.0] = 0.0
+        overlapping = (~contact) & (residual < 0.0)
+        conjugate = not overlapping.any()
+        pressure[overlapping] -= step * residual[overlapping]
+        pressure *= load / (pressure.sum() * element_area)
+        if np.abs(pressure - old).sum() <= tolerance * pressure.sum():
+            contact = pressure > 0.0
+            approach = float((displacement(pressure) + gap)[contact].mean())
+            return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, approach, load, iteration)
+    raise ValueError(f"the normal problem did not converge in {max_iterations} iterations; refine or enlarge the grid")
+
+
+def hertz_pressure(grid: ContactGrid, a: float, b: float, load: float, shear_modulus: float,
+                   poisson_ratio: float) -> NormalSolution:  # fmt: skip
+    """Hertz's pressure ``p0 sqrt(1 - x^2/a^2 - y^2/b^2)`` on the elements whose centres lie in the ellipse.
+
+    Prescribed instead of solved (CONTACT's Hertz option, as Kalker's tables are computed):
+    scaled so that the elements carry ``load`` [N]; on a strip grid (2D) the ellipse is the
+    strip ``|x| < a``. The approach is not computed (NaN).
+    """
+    x, y = grid.mesh()
+    ratio = 1.0 - (x / a) ** 2 - (0.0 if grid.strip else (y / b) ** 2)
+    pressure = np.sqrt(np.clip(ratio, 0.0, None))
+    pressure *= load / (pressure.sum() * grid.dx * grid.dy)
+    influence = influence_coefficients(grid, shear_modulus, poisson_ratio)
+    return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, np.nan, load, 0)
+
+
+@dataclass(frozen=True)
+class RollingSolution:
+    """The tangential problem's solution (:func:`solve_rolling`, :func:`solve_shift`). Forces on body 1."""
+
+    normal: NormalSolution
+    traction_x: np.ndarray  # (mx, my) [Pa]
+    traction_y: np.ndarray
+    slip_x: np.ndarray  # (mx, my) the slip over one element step, divided by it (a creepage) [1]
+    slip_y: np.ndarray
+    stick: np.ndarray  # (mx, my) bool: in contact and adhering
+    force_x: float  # [N]
+    force_y: float
+    moment_z: float  # about the grid's origin [N m]
+    frictional_power: float  # the tractions' power on the slip per unit rolling speed, <= 0 [N]
+    sweeps: int
+
+    @property
+    def stick_area(self) -> float:
+        """Area of the adhering elements. [m2]"""
+        return float(self.stick.sum()) * self.normal.grid.dx * self.normal.grid.dy
+
+
+def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], friction: float, steady: bool,
+                tolerance: float, max_sweeps: int) -> RollingSolution:  # fmt: skip
+    grid, influence = normal.grid, normal.influence
+    contact = normal.in_contact
+    with np.errstate(invalid="ignore"):  # inf friction times 0 pressure outside the contact
+        bound = np.where(contact, friction * normal.pressure, 0.0)
+    direct = tuple(np.ascontiguousarray(array[1:-1]) for array in (influence.xx, influence.xy, influence.yy))
+    px, py, qx, qy, sx, sy = (np.zeros(grid.shape) for _ in range(6))
+    stick = np.zeros(grid.shape, dtype=np.int64)
+    first, last = np.zeros(grid.shape[0], dtype=np.int64), np.zeros(grid.shape[0], dtype=np.int64)
+    sweeps, change = kernels.tangential_gauss_seidel(
+        *direct, rigid[0], rigid[1], bound, np.flatnonzero(contact), steady, px, py, qx, qy, sx, sy, stick, first,
+        last, tolerance, max_sweeps,
+    )  # fmt: skip
+    if change > tolerance * max(float(np.hypot(px, py).max()), 1e-300):
+        raise ValueError(
+            f"the tangential problem did not converge in {max_sweeps} sweeps (last change {change:.3g} "
+            "Pa); raise max_sweeps or the tolerance"
+        )
+    x, y = grid.mesh()
+    area = grid.dx * grid.dy
+    slip_x, slip_y = np.where(contact, sx / grid.dx, 0.0), np.where(contact, sy / grid.dx, 0.0)
+    return RollingSolution(
+        normal=normal, traction_x=px, traction_y=py, slip_x=slip_x, slip_y=slip_y, stick=stick == 1,
+        force_x=float(px.sum() * area), force_y=float(py.sum() * area), moment_z=float(np.sum(x * py - y * px) * area),
+        frictional_power=float(np.sum(px * slip_x + py * slip_y) * area), sweeps=int(sweeps),
+    )  # fmt: skip
+
+
+def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: float, friction: float,
+                  spin_lever: float = 1 / 6, tolerance: float = 1e-9,
+                  max_sweeps: int = 5000) -> RollingSolution:  # fmt: skip
+    """Steady rolling in +x at creepages ``(xi, eta)`` [1] and ``spin`` [rad m-1], Coulomb ``friction`` [1].
+
+    ``friction = inf``: no slip anywhere (the linear theory). The spin turns about the grid's
+    origin; its lever arm in the lateral slip is taken ``spin_lever * dx`` ahead. The default
+    1/6 is CONTACT's (``kin%facphi``, ``shared/reference/rolling-contact.md`` section 1): it
+    cancels most of the scheme's first-order error in the spin's lateral force (C23); 0 keeps
+    the rigid slip at the element centres. Sweeps stop when the largest change of a traction
+    is within ``tolerance`` times the largest traction; the moment is about the origin.
+
+    Raises
+    ------
+    ValueError
+        If the sweeps do not converge within ``max_sweeps``.
+    """
+    grid = normal.grid
+    xi, eta = creepage
+    x, y = grid.mesh()
+    rigid = (grid.dx * (xi - spin * y), grid.dx * (eta + spin * (x + spin_lever * grid.dx)))
+    return _tangential(normal, rigid, friction, True, tolerance, max_sweeps)
+
+
+def solve_shift(normal: NormalSolution, shift: tuple[float, float], friction: float, tolerance: float = 1e-9,
+                max_sweeps: int = 5000) -> RollingSolution:  # fmt: skip
+    """Body 1 shifted by ``shift`` (x, y) [m] from rest without traction (Cattaneo, Mindlin): ``S = shift + u``.
+
+    The slips are returned divided by the grid's ``dx``, like the rolling ones; the
+    frictional power then is the work of the shift per ``dx``.
+    """
+    grid = normal.grid
+    rigid = (np.full(grid.shape, float(shift[0])), np.full(grid.shape, float(shift[1])))
+    return _tangential(normal, rigid, friction, False, tolerance, max_sweeps)

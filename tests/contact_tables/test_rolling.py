@@ -1,0 +1,301 @@
+"""The exact rolling-contact solver against closed forms and Kalker's table.
+
+Sources: ``shared/reference/rolling-contact.md`` (R: the influence coefficients in section 2,
+Hertz, Cattaneo-Mindlin, Carter and the full-slip limits in section 4, the signs in
+sections 1 and 3), ``shared/reference/kalker-hertz.md`` (K: Kalker's C11, C22, C23, table
+1a/1b) and Johnson, *Contact Mechanics* (1985), section 4.2 (the Hertz ellipse relations,
+written out below). Every expected number is computed here from those formulas or read from
+those tables.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import integrate
+from scipy.special import ellipe, ellipk
+
+from contact_tables import rolling
+
+G, NU, MU = 8.0e10, 0.28, 0.3  # [Pa], [1], [1]
+LOAD = 1e5  # [N]
+
+
+def _circle_radius(load: float, relative_radius: float, poisson_ratio: float) -> float:
+    """R section 4: a^3 = 3 N R (1 - nu) / (4 G) for identical bodies."""
+    return (3 * load * relative_radius * (1 - poisson_ratio) / (4 * G)) ** (1 / 3)
+
+
+def test_influence_coefficients_are_the_point_kernels_integrated_over_an_element():
+    # R section 2: the coefficients of a uniform traction on a rectangle are the point kernels
+    # (1 - nu)/(pi G r), [(1 - nu)/r + nu X^2/r^3]/(pi G), [(1 - nu)/r + nu Y^2/r^3]/(pi G) and
+    # nu X Y/(pi G r^3) integrated over it; the self term has the closed form
+    # (1 - nu)/(pi G) 2 [dx asinh(dy/dx) + dy asinh(dx/dy)].
+    grid = rolling.hertz_grid(1e-3, 0.5e-3, elements=4, margin=0)  # elements 0.5 x 0.25 mm
+    influence = rolling.influence_coefficients(grid, G, NU)
+    mx, my = grid.shape
+    dx, dy = grid.dx, grid.dy
+    scale = 1 / (np.pi * G)
+    self_term = (1 - NU) * scale * 2 * (dx * np.arcsinh(dy / dx) + dy * np.arcsinh(dx / dy))
+    assert influence.nn[mx, my - 1] == pytest.approx(self_term, rel=1e-13)
+    kernels = {
+        "nn": lambda x, y: (1 - NU) * scale / np.hypot(x, y),
+        "xx": lambda x, y: scale * ((1 - NU) / np.hypot(x, y) + NU * x * x / np.hypot(x, y) ** 3),
+        "yy": lambda x, y: scale * ((1 - NU) / np.hypot(x, y) + NU * y * y / np.hypot(x, y) ** 3),
+        "xy": lambda x, y: scale * NU * x * y / np.hypot(x, y) ** 3,
+    }
+    for kx, ky in ((3, 2), (2, -1), (-3, 1), (1, 0), (-4, -3)):
+        for name, kernel in kernels.items():
+            x0, y0 = kx * dx, ky * dy
+            expected, _ = integrate.dblquad(lambda y, x, kernel=kernel: kernel(x, y), x0 - dx / 2, x0 + dx / 2,
+                                            y0 - dy / 2, y0 + dy / 2, epsabs=1e-22, epsrel=1e-11)  # fmt: skip
+            value = getattr(influence, name)[kx + mx, ky + my - 1]
+            assert value == pytest.approx(expected, rel=1e-9, abs=1e-25), (name, kx, ky)
+
+
+def _hertz_from_axes(a: float, b: float, load: float) -> tuple[float, float, float, float]:
+    """Johnson (1985) eqs. 4.39-4.41 for semi-axes ``a`` (x) and ``b`` (y): A, B, p0 and the approach.
+
+    With e^2 = 1 - (minor/major)^2 and E* = G / (1 - nu) for identical bodies: the curvature sum
+    along the major axis is p0 minor (K - E) / (E* major^2 e^2), along the minor axis
+    p0 minor ((major/minor)^2 E - K) / (E* major^2 e^2), and the approach p0 minor K / E*.
+    """
+    major, minor = max(a, b), min(a, b)
+    e2 = 1 - (minor / major) ** 2
+    k, e = ellipk(e2), ellipe(e2)
+    p0 = 3 * load / (2 * np.pi * a * b)
+    e_star = G / (1 - NU)
+    common = p0 * minor / (e_star * major**2 * e2)
+    along_major, along_minor = common * (k - e), common * ((major / minor) ** 2 * e - k)
+    A, B = (along_major, along_minor) if a >= b else (along_minor, along_major)
+    return A, B, p0, p0 * minor * k / e_star
+
+
+@pytest.mark.parametrize("ratio", [0.1, 0.5, 0.9999, 2.0, 10.0])
+def test_normal_problem_gives_hertz_pressure_semi_axes_and_approach(ratio):
+    # The gap A x^2 + B y^2 of the ellipse a x b under the load: the solved pressure peaks at
+    # p0, its contact fills the ellipse's bounding box (on element edges) and the approach is
+    # Hertz's. The scheme converges at second order (R section 3 [here]: -0.8 % / -0.2 % / -0.06 %
+    # on the peak at 10 / 20 / 40 elements): at 20 elements within 0.1 % (approach) and 0.3 %
+    # (peak), and 40 elements at least three times closer.
+    c = 5e-3
+    a, b = c * np.sqrt(ratio), c / np.sqrt(ratio)
+    A, B, p0, approach = _hertz_from_axes(a, b, LOAD)
+    errors = []
+    for elements in (20, 40):
+        grid = rolling.hertz_grid(a, b, elements=elements)
+        solution = rolling.solve_normal(grid, rolling.quadratic_gap(grid, A, B), LOAD, G, NU)
+        x, y = grid.mesh()
+        inside = solution.in_contact
+        assert np.abs(x[inside]).max() + grid.dx / 2 == pytest.approx(a, rel=1e-12)
+        assert np.abs(y[inside]).max() + grid.dy / 2 == pytest.approx(b, rel=1e-12)
+        assert solution.pressure.sum() * grid.dx * grid.dy == pytest.approx(LOAD, rel=1e-12)
+        errors.append((abs(solution.approach / approach - 1), abs(solution.pressure.max() / p0 - 1)))
+    (approach_20, peak_20), (approach_40, peak_40) = errors
+    assert approach_20 < 1e-3 and peak_20 < 3e-3
+    assert approach_40 < approach_20 / 3 and peak_40 < peak_20 / 3
+
+
+def test_a_shift_from_rest_gives_cattaneo_mindlins_force_and_stick_circle():
+    # R section 4: shifting body 1 by W = 3 mu N (2 - nu) / (8 G a) [1 - (c/a)^2] leaves a stick
+    # circle of radius c and the force mu N [1 - (c/a)^3] against the shift. Mindlin's solution
+    # leaves out the coupling of x and y tractions through nu (the solver keeps it), and the stick
+    # edge is resolved to an element (a / 10 at 20 elements): within 0.5 % at 20 elements and
+    # closer at 40, the stick radius within one element; p_y sums to 0 by symmetry.
+    a = _circle_radius(LOAD, 0.3, NU)
+    for stick_ratio in (0.3, 0.6, 0.9):
+        shift = 3 * MU * LOAD * (2 - NU) / (8 * G * a) * (1 - stick_ratio**2)
+        errors = []
+        for elements in (20, 40):
+            grid = rolling.hertz_grid(a, a, elements=elements)
+            normal = rolling.hertz_pressure(grid, a, a, LOAD, G, NU)
+            result = rolling.solve_shift(normal, (shift, 0.0), MU)
+            assert result.force_x < 0  # against the shift
+            errors.append(abs(-result.force_x / (MU * LOAD * (1 - stick_ratio**3)) - 1))
+            assert np.sqrt(result.stick_area / np.pi) == pytest.approx(stick_ratio * a, abs=grid.dx)
+            assert abs(result.force_y) < 1e-9 * MU * LOAD
+        assert errors[0] < 5e-3 and errors[1] < errors[0]
+
+
+def test_plane_rolling_gives_carters_force_and_stick_zone_at_the_leading_edge():
+    # R section 4 (Carter 1926): with xi~ = |xi| R / (mu a), F_x / (mu F_n) = 1 - (1 - xi~)^2
+    # against the creepage (F_x < 0 for xi > 0), the stick zone [a - 2 a', a] at the leading
+    # edge with a' = a (1 - xi~). A strip 200 a wide (R section 2) under Hertz's 2D pressure.
+    # The scheme is first order (R section 3 [here]: 1 % at 40 elements, 0.4 % at 100): within
+    # 1 % at 50 elements and 0.5 % at 100, the error halving; the stick zone within one element.
+    radius, a = 0.5, 5e-3
+    width = 200 * a
+    normal_per_width = np.pi * a * a * G / (4 * radius * (1 - NU))  # R section 4, 2D Hertz
+    for relative in (0.25, 0.5, 0.75):
+        xi = relative * MU * a / radius
+        expected = 1 - (1 - relative) ** 2
+        errors = []
+        for elements in (50, 100):
+            grid = rolling.hertz_grid(a, a, elements=elements, strip_width=width)
+            normal = rolling.hertz_pressure(grid, a, a, normal_per_width * width, G, NU)
+            result = rolling.solve_rolling(normal, (xi, 0.0), 0.0, MU)
+            errors.append(-result.force_x / (MU * normal.load) / expected - 1)
+            stick_x = grid.x[result.stick[:, 0]]
+            half_stick = a * (1 - relative)
+            assert stick_x.min() - grid.dx / 2 == pytest.approx(a - 2 * half_stick, abs=grid.dx)
+            assert stick_x.max() + grid.dx / 2 == pytest.approx(a, abs=grid.dx)
+        assert 0 < errors[0] < 1e-2 and 0 < errors[1] < 5e-3
+        assert errors[1] == pytest.approx(errors[0] / 2, rel=0.1)
+
+
+# K table 1a (a/b <= 1, g = a/b) and 1b (a/b >= 1, g = b/a): (a/b, nu): (C11, C22, C23).
+KALKER = {
+    (1.0, 0.0): (3.40, 3.40, 1.33),
+    (1.0, 0.25): (4.12, 3.67, 1.47),
+    (1.0, 0.5): (5.20, 3.98, 1.63),
+    (0.5, 0.25): (3.62, 3.01, 0.929),
+    (2.0, 0.25): (5.10, 4.90, 2.62),
+}
+
+
+@pytest.mark.parametrize(("ratio", "poisson_ratio"), list(KALKER))
+def test_the_no_slip_limit_gives_kalkers_linear_coefficients(ratio, poisson_ratio):
+    # The linear theory (friction without bound), R section 3: F_x = -G c^2 C11 xi, F_y = -G c^2
+    # C22 eta, F_y = -G c^3 C23 phi (c^2 = a b) and M_z = +G c^3 C23 eta (C32 = -C23). The
+    # reference's own runs reach Kalker's table to about 1 % near 70 elements; at 60 elements
+    # across the ellipse (CONTACT's dx/6 spin lever, section 1) C11, C22 and C23 within 1 %.
+    c = 5e-3
+    a, b = c * np.sqrt(ratio), c / np.sqrt(ratio)
+    grid = rolling.hertz_grid(a, b, elements=60)
+    normal = rolling.hertz_pressure(grid, a, b, LOAD, G, poisson_ratio)
+    small = 1e-6
+    longitudinal = rolling.solve_rolling(normal, (small, 0.0), 0.0, np.inf, tolerance=1e-7)
+    lateral = rolling.solve_rolling(normal, (0.0, small), 0.0, np.inf, tolerance=1e-7)
+    spin = rolling.solve_rolling(normal, (0.0, 0.0), small / c, np.inf, tolerance=1e-7)
+    c11, c22, c23 = KALKER[(ratio, poisson_ratio)]
+    assert -longitudinal.force_x / (G * c * c * small) == pytest.approx(c11, rel=1e-2)
+    assert -lateral.force_y / (G * c * c * small) == pytest.approx(c22, rel=1e-2)
+    assert -spin.force_y / (G * c**2 * small) == pytest.approx(c23, rel=1e-2)
+    # C32 = -C23 by reciprocity: M_z from eta has no lever correction and converges from below,
+    # as the reference's runs (1.45 against 1.47 at 70 elements): within 2 %.
+    assert lateral.moment_z / (G * c**3 * small) == pytest.approx(c23, rel=2e-2)
+    assert np.all(longitudinal.stick[normal.in_contact])
+
+
+def test_full_sliding_is_the_quadrature_of_mu_p_n_against_the_rigid_slip():
+    # R section 4: far beyond saturation every element slips with p_t = -mu p_n w/|w| (here the
+    # elastic slip is 1e-13 of the rigid one, so its direction is w's to rounding), so the
+    # forces are the quadratures F = -mu sum p_n w/|w| dA and M_z = -mu sum p_n (x w_y - y
+    # w_x)/|w| dA over the elements (w = (xi - phi y, eta + phi x'), x' = x + dx/6 the solver's
+    # spin lever): |F| = mu N for pure creepage. Under pure spin about a Hertz ellipse's centre
+    # the moment tends to mu int p_n r dA = 3 mu N P / 32 (P = 4 a_max E(e)), the discrete
+    # pressure's converging at second order (within 0.2 % at 20 elements, twice closer at 40).
+    for ratio in (1.0, 0.5, 3.0):
+        c = 5e-3
+        a, b = c * np.sqrt(ratio), c / np.sqrt(ratio)
+        major, minor = max(a, b), min(a, b)
+        perimeter = 4 * major * ellipe(1 - (minor / major) ** 2)
+        errors = []
+        for elements in (20, 40):
+            grid = rolling.hertz_grid(a, b, elements=elements)
+            normal = rolling.hertz_pressure(grid, a, b, LOAD, G, NU)
+            x, y = grid.mesh()
+            area, p = grid.dx * grid.dy, normal.pressure
+            for creepage, spin in (((1e9, 0.0), 0.0), ((0.0, -1e9), 0.0), ((7e8, 7e8), 0.0), ((0.0, 0.0), 1e15)):
+                sliding = rolling.solve_rolling(normal, creepage, spin, MU)
+                assert not sliding.stick.any()
+                wx, wy = creepage[0] - spin * y, creepage[1] + spin * (x + grid.dx / 6)
+                along_x, along_y = -MU * p * wx / np.hypot(wx, wy), -MU * p * wy / np.hypot(wx, wy)
+                scale = MU * LOAD
+                assert sliding.force_x == pytest.approx(along_x.sum() * area, abs=1e-12 * scale)
+                assert sliding.force_y == pytest.approx(along_y.sum() * area, abs=1e-12 * scale)
+                moment = np.sum(x * along_y - y * along_x) * area
+                assert sliding.moment_z == pytest.approx(moment, abs=1e-12 * scale * a)
+                if spin == 0.0:
+                    assert np.hypot(sliding.force_x, sliding.force_y) == pytest.approx(scale, rel=1e-12)
+                else:
+                    assert sliding.moment_z < 0  # against the spin
+                    errors.append(abs(-sliding.moment_z / (3 * MU * LOAD * perimeter / 32) - 1))
+        assert errors[0] < 2e-3 and errors[1] < errors[0] / 2
+
+
+def test_rolling_dissipates_what_the_creepages_put_in():
+    # Steady rolling, R section 1: the tractions' power on the slip equals V (xi F_x + eta F_y +
+    # phi M_z) and is <= 0 (in the continuum the elastic part int p . du/dx vanishes: the
+    # convolution with A commutes with d/dx and A is symmetric). The discrete slip
+    # u(x) - u(x + dx) adds (dp^T A dp) / (2 dx) >= 0 (dp: the tractions' differences along x,
+    # A positive definite; p vanishes at the grid's edges), an O(dx) share that makes the
+    # dissipation smaller than the input and halves as the elements halve. Half-way to
+    # saturation (|xi| R / (mu a) = 0.5), where the slip zone is large:
+    a = _circle_radius(LOAD, 0.3, NU)
+    shortfalls = []
+    for elements in (20, 40):
+        grid = rolling.hertz_grid(a, a, elements=elements)
+        normal = rolling.hertz_pressure(grid, a, a, LOAD, G, NU)
+        xi, eta = 2.4e-3, -1.8e-3
+        result = rolling.solve_rolling(normal, (xi, eta), 0.0, MU, tolerance=1e-11)
+        supplied = xi * result.force_x + eta * result.force_y
+        assert supplied < result.frictional_power < 0
+        shortfalls.append(1 - result.frictional_power / supplied)
+    assert shortfalls[0] < 0.15
+    assert shortfalls[1] == pytest.approx(shortfalls[0] / 2, rel=0.1)
+
+
+def test_reversed_lateral_creepage_and_spin_mirror_the_solution():
+    # R section 5 (symmetries of a Hertzian quasi-identical contact): (eta, phi) -> -(eta, phi)
+    # mirrors the problem in y, flipping F_y and M_z and keeping F_x; without them F_x is odd in
+    # xi. The grid is symmetric: equal to the iteration's tolerance.
+    a = _circle_radius(LOAD, 0.3, NU)
+    grid = rolling.hertz_grid(a, 0.7 * a, elements=16)
+    normal = rolling.hertz_pressure(grid, a, 0.7 * a, LOAD, G, NU)
+    base = rolling.solve_rolling(normal, (3e-4, 2e-4), 40.0, MU, tolerance=1e-11)
+    mirrored = rolling.solve_rolling(normal, (3e-4, -2e-4), -40.0, MU, tolerance=1e-11)
+    scale = MU * LOAD
+    assert mirrored.force_x == pytest.approx(base.force_x, abs=1e-8 * scale)
+    assert mirrored.force_y == pytest.approx(-base.force_y, abs=1e-8 * scale)
+    assert mirrored.moment_z == pytest.approx(-base.moment_z, abs=1e-8 * scale * a)
+    forward = rolling.solve_rolling(normal, (3e-4, 0.0), 0.0, MU, tolerance=1e-11)
+    backward = rolling.solve_rolling(normal, (-3e-4, 0.0), 0.0, MU, tolerance=1e-11)
+    assert backward.force_x == pytest.approx(-forward.force_x, abs=1e-8 * scale)
+    assert forward.force_x < 0  # R section 1: a positive creepage gives F_x < 0 on body 1
+
+
+def _oracle():
+    """The test-only exact theory of ``tests/dynamics/test_rolling_contact_oracle.py``: dense semi-smooth Newton."""
+    path = Path(__file__).parents[1] / "dynamics" / "test_rolling_contact_oracle.py"
+    spec = importlib.util.spec_from_file_location("rolling_contact_oracle", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module  # its dataclasses look their module up
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.mark.parametrize("spin_lever", [0.0, 1 / 6])
+def test_gauss_seidel_agrees_with_an_independent_newton_solver_of_the_same_discrete_problem(spin_lever):
+    # The oracle (another algorithm, written independently for the creep-law tests) solves the
+    # same discretisation: Hertz's pressure on the elements whose centres lie in the ellipse, the
+    # shifted coefficients with delta_q = dx, the spin lever spin_lever * dx. Both iterate to
+    # 1e-10 or better: the totals agree to 1e-9 of mu N.
+    oracle = _oracle()
+    elements = 16
+    for ratio, creepage, spin in ((1.0, (1e-3, 0.0), 0.0), (0.5, (2e-4, -6e-4), 30.0), (2.5, (0.0, 3e-4), -80.0),
+                                  (1.6, (4e-3, 1e-3), 0.0)):  # fmt: skip
+        c = 5e-3
+        a, b = c * np.sqrt(ratio), c / np.sqrt(ratio)
+        expected = oracle.exact_creep(a, b, G, NU, MU, LOAD, *creepage, spin, elements, spin_lever=spin_lever)
+        grid = rolling.hertz_grid(a, b, elements=elements)
+        normal = rolling.hertz_pressure(grid, a, b, LOAD, G, NU)
+        result = rolling.solve_rolling(normal, creepage, spin, MU, spin_lever=spin_lever, tolerance=1e-12)
+        scale = MU * LOAD
+        assert result.force_x == pytest.approx(expected[0], abs=1e-9 * scale)
+        assert result.force_y == pytest.approx(expected[1], abs=1e-9 * scale)
+        assert result.moment_z == pytest.approx(expected[2], abs=1e-9 * scale * c)
+
+
+def test_bad_input_is_refused_with_the_fix():
+    grid = rolling.hertz_grid(1e-3, 1e-3, elements=4)
+    with pytest.raises(ValueError, match="one value per element"):
+        rolling.solve_normal(grid, np.zeros((3, 3)), LOAD, G, NU)
+    with pytest.raises(ValueError, match="must be positive"):
+        rolling.solve_normal(grid, rolling.quadratic_gap(grid, 1.0, 1.0), 0.0, G, NU)
+    with pytest.raises(ValueError, match="elements >= 2"):
+        rolling.hertz_grid(1e-3, 1e-3, elements=1)
