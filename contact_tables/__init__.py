@@ -11,11 +11,12 @@
     contact_tables.conicity_result(table, [0.002, 0.003])  # with a status and reason per NaN
     contact_tables.batch.build_many(contact_tables.batch.read_pairs("pairs.csv"), "fleet/")  # dask
     contact_tables.fleet.fleet_summary("fleet/")        # headline numbers of every table
+    contact_tables.rolling.solve_rolling(normal, (1e-3, 0.0), 0.0, 0.3)  # Kalker's exact theory
 
 Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 """
 
-from . import batch, fleet
+from . import batch, fleet, rolling
 from ._kernels.search import PackedAssembly
 from .assembly import Assembly, BuiltAssembly
 from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
@@ -29,6 +30,7 @@ from .single_wheel import DEFAULT_PHI, build_single_wheel_table
 __all__ = [
     "batch",
     "fleet",
+    "rolling",
     "Assembly",
     "BuiltAssembly",
     "ScanSpec",

@@ -1,4 +1,4 @@
-"""``wheelrail build | batch | fleet-summary | inspect | jumps | conicity``: contact tables from the command line.
+"""``wheelrail build | batch | fleet-summary | inspect | jumps | conicity | creep-table``: the offline stage's commands.
 
 Mounted by :mod:`dynamics.cli`. Grids on the command line are in mm and mrad (the flags say
 so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the grid and
@@ -135,7 +135,7 @@ def add_cluster_options(parser: argparse.ArgumentParser) -> None:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add the contact-table commands (build, batch, fleet-summary, inspect, jumps, conicity) to a parser."""
+    """Add the contact-table commands (build, batch, fleet-summary, inspect, jumps, conicity, creep-table)."""
     build = subparsers.add_parser("build", help="build a contact table (NetCDF)")
     _add_assembly_options(build)
     build.add_argument("--y", help="lateral displacements MIN:MAX:STEP in mm (default -12:12:0.1)")
@@ -195,6 +195,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     conicity.add_argument("--method", choices=("A", "B", "C"), default="A", help="EN 15302 method (default A)")
     conicity.set_defaults(handler=_conicity, runner=run, y=None, psi=None, candidates=None)
 
+    creep = subparsers.add_parser("creep-table", help="tabulate Kalker's exact creep forces on dask (NetCDF)",
+                                  description="Kalker's exact creep forces over normalised creepages "
+                                  "(contact_tables.creep_table); --workers 0 solves in this process.")  # fmt: skip
+    creep.add_argument("-o", "--output", type=Path, required=True, help="NetCDF file to write (atomically)")
+    creep.add_argument("--ratios", type=float, nargs="+", metavar="A/B",
+                       help="ellipse ratios a/b (default 17 log-spaced over 0.1-10)")  # fmt: skip
+    creep.add_argument("--nodes", type=int, default=17, help="nodes of the creepage's size over t = 0..2 (default 17)")
+    creep.add_argument("--angle-step", type=float, default=10.0, metavar="DEG",
+                       help="step of the creepage's direction and the spin's share (default 10 degrees)")  # fmt: skip
+    creep.add_argument("--elements", type=int, default=20, help="elements across the ellipse (default 20)")
+    creep.add_argument("--poisson", type=float, default=0.28, help="Poisson's ratio of both bodies (default 0.28)")
+    add_cluster_options(creep)
+    creep.add_argument("--no-progress", action="store_true", help="no progress bar")
+    creep.set_defaults(handler=_creep_table, runner=run)
+
 
 def _build(args: argparse.Namespace) -> int:
     check_output(args.output)
@@ -213,6 +228,27 @@ def _build(args: argparse.Namespace) -> int:
     write_table(table, args.output)
     print(f"wrote {args.output}: {poses} poses in {table.attrs['build_seconds']:.2f} s")
     _print_warnings(table)
+    return 0
+
+
+def _creep_table(args: argparse.Namespace) -> int:
+    from .creep_table import DEFAULT_RATIOS, build_creep_table, write_creep_table
+
+    check_output(args.output)
+    if args.nodes < 2 or args.elements < 2:
+        raise ValueError(f"--nodes and --elements must be at least 2 (got {args.nodes}, {args.elements})")
+    steps = 90.0 / args.angle_step
+    if not (args.angle_step > 0 and abs(steps - round(steps)) < 1e-9):
+        raise ValueError(f"--angle-step must divide 90 degrees (got {args.angle_step})")
+    ratios = np.sort(args.ratios) if args.ratios else DEFAULT_RATIOS
+    nodes = np.linspace(0.0, 2.0, args.nodes)
+    angles = np.linspace(0.0, 0.5 * np.pi, round(steps) + 1)
+    spin_angles = np.linspace(-0.5 * np.pi, 0.5 * np.pi, 2 * round(steps) + 1)
+    table = build_creep_table(ratios, nodes, angles, spin_angles, args.poisson, args.elements, workers=args.workers,
+                              scheduler=args.scheduler, progress=not args.no_progress)  # fmt: skip
+    write_creep_table(table, args.output)
+    cases = ratios.size * nodes.size * angles.size * spin_angles.size
+    print(f"wrote {args.output}: {cases} cases in {table.attrs['build_seconds']:.1f} s")
     return 0
 
 

@@ -15,19 +15,27 @@ A spec is a name of :data:`CREEP_LAWS`, optionally with options after a colon:
 
 - ``"fastsim:grid=20x30"``: FASTSIM on 20 strips across the ellipse, 30 elements along each
   (``"fastsim"`` is 40 x 40);
+- ``"exact_table"``: Kalker's exact theory interpolated from a creep table
+  (``contact_tables.creep_table``; the bundled one is for nu = 0.28), ``"exact_table:file=PATH"``
+  from one's own (``wheelrail creep-table``);
 - ``"polach:ka=1,ks=0.4,a=0.4,b=0.6"``: Polach's 2005 extension for traction, any of its
   reduction factors k_A and k_S (``ka``, ``ks``, 0 < k_S <= k_A <= 1), the ratio A = mu_inf /
   mu0 (``a``, 0 < A <= 1) and the decay B of the friction with the slip velocity (``b``, in
   s/m, >= 0); the defaults ``ka=1,ks=1,a=1,b=0`` are the 1999 model.
 """
 
+import functools
 import math
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import NamedTuple
 
+import numpy as np
+
 from .._kernels.creep.laws import (
+    EXACT_TABLE,
     FASTSIM,
     FASTSIM_ELEMENTS,
     FASTSIM_STRIPS,
@@ -39,6 +47,7 @@ from .._kernels.creep.laws import (
     POLACH_OPTIONS,
     SHEN_HEDRICK_ELKINS,
     CreepContact,
+    CreepTable,
     PolachTraction,
     RegisteredCreepLaw,
     creep_forces,
@@ -49,6 +58,7 @@ from .._kernels.creep.laws import (
     polach,
     polach_extended,
     shen_hedrick_elkins,
+    tabulated,
 )
 
 __all__ = [
@@ -59,6 +69,11 @@ __all__ = [
     "CreepContact",
     "PolachTraction",
     "RegisteredCreepLaw",
+    "CreepTable",
+    "NO_TABLE",
+    "DEFAULT_CREEP_TABLE",
+    "tabulated_law",
+    "exact_table",
     "accepted_specs",
     "creep_law",
     "creep_forces",
@@ -73,15 +88,20 @@ __all__ = [
 ]
 
 
-class CreepLaw(NamedTuple):
-    """A built-in creep law as the kernels take it (``_kernels.creep.laws``): its code and its four options.
+#: The table of every built-in law but ``exact_table`` (an empty one: the kernels see one type).
+NO_TABLE = CreepTable(np.zeros(2), np.array([0.0, 2.0]), np.zeros(2), np.zeros(2), np.zeros(48), np.zeros(4))
 
-    The options are a tuple of floats, not an array: the kernels take them by value, without
-    the reference counting an array would cost at every call.
+
+class CreepLaw(NamedTuple):
+    """A built-in creep law as the kernels take it (``_kernels.creep.laws``): its code, options and table.
+
+    The options are a tuple of floats, not an array: the kernels take them by value. The table
+    is ``exact_table``'s creep table, empty for the others.
     """
 
     code: int
     options: tuple[float, float, float, float]
+    table: CreepTable = NO_TABLE
 
 
 @dataclass(frozen=True)
@@ -94,7 +114,8 @@ class CreepLawEntry:
         The law's name in specs, TOML files and the command line.
     function : numba function
         ``law(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
-        -> (fx, fy, mz)`` (module docstring), with the default options if the law has any.
+        -> (fx, fy, mz)`` (module docstring), with the default options if the law has any; for
+        a tabulated law a Python function on its default table (the kernels take its table).
     summary : str
         One line for listings and error messages.
     code : int or None
@@ -107,6 +128,9 @@ class CreepLawEntry:
         The options of a spec without a colon.
     accepted : str
         How the law's specs are written, for error messages.
+    tabulated : callable or None
+        ``tabulated(spec, text) -> CreepTable``: a tabulated law's table from the text after the
+        colon (``None``: no colon).
     """
 
     name: str
@@ -116,9 +140,12 @@ class CreepLawEntry:
     options: Callable[[str, str], tuple[float, ...]] | None = None
     defaults: tuple[float, ...] = ()
     accepted: str = ""
+    tabulated: Callable[[str, str | None], CreepTable] | None = None
 
     def law(self, spec: str, text: str | None) -> CreepLaw | RegisteredCreepLaw:
         """The kernels' law of this entry, ``text`` the options after the colon (``None``: no colon)."""
+        if self.tabulated is not None:
+            return CreepLaw(self.code, (0.0,) * N_OPTIONS, self.tabulated(spec, text))
         if text is not None and self.options is None:
             raise ValueError(f"creep law {spec!r}: {self.name} takes no options; accepted: {accepted_specs()}")
         if self.code is None:
@@ -215,6 +242,63 @@ def _polach_options(spec: str, text: str) -> tuple[float, ...]:
     return k_adhesion, k_slip, ratio, decay
 
 
+#: The creep table ``exact_table`` interpolates by default: nu = 0.28 (``contact_tables.creep_table``'s defaults).
+DEFAULT_CREEP_TABLE = Path(__file__).parents[1] / "data" / "creep" / "exact_nu028.nc"
+
+
+@functools.cache
+def tabulated_law(path: str | Path = DEFAULT_CREEP_TABLE) -> CreepTable:
+    """A creep table file (``contact_tables.creep_table``) as the kernels take it, read once per file and process.
+
+    Read with netCDF4 (this wing stays free of xarray). Raises ``FileNotFoundError``, or
+    ``ValueError`` naming the file and what is wrong, for a file that is not a creep table.
+    """
+    import netCDF4
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such creep table")
+    names = ("ratio", "t_size", "angle", "spin_angle", "force_along", "force_across", "moment_z")
+    try:
+        with netCDF4.Dataset(path) as table:
+            kind = getattr(table, "table_kind", None)
+            found = {name: np.asarray(table.variables[name][:], dtype=np.float64) for name in names
+                     if name in table.variables}  # fmt: skip
+    except OSError as error:
+        raise ValueError(f"{path}: not a readable NetCDF creep table ({error})") from None
+    missing = [name for name in names if name not in found]
+    if kind != "creep_forces" or missing:
+        raise ValueError(f"{path}: not a creep table (table_kind {kind!r}, missing {missing}); build one with "
+                         "'wheelrail creep-table'")  # fmt: skip
+    values = np.stack([found[name] for name in names[4:]], axis=-1)
+    axes = [np.ascontiguousarray(axis) for axis in (np.log(found["ratio"]), found["t_size"], found["angle"],
+                                                    found["spin_angle"])]  # fmt: skip
+    return CreepTable(*axes, np.ascontiguousarray(values).ravel(), np.array([_uniform_step(axis) for axis in axes]))
+
+
+def _uniform_step(nodes: np.ndarray) -> float:
+    """The spacing of ``nodes`` if they are evenly spaced (to 1e-4 of it: the default ratios are rounded), else 0.
+
+    The kernel then finds a value's cell from it; off by one only within 1e-4 of a step of a
+    node, where the interpolation is continuous.
+    """
+    steps = np.diff(nodes)
+    return float(steps.mean()) if steps.size and np.ptp(steps) <= 1e-4 * steps.mean() else 0.0
+
+
+def _exact_table(spec: str, text: str | None) -> CreepTable:
+    if text is None:
+        return tabulated_law()
+    if not text.startswith("file="):
+        raise ValueError(f"creep law {spec!r}: exact_table takes file=PATH (a creep table, 'wheelrail creep-table')")
+    return tabulated_law(Path(text[len("file=") :]).expanduser().resolve())
+
+
+def exact_table(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """The law ``exact_table`` on the default creep table, with every law's arguments (C33 unused)."""
+    return tabulated(tabulated_law(), a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x, xi_y, spin)
+
+
 CREEP_LAWS.update(
     (entry.name, entry)
     for entry in (
@@ -242,6 +326,14 @@ CREEP_LAWS.update(
             _fastsim_grid,
             (FASTSIM_STRIPS, FASTSIM_ELEMENTS),
             f"fastsim:grid=STRIPSxELEMENTS (default {FASTSIM_STRIPS}x{FASTSIM_ELEMENTS})",
+        ),
+        CreepLawEntry(
+            "exact_table",
+            exact_table,
+            "Kalker's exact theory interpolated from a creep table (contact_tables.creep_table)",
+            EXACT_TABLE,
+            accepted="exact_table:file=PATH (default: the bundled table, nu = 0.28)",
+            tabulated=_exact_table,
         ),
     )
 )

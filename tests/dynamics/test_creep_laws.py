@@ -90,7 +90,8 @@ def _driver(law, creepages):
 
 def test_laws_pass_to_a_jitted_driver_as_arguments():
     creepages = np.full((3, 3), 1e-6)
-    for law in (entry.function for entry in CREEP_LAWS.values()):
+    # (a tabulated law reaches the kernels as its table, through creep_law: its function is plain Python)
+    for law in (entry.function for entry in CREEP_LAWS.values() if entry.tabulated is None):
         assert _driver(law, creepages) == pytest.approx(3 * law(*CONTACT, 1e-6, 1e-6, 1e-6)[0], rel=1e-12)
 
 
@@ -217,7 +218,8 @@ def test_a_creep_spec_can_give_fastsim_its_grid():
     [
         (
             "coulomb",
-            "unknown creep law 'coulomb'; accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, fastsim:",
+            "unknown creep law 'coulomb'; accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, exact_table, "
+            "exact_table:file=PATH",
         ),
         ("polach:grid=20x20", "polach takes ka=NUMBER, ks=NUMBER, a=NUMBER, b=NUMBER, separated by commas"),
         ("kalker_linear:grid=20x20", "kalker_linear takes no options"),
@@ -244,7 +246,7 @@ def test_a_law_code_of_no_law_gives_non_finite_forces():
     # The kernels take raw codes: one that names no law, or FASTSIM without a grid, must not
     # pass for a law without forces.
     options = (0.0, 0.0, 0.0, 0.0)
-    for code in (4, 5, 7, -1):
+    for code in (5, 7, -1):
         assert all(np.isnan(creep_forces(CreepLaw(code, options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
     assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
 

@@ -3,7 +3,7 @@
 Sources: ``shared/reference/kalker-hertz.md`` (linear theory, FASTSIM flexibilities), Shen,
 Hedrick & Elkins (1983) for the saturation, Kalker (1982) for FASTSIM, Polach (1999), "A fast
 wheel-rail forces calculation computer code", Vehicle System Dynamics 33 (suppl.) 728-739, for
-the Polach law.
+the Polach law; ``contact_tables.creep_table`` for the tabulated exact theory.
 """
 
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from .._jit import jit
+from .._jit import jit, jit_borrowing
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
@@ -307,7 +307,7 @@ def evaluate_batch(law, contact, speed, creepages, out):
 #: take a built-in law as ``(code, options)`` (``dynamics.creep.CreepLaw``), ``options`` a
 #: tuple of :data:`N_OPTIONS` floats: for Polach :data:`POLACH_OPTIONS`, for FASTSIM its grid
 #: (strips, elements). A code is the law's own: a law added later takes a new one.
-KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
+KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM, EXACT_TABLE = range(5)
 N_OPTIONS = 4
 #: Polach's options, in the order of ``options``, and their defaults: the 1999 model.
 POLACH_OPTIONS = ("ka", "ks", "a", "b")
@@ -325,11 +325,114 @@ class RegisteredCreepLaw(NamedTuple):
     function: object
 
 
+class CreepTable(NamedTuple):
+    """Kalker's exact theory tabulated (``contact_tables.creep_table``), as the kernels take it: axes and values.
+
+    The forces over (ln a/b, t_size, angle, spin_angle) in the table's normalisation:
+    ``values[..., 0]`` and ``[..., 1]`` the force over ``mu N`` along and across its full-slip
+    direction ``beta = atan2(eta^ / C22, xi^ / C11)``, ``[..., 2] = M_z / (mu N c)``.
+    The built-in law :data:`EXACT_TABLE` interpolates it (:func:`tabulated`); every other law
+    carries an empty one, so that all built-in laws are one type to the kernels (compiled once).
+    """
+
+    log_ratios: np.ndarray  # (nr,) ln(a/b), increasing
+    sizes: np.ndarray  # (nt,) the compactified size's nodes, 0 .. 2
+    angles: np.ndarray  # (na,) the creepage's direction, 0 .. pi/2 [rad]
+    spin_angles: np.ndarray  # (ns,) the spin's share, -pi/2 .. pi/2 [rad]
+    values: np.ndarray  # (nr * nt * na * ns * 3,) the (nr, nt, na, ns, 3) values, C order, flat
+    steps: np.ndarray  # (4,) each axis's node spacing where it is uniform, else 0 (then searched)
+
+
+@jit_borrowing
+def _bracket(nodes, step, value):
+    """``(i, f)``: ``nodes[i] <= value <= nodes[i + 1]`` and the fraction across, ``value`` held at the ends.
+
+    ``step`` > 0: the nodes are that far apart, and ``i`` follows from it; else a bisection.
+    """
+    n = nodes.size
+    if not value > nodes[0]:
+        return 0, 0.0
+    if value >= nodes[n - 1]:
+        return n - 2, 1.0
+    if step > 0.0:
+        i = min(int((value - nodes[0]) / step), n - 2)
+        return i, (value - nodes[i]) / (nodes[i + 1] - nodes[i])
+    low, high = 0, n - 1
+    while high - low > 1:
+        middle = (low + high) // 2
+        if nodes[middle] <= value:
+            low = middle
+        else:
+            high = middle
+    return low, (value - nodes[low]) / (nodes[low + 1] - nodes[low])
+
+
+@jit_borrowing
+def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x, xi_y, spin):
+    """Creep forces by multilinear interpolation of a :class:`CreepTable` (the law ``exact_table``).
+
+    The creepages normalised with the contact's own Kalker coefficients (``xi^ = -G c^2 C11 xi /
+    (3 mu N)``, ``eta^`` alike with C22, ``psi^ = -G c^3 C23 phi / (mu N)``, ``c^2 = a b``), mapped
+    to ``xi^, eta^ >= 0`` by the symmetries (F_x odd in xi; ``(eta, phi) -> -(eta, phi)`` flips
+    F_y and M_z), in the table's coordinates (size ``m`` compactified to ``t``, direction
+    ``atan2(eta^, xi^)``, spin share ``asin(psi^ / m)``) and interpolated in (ln a/b, t, angle,
+    spin angle); a/b outside the table's ratios takes the nearest. The force comes along and
+    across its full-slip direction ``beta``, turned back by the contact's own ``beta``. Returns
+    ``(fx, fy, mz)`` [N, N, N m].
+    """
+    if normal <= 0.0 or friction <= 0.0:
+        return 0.0, 0.0, 0.0
+    c = math.sqrt(a * b)
+    saturation = friction * normal
+    xi_hat = -shear_modulus * c * c * c11 * xi_x / (3.0 * saturation)
+    eta_hat = -shear_modulus * c * c * c22 * xi_y / (3.0 * saturation)
+    psi_hat = -shear_modulus * c * c * c * c23 * spin / saturation
+    size = math.sqrt(xi_hat * xi_hat + eta_hat * eta_hat + psi_hat * psi_hat)
+    if not (size < math.inf and a > 0.0 and b > 0.0):  # NaN or infinite creepage, no ellipse
+        return np.nan, np.nan, np.nan
+    if size == 0.0:
+        return 0.0, 0.0, 0.0
+    sign_x = 1.0 if xi_hat >= 0.0 else -1.0
+    sign_y = 1.0 if eta_hat >= 0.0 else -1.0
+    steps = table.steps
+    i, fi = _bracket(table.log_ratios, steps[0], math.log(a / b))
+    j, fj = _bracket(table.sizes, steps[1], size if size <= 1.0 else 2.0 - 1.0 / size)
+    k, fk = _bracket(table.angles, steps[2], math.atan2(abs(eta_hat), abs(xi_hat)))
+    m, fm = _bracket(table.spin_angles, steps[3], math.asin(max(-1.0, min(1.0, sign_y * psi_hat / size))))
+    values = table.values
+    # strides of the flat values (C order over ratio, size, angle, spin angle, component)
+    stride_m = 3
+    stride_k = table.spin_angles.size * stride_m
+    stride_j = table.angles.size * stride_k
+    stride_i = table.sizes.size * stride_j
+    base = i * stride_i + j * stride_j + k * stride_k + m * stride_m
+    along = across = mz = 0.0
+    for di in range(2):
+        wi = fi if di else 1.0 - fi
+        for dj in range(2):
+            wj = wi * (fj if dj else 1.0 - fj)
+            for dk in range(2):
+                wk = wj * (fk if dk else 1.0 - fk)
+                corner = np.uint64(base + di * stride_i + dj * stride_j + dk * stride_k)  # unsigned: no wraparound
+                w0, w1 = wk * (1.0 - fm), wk * fm
+                along += w0 * values[corner] + w1 * values[corner + 3]
+                across += w0 * values[corner + 1] + w1 * values[corner + 4]
+                mz += w0 * values[corner + 2] + w1 * values[corner + 5]
+    # beta's direction (cos theta / C11, sin theta / C22); under pure spin theta is the table's first node
+    u, v = (abs(xi_hat) / c11, abs(eta_hat) / c22) if xi_hat != 0.0 or eta_hat != 0.0 else \
+        (math.cos(table.angles[0]) / c11, math.sin(table.angles[0]) / c22)  # fmt: skip
+    norm = math.hypot(u, v)
+    cos_beta, sin_beta = u / norm, v / norm
+    fx = along * cos_beta - across * sin_beta
+    fy = along * sin_beta + across * cos_beta
+    return sign_x * fx * saturation, sign_y * fy * saturation, sign_y * mz * saturation * c
+
+
 @jit
 def creep_forces(law, contact, xi_x, xi_y, spin, speed):
     """The creep ``law`` at ``contact`` (:class:`CreepContact`), creepages ``(xi_x, xi_y, spin)`` and rolling ``speed``.
 
-    ``law``: a built-in law ``(code, options)`` or a :class:`RegisteredCreepLaw`; ``speed``
+    ``law``: a built-in law ``(code, options, table)`` or a :class:`RegisteredCreepLaw`; ``speed``
     [m s-1]. Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports
     non-finite forces instead of using none).
     """
@@ -355,8 +458,8 @@ def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
 
 
 def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
-    """A built-in law by its code and options (the implementation of :func:`_law_forces` for them)."""
-    code, options = law
+    """A built-in law by its code, options and table (the implementation of :func:`_law_forces` for them)."""
+    code, options = law.code, law.options  # the table only where it is used: taking it out costs reference counts
     if code == POLACH:
         traction = PolachTraction(options[0], options[1], options[2], options[3])
         return polach_extended(traction, speed, contact, xi_x, xi_y, spin)
@@ -366,6 +469,9 @@ def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
             return fastsim_on_grid(strips, elements, contact, xi_x, xi_y, spin)
         return np.nan, np.nan, np.nan
     c = contact
+    if code == EXACT_TABLE:
+        return tabulated(law.table, c.a, c.b, c.c11, c.c22, c.c23, c.shear_modulus, c.friction, c.normal, xi_x, xi_y,
+                         spin)  # fmt: skip
     if code == SHEN_HEDRICK_ELKINS:
         return shen_hedrick_elkins(c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x,
                                    xi_y, spin)  # fmt: skip
