@@ -7,9 +7,11 @@ Every figure in the report is measured by this script in the run that writes it:
    equivalent conicity against closed forms, the S1002 / 60E1 1:40 jumps against the
    Manchester benchmark's window, and the table lookup against a direct contact search of
    the same poses (``tools/table_accuracy.py``'s comparison);
-2. creep laws: the creep curves at the centred S1002 / 60E1 contact, and each saturating law's
+2. creep laws: the creep curves at the centred S1002 / 60E1 contact, each saturating law's
    lateral force and spin moment against Kalker's exact theory (the oracle of
-   tests/dynamics/test_rolling_contact_oracle.py) over that test's grid;
+   tests/dynamics/test_rolling_contact_oracle.py) over that test's grid, and the exact solver
+   ``contact_tables.rolling``: Kalker's coefficients against its grid, every law against it
+   over random cases (``tools/creep_law_accuracy.py``);
 3. dynamics: the linear critical speed and hunting frequency against the textbook linear model
    of tests/dynamics/test_linear_reference.py, the linear critical speed against the table's y
    spacing and the linearisation step, the free wheelset's kinematic wavelength against the
@@ -304,6 +306,67 @@ def exact_theory() -> Section:
     return out
 
 
+def exact_rolling(quick: bool) -> Section:
+    """``contact_tables.rolling``: Kalker's coefficients against the grid, and the creep laws against the solver."""
+    out = Section()
+    out.add(
+        "### Exact rolling contact",
+        "",
+        "`contact_tables.rolling` in the no-slip limit (Hertz's pressure prescribed, nu 0.28, CONTACT's dx/6 spin "
+        "lever) against Kalker's table (`contact_tables.hertz.kalker_coefficients`, the cited table 1a/1b; C33 "
+        "the recalled one): each coefficient's relative difference at n elements across the ellipse.",
+        "",
+    )
+    sizes = (15, 30) if quick else (15, 30, 60)
+    rows, figures = [], {}
+    c, load, g, nu = 5e-3, 1e5, 8e10, 0.28
+    for ratio in (0.5, 1.0, 2.0):
+        a, b = c * math.sqrt(ratio), c / math.sqrt(ratio)
+        table = {k: float(v[0]) for k, v in kalker_coefficients(np.array([a]), np.array([b]), nu).items()}
+        for elements in sizes:
+            grid = ct.rolling.hertz_grid(a, b, elements=elements)
+            normal = ct.rolling.hertz_pressure(grid, a, b, load, g, nu)
+            small = 1e-6
+            longitudinal = ct.rolling.solve_rolling(normal, (small, 0.0), 0.0, np.inf, tolerance=1e-7)
+            lateral = ct.rolling.solve_rolling(normal, (0.0, small), 0.0, np.inf, tolerance=1e-7)
+            spin = ct.rolling.solve_rolling(normal, (0.0, 0.0), small / c, np.inf, tolerance=1e-7)
+            got = {
+                "c11": -longitudinal.force_x / (g * c * c * small),
+                "c22": -lateral.force_y / (g * c * c * small),
+                "c23": -spin.force_y / (g * c * c * small),
+                "c33": -spin.moment_z / (g * c**3 * small),
+            }
+            differences = [got[k] / table[k] - 1 for k in ("c11", "c22", "c23", "c33")]
+            figures[f"a/b {ratio} n {elements}"] = differences
+            rows.append(
+                [f"{ratio:g}", str(elements)]
+                + [f"{got[k]:.3f} ({d:+.1%})" for k, d in zip(("c11", "c22", "c23", "c33"), differences, strict=True)]
+            )
+    out.table(["a/b", "n", "C11", "C22", "C23", "C33"], rows)
+    cases, elements = (60, 20) if quick else (300, 40)
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "laws.json"
+        subprocess.run([sys.executable, str(ROOT / "tools" / "creep_law_accuracy.py"), "--cases", str(cases),
+                        "--elements", str(elements), "--json", str(path)], cwd=ROOT, check=True,
+                       stdout=subprocess.DEVNULL)  # fmt: skip
+        laws = json.loads(path.read_text())
+    out.add(
+        f"The creep laws against the solver (`tools/creep_law_accuracy.py`, {cases} random cases, {elements} "
+        "elements across: a/b 0.2 to 5, normalised creepages up to 1.5 and spins up to 2, past saturation): "
+        "median / p95 / largest of the force error |F_law - F_exact| / (mu N) and of the spin moment's / (mu N c); "
+        "the solver's own discretisation error is about 1 % of the linear forces at 40 elements.",
+        "",
+    )
+    rows = []
+    for name in CREEP_LAWS:
+        cells = [laws[f"{name} |dF|/(mu N)"], laws[f"{name} |dF|/(mu N), |psi^| >= 0.5"],
+                 laws[f"{name} |dMz|/(mu N c)"]]  # fmt: skip
+        rows.append([name] + [f"{v['median']:.3f} / {v['p95']:.3f} / {v['max']:.3f}" for v in cells])
+    out.table(["law", "force", "force, spin >= 0.5", "spin moment"], rows)
+    out.figures = {"exact_rolling_coefficients": figures, "exact_rolling_laws": laws}
+    return out
+
+
 # 3. Dynamics --------------------------------------------------------------------------------------
 
 
@@ -514,6 +577,10 @@ BENCHMARKS = {
     ),  # fmt: skip
     "bench_tram.py": (None, ["--repeats", "1"]),
     "bench_fleet.py": (None, ["--tables", "40", "--fleet", "200"]),
+    "bench_rolling.py": (
+        ["--repeats", "1", "--elements", "10", "20"],
+        ["--repeats", "3", "--elements", "10", "20", "40"],
+    ),  # fmt: skip
 }
 
 
@@ -561,6 +628,18 @@ def _bench_lines(name: str, figures: dict) -> list[str]:
                 f"{f['speedup_2_vs_1']:.2f}; the fleet summary of {f['fleet_tables']} tables in "
                 f"{f['fleet_summary_s']:.2f} s, {f['fleet_summary_peak_MiB']:.2f} MiB of Python memory at its peak; "
                 f"a table file {f['table_file_KiB']:.0f} KiB."]  # fmt: skip
+    if name == "bench_rolling.py":
+        grids = "; ".join(
+            f"{size}: normal {row['normal ms']:.1f} ms, no slip {row['no slip ms']:.1f} ms "
+            f"({row['no slip sweeps']} sweeps), partial slip {row['partial slip ms']:.1f} ms, near "
+            f"saturation {row['near saturation ms']:.1f} ms"
+            for size, row in f.items()
+            if " x " in size
+        )
+        ratio = f.get("fastsim / solver (40 x 40, partial slip)")
+        return [f"- `bench_rolling.py` (the exact solver, a/b 1.5, per case): {grids}; FASTSIM "
+                f"{f['fastsim evaluations/s']:,.0f} evaluations/s" + (f", {ratio:.0f} times the solver at 40 x 40."
+                                                                       if ratio else ".")]  # fmt: skip
     raise KeyError(name)
 
 
@@ -648,7 +727,8 @@ def main() -> int:
         "1. Contact tables against references": [
             ("tables", lambda: hertz_kalker()), ("tables", lambda: conicity_and_jumps(default)),
             ("tables", lambda: lookup_accuracy(default, q))],
-        "2. Creep laws": [("creep", creep_curves)] + ([] if q else [("creep", exact_theory)]),
+        "2. Creep laws": [("creep", creep_curves)] + ([] if q else [("creep", exact_theory)])
+        + [("creep", lambda: exact_rolling(q))],
         "3. Dynamics against independent models": [
             ("dynamics", textbook_model), ("dynamics", lambda: spacing(q))] + ([] if q else [("dynamics", integration)])
         + [("dynamics", lambda: examples(q))],
