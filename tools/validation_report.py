@@ -364,6 +364,29 @@ def exact_rolling(quick: bool) -> Section:
         rows.append([name] + [f"{v['median']:.3f} / {v['p95']:.3f} / {v['max']:.3f}" for v in cells])
     out.table(["law", "force", "force, spin >= 0.5", "spin moment"], rows)
     out.figures = {"exact_rolling_coefficients": figures, "exact_rolling_laws": laws}
+    if quick:
+        out.add("Left out by `--quick`: the bogie in a curve with each law (`tools/curve_creep_laws.py`).", "")
+        return out
+    with tempfile.TemporaryDirectory() as scratch:
+        path = Path(scratch) / "curve.json"
+        subprocess.run([sys.executable, str(ROOT / "tools" / "curve_creep_laws.py"), "--json", str(path)], cwd=ROOT,
+                       check=True, stdout=subprocess.DEVNULL)  # fmt: skip
+        curve = json.loads(path.read_text())
+    out.add("The Manchester bogie through `examples/bogie_curve.toml`'s 300 m curve (`tools/curve_creep_laws.py`), "
+            "means over the full curve summed over each wheelset's wheels (leading / trailing), and the "
+            "difference from `exact_table`:", "")  # fmt: skip
+    rows = []
+    for law in ("exact_table", "fastsim", "polach"):
+        cells = []
+        for name in ("creep force kN", "wear number N", "dissipated power kW"):
+            value = curve[f"{law} {name} per wheelset"]
+            cell = " / ".join(f"{v:.3g}" for v in value.values())
+            if law != "exact_table":
+                cell += " (" + " / ".join(f"{v:+.1f} %" for v in curve[f"{law} {name} vs exact_table %"].values()) + ")"
+            cells.append(cell)
+        rows.append([law] + cells)
+    out.table(["law", "creep force [kN]", "wear number [N]", "dissipated power [kW]"], rows)
+    out.figures["curve_creep_laws"] = curve
     return out
 
 
