@@ -35,7 +35,6 @@ from typing import NamedTuple
 import numpy as np
 
 from .._kernels.creep.laws import (
-    EXACT_TABLE,
     FASTSIM,
     FASTSIM_ELEMENTS,
     FASTSIM_STRIPS,
@@ -70,7 +69,6 @@ __all__ = [
     "PolachTraction",
     "RegisteredCreepLaw",
     "CreepTable",
-    "NO_TABLE",
     "DEFAULT_CREEP_TABLE",
     "tabulated_law",
     "exact_table",
@@ -88,20 +86,15 @@ __all__ = [
 ]
 
 
-#: The table of every built-in law but ``exact_table`` (an empty one: the kernels see one type).
-NO_TABLE = CreepTable(np.zeros(2), np.array([0.0, 2.0]), np.zeros(2), np.zeros(2), np.zeros(48), np.zeros(4))
-
-
 class CreepLaw(NamedTuple):
-    """A built-in creep law as the kernels take it (``_kernels.creep.laws``): its code, options and table.
+    """A built-in creep law as the kernels take it (``_kernels.creep.laws``): its code and its four options.
 
-    The options are a tuple of floats, not an array: the kernels take them by value. The table
-    is ``exact_table``'s creep table, empty for the others.
+    The options are a tuple of floats, not an array: the kernels take them by value, without
+    the reference counting an array would cost at every call.
     """
 
     code: int
     options: tuple[float, float, float, float]
-    table: CreepTable = NO_TABLE
 
 
 @dataclass(frozen=True)
@@ -142,10 +135,10 @@ class CreepLawEntry:
     accepted: str = ""
     tabulated: Callable[[str, str | None], CreepTable] | None = None
 
-    def law(self, spec: str, text: str | None) -> CreepLaw | RegisteredCreepLaw:
+    def law(self, spec: str, text: str | None) -> CreepLaw | RegisteredCreepLaw | CreepTable:
         """The kernels' law of this entry, ``text`` the options after the colon (``None``: no colon)."""
         if self.tabulated is not None:
-            return CreepLaw(self.code, (0.0,) * N_OPTIONS, self.tabulated(spec, text))
+            return self.tabulated(spec, text)
         if text is not None and self.options is None:
             raise ValueError(f"creep law {spec!r}: {self.name} takes no options; accepted: {accepted_specs()}")
         if self.code is None:
@@ -164,7 +157,7 @@ def accepted_specs() -> str:
     return ", ".join([*CREEP_LAWS, forms] if forms else CREEP_LAWS)
 
 
-def creep_law(spec: str) -> CreepLaw | RegisteredCreepLaw:
+def creep_law(spec: str) -> CreepLaw | RegisteredCreepLaw | CreepTable:
     """The kernels' law of a spec (module docstring).
 
     Raises ``ValueError`` naming the spec and what is accepted.
@@ -331,7 +324,6 @@ CREEP_LAWS.update(
             "exact_table",
             exact_table,
             "Kalker's exact theory interpolated from a creep table (contact_tables.creep_table)",
-            EXACT_TABLE,
             accepted="exact_table:file=PATH (default: the bundled table, nu = 0.28)",
             tabulated=_exact_table,
         ),

@@ -246,7 +246,7 @@ def test_a_law_code_of_no_law_gives_non_finite_forces():
     # The kernels take raw codes: one that names no law, or FASTSIM without a grid, must not
     # pass for a law without forces.
     options = (0.0, 0.0, 0.0, 0.0)
-    for code in (5, 7, -1):
+    for code in (4, 5, 7, -1):
         assert all(np.isnan(creep_forces(CreepLaw(code, options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
     assert all(np.isnan(creep_forces(creep_law("fastsim")._replace(options=options), PATCH, 1e-3, 0.0, 0.0, 30.0)))
 

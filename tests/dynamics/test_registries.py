@@ -116,7 +116,8 @@ def test_the_registry_refuses_what_the_kernels_could_not_call(registered):
     with pytest.raises(TypeError, match="numba.njit"):
         register_creep_law("toy_python", sliding.py_func, "not compiled")
     with pytest.raises(
-        ValueError, match="accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, exact_table, toy_options, exact_table:file=PATH"
+        ValueError,
+        match="accepted: kalker_linear, shen_hedrick_elkins, polach, fastsim, exact_table, toy_options, exact_table:",
     ):
         creep_law("toy_unknown")
 

@@ -307,7 +307,7 @@ def evaluate_batch(law, contact, speed, creepages, out):
 #: take a built-in law as ``(code, options)`` (``dynamics.creep.CreepLaw``), ``options`` a
 #: tuple of :data:`N_OPTIONS` floats: for Polach :data:`POLACH_OPTIONS`, for FASTSIM its grid
 #: (strips, elements). A code is the law's own: a law added later takes a new one.
-KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM, EXACT_TABLE = range(5)
+KALKER_LINEAR, SHEN_HEDRICK_ELKINS, POLACH, FASTSIM = range(4)
 N_OPTIONS = 4
 #: Polach's options, in the order of ``options``, and their defaults: the 1999 model.
 POLACH_OPTIONS = ("ka", "ks", "a", "b")
@@ -331,8 +331,9 @@ class CreepTable(NamedTuple):
     The forces over (ln a/b, t_size, angle, spin_angle) in the table's normalisation:
     ``values[..., 0]`` and ``[..., 1]`` the force over ``mu N`` along and across its full-slip
     direction ``beta = atan2(eta^ / C22, xi^ / C11)``, ``[..., 2] = M_z / (mu N c)``.
-    The built-in law :data:`EXACT_TABLE` interpolates it (:func:`tabulated`); every other law
-    carries an empty one, so that all built-in laws are one type to the kernels (compiled once).
+    It is the law ``exact_table`` as the kernels take it (:func:`tabulated`): a type of its
+    own, so that the other laws' kernels carry no arrays (they ran half as fast with the table in
+    every law); the kernels taking it are compiled once for it, and cached.
     """
 
     log_ratios: np.ndarray  # (nr,) ln(a/b), increasing
@@ -432,7 +433,8 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
 def creep_forces(law, contact, xi_x, xi_y, spin, speed):
     """The creep ``law`` at ``contact`` (:class:`CreepContact`), creepages ``(xi_x, xi_y, spin)`` and rolling ``speed``.
 
-    ``law``: a built-in law ``(code, options, table)`` or a :class:`RegisteredCreepLaw`; ``speed``
+    ``law``: a built-in law ``(code, options)``, a :class:`CreepTable` (``exact_table``) or a
+    :class:`RegisteredCreepLaw`; ``speed``
     [m s-1]. Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports
     non-finite forces instead of using none).
     """
@@ -440,7 +442,7 @@ def creep_forces(law, contact, xi_x, xi_y, spin, speed):
 
 
 def _law_forces(law, contact, xi_x, xi_y, spin, speed):
-    """:func:`creep_forces` of a registered or a built-in law, chosen by the type of ``law``. Jitted code only."""
+    """:func:`creep_forces` of a registered, tabulated or built-in law, chosen by the type of ``law``. Jitted only."""
     raise NotImplementedError("_law_forces is called from jitted code only")
 
 
@@ -454,12 +456,20 @@ def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
                                 xi_y, spin)  # fmt: skip
 
         return registered
+    if isinstance(law, types.BaseNamedTuple) and law.instance_class is CreepTable:
+
+        def tabulated_law(law, contact, xi_x, xi_y, spin, speed):
+            c = contact
+            return tabulated(law, c.a, c.b, c.c11, c.c22, c.c23, c.shear_modulus, c.friction, c.normal, xi_x, xi_y,
+                             spin)  # fmt: skip
+
+        return tabulated_law
     return _built_in_law
 
 
 def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
-    """A built-in law by its code, options and table (the implementation of :func:`_law_forces` for them)."""
-    code, options = law.code, law.options  # the table only where it is used: taking it out costs reference counts
+    """A built-in law by its code and options (the implementation of :func:`_law_forces` for them)."""
+    code, options = law
     if code == POLACH:
         traction = PolachTraction(options[0], options[1], options[2], options[3])
         return polach_extended(traction, speed, contact, xi_x, xi_y, spin)
@@ -469,9 +479,6 @@ def _built_in_law(law, contact, xi_x, xi_y, spin, speed):
             return fastsim_on_grid(strips, elements, contact, xi_x, xi_y, spin)
         return np.nan, np.nan, np.nan
     c = contact
-    if code == EXACT_TABLE:
-        return tabulated(law.table, c.a, c.b, c.c11, c.c22, c.c23, c.shear_modulus, c.friction, c.normal, xi_x, xi_y,
-                         spin)  # fmt: skip
     if code == SHEN_HEDRICK_ELKINS:
         return shen_hedrick_elkins(c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x,
                                    xi_y, spin)  # fmt: skip
