@@ -266,17 +266,7 @@ def tabulated_law(path: str | Path = DEFAULT_CREEP_TABLE) -> CreepTable:
     values = np.stack([found[name] for name in names[4:]], axis=-1)
     axes = [np.ascontiguousarray(axis) for axis in (np.log(found["ratio"]), found["t_size"], found["angle"],
                                                     found["spin_angle"])]  # fmt: skip
-    return CreepTable(*axes, np.ascontiguousarray(values).ravel(), np.array([_uniform_step(axis) for axis in axes]))
-
-
-def _uniform_step(nodes: np.ndarray) -> float:
-    """The spacing of ``nodes`` if they are evenly spaced (to 1e-4 of it: the default ratios are rounded), else 0.
-
-    The kernel then finds a value's cell from it; off by one only within 1e-4 of a step of a
-    node, where the interpolation is continuous.
-    """
-    steps = np.diff(nodes)
-    return float(steps.mean()) if steps.size and np.ptp(steps) <= 1e-4 * steps.mean() else 0.0
+    return CreepTable(*axes, np.ascontiguousarray(values).ravel())
 
 
 def _exact_table(spec: str, text: str | None) -> CreepTable:

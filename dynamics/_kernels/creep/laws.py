@@ -16,6 +16,8 @@ from numba import types
 from numba.extending import overload
 
 from .._jit import jit, jit_borrowing
+from ..contact.interp import Y_ABOVE as ABOVE
+from ..contact.interp import locate
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
@@ -341,31 +343,19 @@ class CreepTable(NamedTuple):
     angles: np.ndarray  # (na,) the creepage's direction, 0 .. pi/2 [rad]
     spin_angles: np.ndarray  # (ns,) the spin's share, -pi/2 .. pi/2 [rad]
     values: np.ndarray  # (nr * nt * na * ns * 3,) the (nr, nt, na, ns, 3) values, C order, flat
-    steps: np.ndarray  # (4,) each axis's node spacing where it is uniform, else 0 (then searched)
 
 
 @jit_borrowing
-def _bracket(nodes, step, value):
+def _bracket(nodes, value):
     """``(i, f)``: ``nodes[i] <= value <= nodes[i + 1]`` and the fraction across, ``value`` held at the ends.
 
-    ``step`` > 0: the nodes are that far apart, and ``i`` follows from it; else a bisection.
+    The table lookups' :func:`~dynamics._kernels.contact.interp.locate` (a uniform grid's cell
+    first, else a bisection), its range held instead of reported.
     """
-    n = nodes.size
-    if not value > nodes[0]:
-        return 0, 0.0
-    if value >= nodes[n - 1]:
-        return n - 2, 1.0
-    if step > 0.0:
-        i = min(int((value - nodes[0]) / step), n - 2)
-        return i, (value - nodes[i]) / (nodes[i + 1] - nodes[i])
-    low, high = 0, n - 1
-    while high - low > 1:
-        middle = (low + high) // 2
-        if nodes[middle] <= value:
-            low = middle
-        else:
-            high = middle
-    return low, (value - nodes[low]) / (nodes[low + 1] - nodes[low])
+    i, fraction, status = locate(nodes, value)
+    if status == ABOVE:
+        return nodes.size - 2, 1.0
+    return i, fraction
 
 
 @jit_borrowing
@@ -395,11 +385,10 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
         return 0.0, 0.0, 0.0
     sign_x = 1.0 if xi_hat >= 0.0 else -1.0
     sign_y = 1.0 if eta_hat >= 0.0 else -1.0
-    steps = table.steps
-    i, fi = _bracket(table.log_ratios, steps[0], math.log(a / b))
-    j, fj = _bracket(table.sizes, steps[1], size if size <= 1.0 else 2.0 - 1.0 / size)
-    k, fk = _bracket(table.angles, steps[2], math.atan2(abs(eta_hat), abs(xi_hat)))
-    m, fm = _bracket(table.spin_angles, steps[3], math.asin(max(-1.0, min(1.0, sign_y * psi_hat / size))))
+    i, fi = _bracket(table.log_ratios, math.log(a / b))
+    j, fj = _bracket(table.sizes, size if size <= 1.0 else 2.0 - 1.0 / size)
+    k, fk = _bracket(table.angles, math.atan2(abs(eta_hat), abs(xi_hat)))
+    m, fm = _bracket(table.spin_angles, math.asin(max(-1.0, min(1.0, sign_y * psi_hat / size))))
     values = table.values
     # strides of the flat values (C order over ratio, size, angle, spin angle, component)
     stride_m = 3
