@@ -333,9 +333,9 @@ class CreepTable(NamedTuple):
     The forces over (ln a/b, t_size, angle, spin_angle) in the table's normalisation:
     ``values[..., 0]`` and ``[..., 1]`` the force over ``mu N`` along and across its full-slip
     direction ``beta = atan2(eta^ / C22, xi^ / C11)``, ``[..., 2] = M_z / (mu N c)``.
-    It is the law ``exact_table`` as the kernels take it (:func:`tabulated`): a type of its
-    own, so that the other laws' kernels carry no arrays (they ran half as fast with the table in
-    every law); the kernels taking it are compiled once for it, and cached.
+    It is the law ``exact_table`` as the kernels take it (:func:`tabulated`), a type of its
+    own so that the other laws carry no arrays into the kernels; the kernels taking it are
+    compiled once for it, and cached.
     """
 
     log_ratios: np.ndarray  # (nr,) ln(a/b), increasing
@@ -423,9 +423,8 @@ def creep_forces(law, contact, xi_x, xi_y, spin, speed):
     """The creep ``law`` at ``contact`` (:class:`CreepContact`), creepages ``(xi_x, xi_y, spin)`` and rolling ``speed``.
 
     ``law``: a built-in law ``(code, options)``, a :class:`CreepTable` (``exact_table``) or a
-    :class:`RegisteredCreepLaw`; ``speed``
-    [m s-1]. Returns ``(fx, fy, mz)``; NaN for a code that names no law (the run then reports
-    non-finite forces instead of using none).
+    :class:`RegisteredCreepLaw`; ``speed`` [m s-1]. Returns ``(fx, fy, mz)``; NaN for a code
+    that names no law (the run then reports non-finite forces instead of using none).
     """
     return _law_forces(law, contact, xi_x, xi_y, spin, speed)
 
