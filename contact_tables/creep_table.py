@@ -165,7 +165,7 @@ def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_A
     Returns
     -------
     xarray.Dataset
-        ``force_x``, ``force_y``, ``moment_z`` over (ratio, t_size, angle, spin_angle), with provenance.
+        ``force_along``, ``force_across``, ``moment_z`` over (ratio, t_size, angle, spin_angle), with provenance.
 
     Raises
     ------
