@@ -657,12 +657,12 @@ def _bench_lines(name: str, figures: dict) -> list[str]:
             f"({row['no slip sweeps']} sweeps), partial slip {row['partial slip ms']:.1f} ms, near "
             f"saturation {row['near saturation ms']:.1f} ms"
             for size, row in f.items()
-            if " x " in size
+            if isinstance(row, dict)  # the grids' rows (the other figures are numbers)
         )
         ratio = f.get("fastsim / solver (40 x 40, partial slip)")
-        return [f"- `bench_rolling.py` (the exact solver, a/b 1.5, per case): {grids}; FASTSIM "
-                f"{f['fastsim evaluations/s']:,.0f} evaluations/s" + (f", {ratio:.0f} times the solver at 40 x 40."
-                                                                       if ratio else ".")]  # fmt: skip
+        return [f"- `bench_rolling.py` (the exact solver on kalker-hertz.md 3a's ellipse, 80 kN, per case): {grids}; "
+                f"FASTSIM {f['fastsim evaluations/s']:,.0f} evaluations/s"
+                + (f", {ratio:.0f} times the solver at 40 x 40." if ratio else ".")]  # fmt: skip
     raise KeyError(name)
 
 
