@@ -35,12 +35,11 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from profiles_db.io import atomic_output
-
 from . import rolling
 from .build import progress_bar, software_version
 from .errors import TableSchemaError
 from .hertz import kalker_coefficients
+from .io import load_netcdf, write_netcdf
 
 __all__ = [
     "DEFAULT_RATIOS",
@@ -263,12 +262,8 @@ def write_creep_table(table: xr.Dataset, path: str | Path) -> Path:
 
     The forces are stored as float32: 7 digits, far finer than the table's interpolation.
     """
-    path = Path(path)
     _check(table, str(path))
-    encoding = {name: {"zlib": True, "dtype": "float32"} for name in table.data_vars}
-    with atomic_output(path) as temporary:
-        table.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
-    return path
+    return write_netcdf(table, path, {name: {"zlib": True, "dtype": "float32"} for name in table.data_vars})
 
 
 def open_creep_table(path: str | Path) -> xr.Dataset:
@@ -281,11 +276,4 @@ def open_creep_table(path: str | Path) -> xr.Dataset:
     TableSchemaError
         Not a readable creep table.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such creep table")
-    try:
-        table = xr.load_dataset(path, engine="netcdf4")
-    except (OSError, ValueError) as error:
-        raise TableSchemaError(f"{path}: not a readable NetCDF creep table ({error})") from error
-    return _check(table, str(path))
+    return _check(load_netcdf(path, "creep table"), str(path))

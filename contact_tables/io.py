@@ -11,7 +11,7 @@ from profiles_db.io import atomic_output
 from .errors import TableSchemaError
 from .schema import validate
 
-__all__ = ["write_table", "open_table"]
+__all__ = ["write_table", "open_table", "write_netcdf", "load_netcdf"]
 
 
 #: zlib level 1 without the shuffle filter: of levels 1, 2 and 4 with and without shuffle, the
@@ -32,10 +32,36 @@ def write_table(table: xr.Dataset, path: str | Path) -> Path:
     """
     path = Path(path)
     validate(table, str(path))
-    encoding = {name: COMPRESSION for name in table.data_vars}
+    return write_netcdf(table, path, {name: COMPRESSION for name in table.data_vars})
+
+
+def write_netcdf(dataset: xr.Dataset, path: str | Path, encoding: dict) -> Path:
+    """Write ``dataset`` to ``path`` as NetCDF-4 with ``encoding``, atomically (temporary file, then rename)."""
+    path = Path(path)
     with atomic_output(path) as temporary:
-        table.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
+        dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
     return path
+
+
+def load_netcdf(path: str | Path, kind: str) -> xr.Dataset:
+    """Load a NetCDF file of the ``kind`` named in the messages ("contact table", "creep table").
+
+    Raises
+    ------
+    FileNotFoundError
+        No file at ``path`` (or a folder).
+    TableSchemaError
+        Not readable as NetCDF.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise FileNotFoundError(f"{path}: a folder, not a {kind} file")
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such {kind}")
+    try:
+        return xr.load_dataset(path, engine="netcdf4")
+    except (OSError, ValueError) as error:
+        raise TableSchemaError(f"{path}: not a readable NetCDF {kind} ({error})") from error
 
 
 def open_table(path: str | Path) -> xr.Dataset:
@@ -48,13 +74,4 @@ def open_table(path: str | Path) -> xr.Dataset:
     TableSchemaError
         Not a contact table, or another schema version (the message says how to rebuild).
     """
-    path = Path(path)
-    if path.is_dir():
-        raise FileNotFoundError(f"{path}: a folder, not a contact table file")
-    if not path.is_file():
-        raise FileNotFoundError(f"{path}: no such contact table")
-    try:
-        table = xr.load_dataset(path, engine="netcdf4")
-    except (OSError, ValueError) as error:
-        raise TableSchemaError(f"{path}: not a readable NetCDF contact table ({error})") from error
-    return validate(table, str(path))
+    return validate(load_netcdf(path, "contact table"), str(path))
