@@ -24,6 +24,7 @@ so); a TOML spec (``--spec``) mirrors :class:`~contact_tables.Assembly`, the gri
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
 import time
 import tomllib
@@ -244,9 +245,20 @@ def _creep_table(args: argparse.Namespace) -> int:
     nodes = np.linspace(0.0, 2.0, args.nodes)
     angles = np.linspace(0.0, 0.5 * np.pi, round(steps) + 1)
     spin_angles = np.linspace(-0.5 * np.pi, 0.5 * np.pi, 2 * round(steps) + 1)
-    table = build_creep_table(ratios, nodes, angles, spin_angles, args.poisson, args.elements, workers=args.workers,
-                              scheduler=args.scheduler, progress=not args.no_progress)  # fmt: skip
+    parts = args.output.with_name(args.output.name + ".parts")  # each ratio kept as it is solved
+    if kept := len(list(parts.glob("ratio-*.npy"))):
+        print(f"{kept} kept ratio files in {parts}: those of these settings are read, not solved again")
+    try:
+        table = build_creep_table(ratios, nodes, angles, spin_angles, args.poisson, args.elements,
+                                  workers=args.workers, scheduler=args.scheduler, parts=parts,
+                                  progress=not args.no_progress)  # fmt: skip
+    except KeyboardInterrupt:
+        kept = len(list(parts.glob("ratio-*.npy")))
+        print(f"wheelrail creep-table: {kept} ratios kept in {parts}; the same command continues from there",
+              file=sys.stderr)  # fmt: skip
+        raise
     write_creep_table(table, args.output)
+    shutil.rmtree(parts, ignore_errors=True)
     cases = ratios.size * nodes.size * angles.size * spin_angles.size
     print(f"wrote {args.output}: {cases} cases in {table.attrs['build_seconds']:.1f} s")
     return 0

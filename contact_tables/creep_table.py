@@ -8,6 +8,10 @@ Kalker's own idea (USETAB, ``shared/reference/rolling-contact.md`` section 5), b
     creep_table.write_creep_table(table, "creep.nc")        # atomic
     creep_table.open_creep_table("creep.nc")
 
+A build can keep each ratio's forces as it finishes (``parts=FOLDER``, the default of
+``wheelrail creep-table``): an interrupted build started again with the same settings and
+folder solves only the ratios it lacks.
+
 Similarity: for a quasi-identical Hertzian contact with constant friction, ``F / (mu N)`` and
 ``M_z / (mu N c)`` depend only on ``a/b``, ``nu`` and the normalised creepages ``xi^ = -G c^2
 C11 xi / (3 mu N)``, ``eta^ = -G c^2 C22 eta / (3 mu N)`` and ``psi^ = -G c^3 C23 phi / (mu N)``
@@ -28,6 +32,8 @@ its error is smooth, not staircase noise).
 
 from __future__ import annotations
 
+import hashlib
+import json
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -35,8 +41,10 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
+from profiles_db.io import atomic_output
+
 from . import rolling
-from .build import progress_bar, software_version
+from .build import builder_fingerprint, progress_bar, software_version
 from .errors import TableSchemaError
 from .hertz import kalker_coefficients
 from .io import load_netcdf, write_netcdf
@@ -136,7 +144,7 @@ def _ratio_slab(ratio: float, t_nodes: np.ndarray, angles: np.ndarray, spin_angl
 def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_ANGLES, spin_angles=DEFAULT_SPIN_ANGLES,
                       poisson_ratio: float = 0.28, elements: int = 20, tolerance: float = 1e-6, *,
                       workers: int | None = None, client=None, scheduler: str | None = None,
-                      progress: bool = True) -> xr.Dataset:  # fmt: skip
+                      parts: str | Path | None = None, progress: bool = True) -> xr.Dataset:  # fmt: skip
     """The exact theory's normalised creep forces over ``ratios`` (a/b) and the normalised creepages' coordinates.
 
     Parameters
@@ -158,6 +166,10 @@ def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_A
     workers : int, optional
         0: solve in this process; else one ratio per task on a dask ``LocalCluster`` of that
         many one-thread processes (default one per core), or on ``client`` / ``scheduler``.
+    parts : path, optional
+        A folder (created if missing) that keeps each ratio's forces as soon as they are solved,
+        one ``.npy`` file per ratio named by the sha256 of its settings and the builder's code;
+        ratios already there are read instead of solved, so an interrupted build continues.
     progress : bool
         A progress bar of ratios done.
 
@@ -181,23 +193,25 @@ def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_A
     spin_angles = _angle_nodes(spin_angles, -0.5 * np.pi, "spin_angles")
     started = time.perf_counter()
     arguments = (t_nodes, angles, spin_angles, float(poisson_ratio), int(elements), float(tolerance))
+    kept = _KeptSlabs(parts, ratios, arguments)
+    slabs = kept.read()
+    missing = [n for n in range(ratios.size) if n not in slabs]
     bar = progress_bar(ratios.size, progress, unit="ratio", desc="creep table")
-    slabs: dict[int, np.ndarray] = {}
+    bar.update(len(slabs))
     if workers == 0:
-        for n, ratio in enumerate(ratios):
-            slabs[n] = _ratio_slab(float(ratio), *arguments)
+        for n in missing:
+            slabs[n] = kept.keep(n, _ratio_slab(float(ratios[n]), *arguments))
             bar.update(1)
-    else:
+    elif missing:
         from dask.distributed import as_completed
 
         from .batch import close_owned, dask_client
 
         client, owned = dask_client(client, scheduler, workers)
         try:
-            futures = {client.submit(_ratio_slab, float(ratio), *arguments, pure=False): n
-                       for n, ratio in enumerate(ratios)}  # fmt: skip
+            futures = {client.submit(_ratio_slab, float(ratios[n]), *arguments, pure=False): n for n in missing}
             for future in as_completed(futures):
-                slabs[futures[future]] = future.result()
+                slabs[futures[future]] = kept.keep(futures[future], future.result())
                 bar.update(1)
         finally:
             if owned:
@@ -232,6 +246,46 @@ def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_A
         "build_seconds": round(time.perf_counter() - started, 3),
     })  # fmt: skip
     return table
+
+
+class _KeptSlabs:
+    """The ratios' forces kept in a ``parts`` folder (:func:`build_creep_table`), or nothing kept for ``None``."""
+
+    def __init__(self, folder: str | Path | None, ratios: np.ndarray, arguments: tuple) -> None:
+        self.folder = None if folder is None else Path(folder)
+        if self.folder is None:
+            return
+        self.folder.mkdir(parents=True, exist_ok=True)
+        t_nodes, angles, spin_angles, *settings = arguments
+        common = {"t": t_nodes.tolist(), "angles": angles.tolist(), "spin_angles": spin_angles.tolist(),
+                  "settings": settings, "code": builder_fingerprint()}  # fmt: skip
+        self.paths = [self.folder / f"ratio-{_sha256({**common, 'ratio': float(r)})[:20]}.npy" for r in ratios]
+        self.shape = (3, t_nodes.size, angles.size, spin_angles.size)
+
+    def read(self) -> dict[int, np.ndarray]:
+        """The kept slabs of these settings by ratio index (a file that does not read as one is solved again)."""
+        if self.folder is None:
+            return {}
+        slabs = {}
+        for n, path in enumerate(self.paths):
+            try:
+                slab = np.load(path)
+            except (OSError, ValueError):
+                continue
+            if slab.shape == self.shape and np.all(np.isfinite(slab)):
+                slabs[n] = slab
+        return slabs
+
+    def keep(self, n: int, slab: np.ndarray) -> np.ndarray:
+        """Write ratio ``n``'s ``slab`` atomically (if a folder is kept); returns it."""
+        if self.folder is not None:
+            with atomic_output(self.paths[n]) as temporary, open(temporary, "wb") as file:
+                np.save(file, slab)
+        return slab
+
+
+def _sha256(settings: dict) -> str:
+    return hashlib.sha256(json.dumps(settings, sort_keys=True).encode()).hexdigest()
 
 
 def _angle_nodes(nodes, low: float, name: str) -> np.ndarray:

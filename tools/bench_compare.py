@@ -11,7 +11,9 @@ the other: above 1 is faster here). Each round runs, on one thread unless said:
 - ``simulation``: the Manchester wheelset and bogie, Polach, 20 s at 50 m/s from a 3 mm
   offset, each tree on the same table file (built by this tree): times real time and the
   right-hand side's evaluations per simulated second;
-- ``lookups``: 400,000 touching-candidate lookups at random poses (``touching_many``).
+- ``lookups``: 400,000 touching-candidate lookups at random poses (``touching_many``);
+- ``creep``: each built-in creep law's evaluations per second on 20,000 random creepages at
+  one contact (``bench_online.py``'s cases, ``evaluate_batch``).
 
 Each tree compiles its kernels in its own ``__pycache__`` on the first round; that round is
 a warm-up and not counted.
@@ -35,7 +37,7 @@ from pathlib import Path
 from _report import report
 
 ROOT = Path(__file__).resolve().parent.parent
-KINDS = ("tables", "simulation", "lookups")
+KINDS = ("tables", "simulation", "lookups", "creep")
 
 
 def measure(kind: str, repeats: int, table_path: str) -> dict[str, float]:
@@ -68,6 +70,25 @@ def measure(kind: str, repeats: int, table_path: str) -> dict[str, float]:
         poses = table.sizes["y"] * table.sizes["psi"]
         whole, scan = statistics.median(times), statistics.median(scan_times)
         return {"table poses/s": poses / whole, "table scan poses/s": poses / scan, "table serial s": whole - scan}
+    if kind == "creep":
+        from dynamics.creep import CREEP_LAWS, CreepContact, creep_law, evaluate_batch
+
+        random = np.random.default_rng(1)
+        creepages = np.column_stack([random.normal(0, 2e-3, 20_000), random.normal(0, 2e-3, 20_000),
+                                     random.normal(0, 0.2, 20_000)])  # fmt: skip
+        forces = np.zeros_like(creepages)
+        contact = CreepContact(6e-3, 4e-3, 4.7, 4.35, 2.1, 0.95, 8.2e10, 0.3, 80e3)
+        figures = {}
+        for name in CREEP_LAWS:
+            law = creep_law(name)
+            evaluate_batch(law, contact, 30.0, creepages[:10], forces[:10])
+            times = []
+            for _ in range(repeats):
+                started = time.perf_counter()
+                evaluate_batch(law, contact, 30.0, creepages, forces)
+                times.append(time.perf_counter() - started)
+            figures[f"{name} evaluations/s"] = creepages.shape[0] / statistics.median(times)
+        return figures
     table = dynamics.ContactTable.from_dataset(ct.open_table(table_path))
     if kind == "lookups":
         random = np.random.default_rng(1)

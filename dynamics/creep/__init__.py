@@ -263,10 +263,22 @@ def tabulated_law(path: str | Path = DEFAULT_CREEP_TABLE) -> CreepTable:
     if kind != "creep_forces" or missing:
         raise ValueError(f"{path}: not a creep table (table_kind {kind!r}, missing {missing}); build one with "
                          "'wheelrail creep-table'")  # fmt: skip
-    values = np.stack([found[name] for name in names[4:]], axis=-1)
     axes = [np.ascontiguousarray(axis) for axis in (np.log(found["ratio"]), found["t_size"], found["angle"],
                                                     found["spin_angle"])]  # fmt: skip
-    return CreepTable(*axes, np.ascontiguousarray(values).ravel())
+    return CreepTable(*axes, _cache_line_aligned(np.stack([found[name] for name in names[4:]], axis=-1).ravel()))
+
+
+def _cache_line_aligned(values: np.ndarray) -> np.ndarray:
+    """``values`` as float32 (the builder's precision: the file's values exactly), starting on a 64-byte boundary.
+
+    The law reads six neighbouring values per corner; where such runs straddle cache lines
+    the law ran up to 1.4 times slower (``tools/bench_compare.py --what creep``).
+    """
+    buffer = np.empty(values.size + 16, dtype=np.float32)
+    start = (-buffer.ctypes.data // 4) % 16
+    aligned = buffer[start : start + values.size]
+    aligned[:] = values
+    return aligned
 
 
 def _exact_table(spec: str, text: str | None) -> CreepTable:

@@ -114,7 +114,39 @@ def test_the_command_writes_a_creep_table(tmp_path, capsys):
     assert code == 0
     assert "90 cases" in capsys.readouterr().out  # 2 ratios x 3 sizes x 3 directions x 5 spin shares
     assert creep_table.open_creep_table(out).sizes["spin_angle"] == 5
+    assert not (tmp_path / "creep.nc.parts").exists()  # the ratios kept while building are removed once written
     assert main(["creep-table", "-o", str(tmp_path / "y.nc"), "--angle-step", "7", "--workers", "0"]) == 2
     assert "--angle-step must divide 90 degrees" in capsys.readouterr().err
     assert main(["creep-table", "-o", str(tmp_path / "x.nc"), "--nodes", "1", "--workers", "0"]) == 2
     assert "--nodes and --elements must be at least 2" in capsys.readouterr().err
+
+
+def test_an_interrupted_build_keeps_its_solved_ratios_and_continues(tmp_path, monkeypatch):
+    # Ctrl-C during the third ratio: the two solved are kept in the parts folder; the same call
+    # again solves only the third, and the table is the one an uninterrupted build gives.
+    settings = dict(ratios=[0.5, 1.0, 2.0], t_nodes=[0.0, 1.0, 2.0], angles=[0.0, np.pi / 2],
+                    spin_angles=[-np.pi / 2, 0.0, np.pi / 2], elements=6, workers=0, progress=False)  # fmt: skip
+    whole = creep_table.build_creep_table(**settings)
+    solve, solved = creep_table._ratio_slab, []
+
+    def interrupted_at_the_third(ratio, *arguments):
+        if len(solved) == 2:
+            raise KeyboardInterrupt
+        solved.append(ratio)
+        return solve(ratio, *arguments)
+
+    monkeypatch.setattr(creep_table, "_ratio_slab", interrupted_at_the_third)
+    parts = tmp_path / "creep.nc.parts"
+    with pytest.raises(KeyboardInterrupt):
+        creep_table.build_creep_table(**settings, parts=parts)
+    assert len(list(parts.glob("ratio-*.npy"))) == 2
+    solved.clear()
+    monkeypatch.setattr(creep_table, "_ratio_slab", lambda ratio, *arguments: solved.append(ratio) or
+                        solve(ratio, *arguments))  # fmt: skip
+    continued = creep_table.build_creep_table(**settings, parts=parts)
+    assert solved == [2.0]
+    for name in creep_table.VARIABLES:
+        np.testing.assert_array_equal(continued[name].values, whole[name].values)
+    solved.clear()
+    creep_table.build_creep_table(**{**settings, "elements": 8, "ratios": [0.5, 1.0]}, parts=parts)
+    assert solved == [0.5, 1.0]  # other settings: nothing of the kept ratios is theirs

@@ -22,6 +22,11 @@ C = 5e-3
 
 ANGLES = np.deg2rad([0.0, 45.0, 90.0])
 SPINS = np.deg2rad([-90.0, -45.0, 0.0, 45.0, 90.0])
+#: The law's direction and spin share come from Abramowitz & Stegun's arctangent (formula
+#: 4.4.49, within 2e-8 rad). At a node, an angle off by 2e-8 rad moves that coordinate's weight
+#: by 2e-8 / 45 degrees; the two neighbours' normalised forces differ by at most 2 (each at most
+#: 1 in size): with both angles, at most 2 * 2 * 2e-8 / (pi / 4) of mu N.
+NODE_ATOL = 2 * 2 * 2e-8 / (np.pi / 4) * MU * LOAD
 
 
 @pytest.fixture(scope="module")
@@ -70,13 +75,26 @@ def test_at_the_nodes_the_law_is_the_table_and_the_symmetries_give_the_other_sig
         beta = np.arctan2(np.sin(ANGLES[theta]) / contact.c22, np.cos(ANGLES[theta]) / contact.c11)
         expected = np.array([along * np.cos(beta) - across * np.sin(beta), along * np.sin(beta) + across * np.cos(beta),
                              moment * C]) * MU * LOAD  # fmt: skip
-        np.testing.assert_allclose(creep_forces(law, contact, *creepages, 30.0), expected, rtol=1e-12, atol=1e-9)
+        np.testing.assert_allclose(creep_forces(law, contact, *creepages, 30.0), expected, rtol=1e-12, atol=NODE_ATOL)
         xi, eta, spin = creepages
-        atol = 1e-6 * MU * LOAD
+        atol = 1e-6 * MU * LOAD + NODE_ATOL
         np.testing.assert_allclose(creep_forces(law, contact, -xi, eta, spin, 30.0), expected * [-1, 1, 1],
                                    rtol=1e-12, atol=atol)  # fmt: skip
         np.testing.assert_allclose(creep_forces(law, contact, xi, -eta, -spin, 30.0), expected * [1, -1, -1],
                                    rtol=1e-12, atol=atol)  # fmt: skip
+
+
+def test_the_laws_arctangent_is_within_abramowitz_and_stegun_bound():
+    # Formula 4.4.49 of Abramowitz & Stegun (1964): |error| <= 2e-8 on 0 <= x <= 1, so in every
+    # direction of the first quadrant (the other octant by atan2(y, x) = pi/2 - atan2(x, y)).
+    from dynamics._kernels.creep.laws import _first_quadrant_angle
+
+    angles = np.linspace(0.0, 0.5 * np.pi, 20_001)
+    for radius in (1e-300, 1.0, 1e300):
+        y, x = radius * np.sin(angles), radius * np.cos(angles)
+        error = [_first_quadrant_angle(yi, xi) - np.arctan2(yi, xi) for yi, xi in zip(y, x, strict=True)]
+        assert np.max(np.abs(error)) <= 2e-8
+    assert _first_quadrant_angle(0.0, 0.0) == 0.0
 
 
 def test_between_nodes_the_law_is_linear_in_the_compactified_size(small_table):
@@ -86,7 +104,7 @@ def test_between_nodes_the_law_is_linear_in_the_compactified_size(small_table):
     contact = _contact(2.0)
     forces = [np.array(creep_forces(law, contact, *_node_creepages(contact, t, ANGLES[1], SPINS[3]), 30.0))
               for t in (0.5, 0.75, 1.0)]  # fmt: skip
-    np.testing.assert_allclose(forces[1], 0.5 * (forces[0] + forces[2]), rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(forces[1], 0.5 * (forces[0] + forces[2]), rtol=1e-12, atol=NODE_ATOL)
 
 
 def test_no_creepage_gives_no_force_and_full_slip_gives_mu_n():

@@ -15,9 +15,7 @@ import numpy as np
 from numba import types
 from numba.extending import overload
 
-from .._jit import jit, jit_borrowing
-from ..contact.interp import Y_ABOVE as ABOVE
-from ..contact.interp import locate
+from .._jit import jit, jit_borrowing_inline
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
@@ -299,7 +297,7 @@ def fastsim_on_grid(strips, elements, contact, xi_x, xi_y, spin):
 def evaluate_batch(law, contact, speed, creepages, out):
     """The ``law`` (:func:`creep_forces`) at ``contact``, each creepage row ``(xi_x, xi_y, spin)``: ``out`` (n, 3)."""
     for k in range(creepages.shape[0]):
-        fx, fy, mz = creep_forces(law, contact, creepages[k, 0], creepages[k, 1], creepages[k, 2], speed)
+        fx, fy, mz = _law_forces(law, contact, creepages[k, 0], creepages[k, 1], creepages[k, 2], speed)
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = mz
@@ -342,23 +340,55 @@ class CreepTable(NamedTuple):
     sizes: np.ndarray  # (nt,) the compactified size's nodes, 0 .. 2
     angles: np.ndarray  # (na,) the creepage's direction, 0 .. pi/2 [rad]
     spin_angles: np.ndarray  # (ns,) the spin's share, -pi/2 .. pi/2 [rad]
-    values: np.ndarray  # (nr * nt * na * ns * 3,) the (nr, nt, na, ns, 3) values, C order, flat
+    values: np.ndarray  # (nr * nt * na * ns * 3,) float32, the (nr, nt, na, ns, 3) values, C order, flat
 
 
-@jit_borrowing
+@jit_borrowing_inline
+def _unit_arctan(x):
+    """``atan(x)`` for ``0 <= x <= 1`` within 2e-8 rad [rad].
+
+    Abramowitz & Stegun (1964), formula 4.4.49: ``atan(x) / x`` as an even polynomial of
+    degree 16, here by Estrin's scheme (four levels of products instead of eight in a row:
+    the law's time is the latency of its chain of operations).
+    """
+    z = x * x
+    z2 = z * z
+    z4 = z2 * z2
+    low = (1.0 - 0.3333314528 * z) + (0.1999355085 - 0.1420889944 * z) * z2
+    high = (0.1065626393 - 0.0752896400 * z) + (0.0429096138 - 0.0161657367 * z) * z2
+    return x * (low + (high + 0.0028662257 * z4) * z4)
+
+
+@jit_borrowing_inline
+def _first_quadrant_angle(y, x):
+    """``atan2(y, x)`` for ``x, y >= 0`` within 2e-8 rad (:func:`_unit_arctan`); 0 at the origin [rad]."""
+    low, high = min(x, y), max(x, y)
+    angle = _unit_arctan(low / high) if high > 0.0 else 0.0
+    return angle if y <= x else 0.5 * math.pi - angle
+
+
+@jit_borrowing_inline
 def _bracket(nodes, value):
     """``(i, f)``: ``nodes[i] <= value <= nodes[i + 1]`` and the fraction across, ``value`` held at the ends.
 
-    The table lookups' :func:`~dynamics._kernels.contact.interp.locate` (a uniform grid's cell
-    first, else a bisection), its range held instead of reported.
+    A uniform grid's cell first (the tables' axes are uniform), else a bisection.
     """
-    i, fraction, status = locate(nodes, value)
-    if status == ABOVE:
-        return nodes.size - 2, 1.0
-    return i, fraction
+    n = nodes.size
+    guess = (value - nodes[0]) * ((n - 1) / (nodes[n - 1] - nodes[0]))
+    i = int(min(max(guess, 0.0), n - 2.0))
+    if not nodes[i] <= value <= nodes[i + 1]:
+        low, high = 0, n - 1
+        while high - low > 1:
+            middle = (low + high) // 2
+            if nodes[middle] <= value:
+                low = middle
+            else:
+                high = middle
+        i = low
+    return i, min(max((value - nodes[i]) / (nodes[i + 1] - nodes[i]), 0.0), 1.0)
 
 
-@jit_borrowing
+@jit_borrowing_inline
 def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x, xi_y, spin):
     """Creep forces by multilinear interpolation of a :class:`CreepTable` (the law ``exact_table``).
 
@@ -366,53 +396,54 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
     (3 mu N)``, ``eta^`` alike with C22, ``psi^ = -G c^3 C23 phi / (mu N)``, ``c^2 = a b``), mapped
     to ``xi^, eta^ >= 0`` by the symmetries (F_x odd in xi; ``(eta, phi) -> -(eta, phi)`` flips
     F_y and M_z), in the table's coordinates (size ``m`` compactified to ``t``, direction
-    ``atan2(eta^, xi^)``, spin share ``asin(psi^ / m)``) and interpolated in (ln a/b, t, angle,
-    spin angle); a/b outside the table's ratios takes the nearest. The force comes along and
-    across its full-slip direction ``beta``, turned back by the contact's own ``beta``. Returns
-    ``(fx, fy, mz)`` [N, N, N m].
+    ``atan2(eta^, xi^)``, spin share ``asin(psi^ / m)``, both angles within 2e-8 rad) and
+    interpolated in (ln a/b, t, angle, spin angle); a/b outside the table's ratios takes the
+    nearest. The force comes along and across its full-slip direction ``beta``, turned back by
+    the contact's own ``beta``. Inlined into its callers. Returns ``(fx, fy, mz)`` [N, N, N m].
     """
     if normal <= 0.0 or friction <= 0.0:
         return 0.0, 0.0, 0.0
     c = math.sqrt(a * b)
     saturation = friction * normal
-    xi_hat = -shear_modulus * c * c * c11 * xi_x / (3.0 * saturation)
-    eta_hat = -shear_modulus * c * c * c22 * xi_y / (3.0 * saturation)
-    psi_hat = -shear_modulus * c * c * c * c23 * spin / saturation
-    size = math.sqrt(xi_hat * xi_hat + eta_hat * eta_hat + psi_hat * psi_hat)
+    scale = -shear_modulus * a * b / (3.0 * saturation)
+    xi_hat = scale * c11 * xi_x
+    eta_hat = scale * c22 * xi_y
+    psi_hat = 3.0 * scale * c * c23 * spin
+    in_plane = math.sqrt(xi_hat * xi_hat + eta_hat * eta_hat)
+    size = math.sqrt(in_plane * in_plane + psi_hat * psi_hat)
     if not (size < math.inf and a > 0.0 and b > 0.0):  # NaN or infinite creepage, no ellipse
         return np.nan, np.nan, np.nan
     if size == 0.0:
         return 0.0, 0.0, 0.0
-    sign_x = 1.0 if xi_hat >= 0.0 else -1.0
-    sign_y = 1.0 if eta_hat >= 0.0 else -1.0
+    sign_x = math.copysign(1.0, xi_hat)
+    sign_y = math.copysign(1.0, eta_hat)
     i, fi = _bracket(table.log_ratios, math.log(a / b))
     j, fj = _bracket(table.sizes, size if size <= 1.0 else 2.0 - 1.0 / size)
-    k, fk = _bracket(table.angles, math.atan2(abs(eta_hat), abs(xi_hat)))
-    m, fm = _bracket(table.spin_angles, math.asin(max(-1.0, min(1.0, sign_y * psi_hat / size))))
+    k, fk = _bracket(table.angles, _first_quadrant_angle(abs(eta_hat), abs(xi_hat)))
+    m, fm = _bracket(table.spin_angles, math.copysign(_first_quadrant_angle(abs(psi_hat), in_plane), sign_y * psi_hat))
     values = table.values
-    # strides of the flat values (C order over ratio, size, angle, spin angle, component)
+    # strides of the flat values (C order over ratio, size, angle, spin angle, component); unsigned: no wraparound
     stride_m = 3
     stride_k = table.spin_angles.size * stride_m
     stride_j = table.angles.size * stride_k
     stride_i = table.sizes.size * stride_j
-    base = i * stride_i + j * stride_j + k * stride_k + m * stride_m
+    base = np.uint64(i * stride_i + j * stride_j + k * stride_k + m * stride_m)
+    step_i, step_j, step_k = np.uint64(stride_i), np.uint64(stride_j), np.uint64(stride_k)
+    gi, gj, gk, gm = 1.0 - fi, 1.0 - fj, 1.0 - fk, 1.0 - fm
+    corners = ((base, gi * gj * gk), (base + step_k, gi * gj * fk), (base + step_j, gi * fj * gk),
+               (base + step_j + step_k, gi * fj * fk), (base + step_i, fi * gj * gk),
+               (base + step_i + step_k, fi * gj * fk), (base + step_i + step_j, fi * fj * gk),
+               (base + step_i + step_j + step_k, fi * fj * fk))  # fmt: skip
     along = across = mz = 0.0
-    for di in range(2):
-        wi = fi if di else 1.0 - fi
-        for dj in range(2):
-            wj = wi * (fj if dj else 1.0 - fj)
-            for dk in range(2):
-                wk = wj * (fk if dk else 1.0 - fk)
-                corner = np.uint64(base + di * stride_i + dj * stride_j + dk * stride_k)  # unsigned: no wraparound
-                w0, w1 = wk * (1.0 - fm), wk * fm
-                along += w0 * values[corner] + w1 * values[corner + 3]
-                across += w0 * values[corner + 1] + w1 * values[corner + 4]
-                mz += w0 * values[corner + 2] + w1 * values[corner + 5]
-    # beta's direction (cos theta / C11, sin theta / C22); under pure spin theta is the table's first node
-    u, v = (abs(xi_hat) / c11, abs(eta_hat) / c22) if xi_hat != 0.0 or eta_hat != 0.0 else \
-        (math.cos(table.angles[0]) / c11, math.sin(table.angles[0]) / c22)  # fmt: skip
-    norm = math.hypot(u, v)
-    cos_beta, sin_beta = u / norm, v / norm
+    for corner, weight in corners:
+        w0, w1 = weight * gm, weight * fm
+        along += w0 * values[corner] + w1 * values[corner + np.uint64(3)]
+        across += w0 * values[corner + np.uint64(1)] + w1 * values[corner + np.uint64(4)]
+        mz += w0 * values[corner + np.uint64(2)] + w1 * values[corner + np.uint64(5)]
+    # beta's direction (xi^ / C11, eta^ / C22); under pure spin the table's first direction, 0
+    u, v = abs(scale * xi_x), abs(scale * xi_y)
+    norm = math.sqrt(u * u + v * v)
+    cos_beta, sin_beta = (u / norm, v / norm) if norm > 0.0 else (1.0, 0.0)
     fx = along * cos_beta - across * sin_beta
     fy = along * sin_beta + across * cos_beta
     return sign_x * fx * saturation, sign_y * fy * saturation, sign_y * mz * saturation * c
