@@ -82,6 +82,9 @@ VARIABLES = {
     "moment_z": "M_z / (mu N c)",
 }
 DIMS = ("ratio", "t_size", "angle", "spin_angle")
+#: Kalker's coefficients of each ratio, stored over ``ratio`` (float64): the normalisation's, and
+#: the linear theory the creep law ``exact_table`` adds near rest.
+COEFFICIENTS = ("c11", "c22", "c23", "c33")
 
 
 def normalised_from_t(t: np.ndarray) -> np.ndarray:
@@ -115,12 +118,17 @@ def _rotated(fx: float, fy: float, beta: float) -> tuple[float, float]:
     return fx * np.cos(beta) + fy * np.sin(beta), -fx * np.sin(beta) + fy * np.cos(beta)
 
 
+def _coefficients(ratios: np.ndarray, poisson_ratio: float) -> np.ndarray:
+    """Kalker's C11, C22, C23, C33 of each ellipse ratio (:func:`contact_tables.hertz.kalker_coefficients`): (4, n)."""
+    coefficients = kalker_coefficients(_C * np.sqrt(ratios), _C / np.sqrt(ratios), poisson_ratio)
+    return np.array([coefficients[k] for k in ("c11", "c22", "c23", "c33")], dtype=np.float64)
+
+
 def _ratio_slab(ratio: float, t_nodes: np.ndarray, angles: np.ndarray, spin_angles: np.ndarray,
                 poisson_ratio: float, elements: int, tolerance: float) -> np.ndarray:  # fmt: skip
     """The normalised forces (3, t, angle, spin angle) of one ellipse ratio."""
     a, b = _C * np.sqrt(ratio), _C / np.sqrt(ratio)
-    c11, c22, c23 = (float(kalker_coefficients(np.array([a]), np.array([b]), poisson_ratio)[k][0])
-                     for k in ("c11", "c22", "c23"))  # fmt: skip
+    c11, c22, c23, _ = _coefficients(np.array([ratio]), poisson_ratio)[:, 0]
     grid = rolling.hertz_grid(a, b, elements=elements)
     normal = rolling.hertz_pressure(grid, a, b, _LOAD, _G, poisson_ratio)
     scale = _FRICTION * _LOAD
@@ -218,9 +226,12 @@ def build_creep_table(ratios=DEFAULT_RATIOS, t_nodes=DEFAULT_T, angles=DEFAULT_A
                 close_owned(client)
     bar.close()
     values = np.stack([slabs[n] for n in range(ratios.size)], axis=1)  # (3, ratio, t_size, angle, spin_angle)
+    coefficients = _coefficients(ratios, float(poisson_ratio))
     table = xr.Dataset(
-        {name: (DIMS, values[n], {"long_name": meaning, "units": "1"}) for n, (name, meaning) in
-         enumerate(VARIABLES.items())},
+        {**{name: (DIMS, values[n], {"long_name": meaning, "units": "1"}) for n, (name, meaning) in
+            enumerate(VARIABLES.items())},
+         **{name: ("ratio", coefficients[n], {"long_name": f"Kalker's {name.upper()} (the normalisation's)",
+                                              "units": "1"}) for n, name in enumerate(COEFFICIENTS)}},
         coords={"ratio": ("ratio", ratios, {"long_name": "ellipse ratio a/b", "units": "1"}),
                 "t_size": ("t_size", t_nodes, {"long_name": "compactified size of the normalised creepage",
                                                "units": "1"}),
@@ -308,6 +319,9 @@ def _check(table: xr.Dataset, source: str) -> xr.Dataset:
             raise TableSchemaError(f"{source}: {name} over {DIMS} is missing; rebuild the table")
         if not np.all(np.isfinite(table[name].values)):
             raise TableSchemaError(f"{source}: {name} has non-finite values; rebuild the table")
+    for name in COEFFICIENTS:
+        if name not in table or table[name].dims != ("ratio",):
+            raise TableSchemaError(f"{source}: {name} over ratio is missing (a table of an older version); rebuild it")
     return table
 
 
@@ -317,7 +331,7 @@ def write_creep_table(table: xr.Dataset, path: str | Path) -> Path:
     The forces are stored as float32: 7 digits, far finer than the table's interpolation.
     """
     _check(table, str(path))
-    return write_netcdf(table, path, {name: {"zlib": True, "dtype": "float32"} for name in table.data_vars})
+    return write_netcdf(table, path, {name: {"zlib": True, "dtype": "float32"} for name in VARIABLES})
 
 
 def open_creep_table(path: str | Path) -> xr.Dataset:

@@ -57,6 +57,7 @@ from .._kernels.creep.laws import (
     polach,
     polach_extended,
     shen_hedrick_elkins,
+    subtract_linear_near_rest,
     tabulated,
 )
 
@@ -251,25 +252,32 @@ def tabulated_law(path: str | Path = DEFAULT_CREEP_TABLE) -> CreepTable:
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"{path}: no such creep table")
-    names = ("ratio", "t_size", "angle", "spin_angle", "force_along", "force_across", "moment_z")
+    names = ("ratio", "t_size", "angle", "spin_angle", "c11", "c22", "c23", "c33", "force_along", "force_across",
+             "moment_z")  # fmt: skip
     try:
         with netCDF4.Dataset(path) as table:
             kind = getattr(table, "table_kind", None)
+            full_slip = float(getattr(table, "full_slip", 1e6))
             found = {name: np.asarray(table.variables[name][:], dtype=np.float64) for name in names
                      if name in table.variables}  # fmt: skip
     except OSError as error:
         raise ValueError(f"{path}: not a readable NetCDF creep table ({error})") from None
     missing = [name for name in names if name not in found]
     if kind != "creep_forces" or missing:
-        raise ValueError(f"{path}: not a creep table (table_kind {kind!r}, missing {missing}); build one with "
-                         "'wheelrail creep-table'")  # fmt: skip
-    axes = [np.ascontiguousarray(axis) for axis in (np.log(found["ratio"]), found["t_size"], found["angle"],
-                                                    found["spin_angle"])]  # fmt: skip
-    return CreepTable(*axes, _cache_line_aligned(np.stack([found[name] for name in names[4:]], axis=-1).ravel()))
+        raise ValueError(f"{path}: not a creep table of this version (table_kind {kind!r}, missing {missing}); "
+                         "build one with 'wheelrail creep-table'")  # fmt: skip
+    t = found["t_size"]
+    with np.errstate(divide="ignore"):
+        sizes = np.where(t <= 1.0, t, np.minimum(1.0 / (2.0 - t), full_slip))  # the nodes' m (creep_table)
+    values = np.stack([found[name] for name in names[8:]], axis=-1)
+    coefficients = (found[name] for name in ("c11", "c22", "c23", "c33"))
+    subtract_linear_near_rest(t, sizes, found["angle"], found["spin_angle"], *coefficients, values)
+    axes = [np.ascontiguousarray(axis) for axis in (np.log(found["ratio"]), t, found["angle"], found["spin_angle"])]
+    return CreepTable(*axes, _cache_line_aligned(values.ravel()))
 
 
 def _cache_line_aligned(values: np.ndarray) -> np.ndarray:
-    """``values`` as float32 (the builder's precision: the file's values exactly), starting on a 64-byte boundary.
+    """``values`` as float32 (the builder's precision), starting on a 64-byte boundary.
 
     The law reads six neighbouring values per corner; where such runs straddle cache lines
     the law ran up to 1.4 times slower (``tools/bench_compare.py --what creep``).
@@ -290,8 +298,8 @@ def _exact_table(spec: str, text: str | None) -> CreepTable:
 
 
 def exact_table(a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
-    """The law ``exact_table`` on the default creep table, with every law's arguments (C33 unused)."""
-    return tabulated(tabulated_law(), a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x, xi_y, spin)
+    """The law ``exact_table`` on the default creep table, with every law's arguments."""
+    return tabulated(tabulated_law(), a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin)
 
 
 CREEP_LAWS.update(

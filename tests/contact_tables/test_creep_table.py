@@ -75,7 +75,7 @@ def test_a_table_holds_the_solvers_forces_at_its_nodes():
                            spin_angle=chi)  # fmt: skip
         got = [float(entry[name]) for name in ("force_along", "force_across", "moment_z")]
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-7)
-    assert np.all(table.isel(t_size=0).to_array().values == 0)  # at rest
+    assert np.all(table[list(creep_table.VARIABLES)].isel(t_size=0).to_array().values == 0)  # at rest
     # R5's normalisation: F / (mu N) = 3 m in the linear limit, below it (saturating) past it
     assert 0 < float(table["force_along"].isel(ratio=0, t_size=1, angle=0, spin_angle=2)) < 3 * 0.75
     # full slip without spin: (1, 0) in every direction (solved at m = 1e6, where the elastic

@@ -22,11 +22,13 @@ C = 5e-3
 
 ANGLES = np.deg2rad([0.0, 45.0, 90.0])
 SPINS = np.deg2rad([-90.0, -45.0, 0.0, 45.0, 90.0])
-#: The law's direction and spin share come from Abramowitz & Stegun's arctangent (formula
-#: 4.4.49, within 2e-8 rad). At a node, an angle off by 2e-8 rad moves that coordinate's weight
-#: by 2e-8 / 45 degrees; the two neighbours' normalised forces differ by at most 2 (each at most
-#: 1 in size): with both angles, at most 2 * 2 * 2e-8 / (pi / 4) of mu N.
-NODE_ATOL = 2 * 2 * 2e-8 / (np.pi / 4) * MU * LOAD
+#: At a node the law is the table's value to within two things. Its direction and spin share
+#: come from Abramowitz & Stegun's arctangent (formula 4.4.49, within 2e-8 rad): an angle off by
+#: 2e-8 rad moves that coordinate's weight by 2e-8 / 45 degrees, and the two neighbours'
+#: normalised forces differ by at most 2 (each at most 1 in size), so with both angles at most
+#: 2 * 2 * 2e-8 / (pi / 4) of mu N. And the law holds the values less the linear theory near
+#: rest as float32 (half an ulp, 2^-24 of their size; at most 1 + 4.2 t_1 <= 4 of mu N).
+NODE_ATOL = (2 * 2 * 2e-8 / (np.pi / 4) + 4 * 2.0**-24) * MU * LOAD
 
 
 @pytest.fixture(scope="module")
@@ -95,6 +97,27 @@ def test_the_laws_arctangent_is_within_abramowitz_and_stegun_bound():
         error = [_first_quadrant_angle(yi, xi) - np.arctan2(yi, xi) for yi, xi in zip(y, x, strict=True)]
         assert np.max(np.abs(error)) <= 2e-8
     assert _first_quadrant_angle(0.0, 0.0) == 0.0
+
+
+def test_near_rest_the_law_is_kalkers_linear_theory_to_first_order():
+    # The law adds Kalker's linear theory near rest (kalker-hertz.md section 2, the law
+    # kalker_linear) and weights what departs from it by (t / t_1)^2 in the first size cell, so
+    # at a normalised size m < t_1 (between direction nodes too) it is within (m / t_1)^2 of the
+    # departure at t_1 of the linear theory: |departure| <= |F| + |F_linear| <= 1 + 4.2 t_1 of
+    # mu N (|(3 xi^, 3 eta^ + psi^)| <= 4.2 m). A table interpolated linearly from rest would be
+    # (m / t_1) times that departure away: 5 % of mu N at t_1 makes 4e-4 at m = 1e-3.
+    law, linear = creep_law("exact_table"), creep_law("kalker_linear")
+    t1 = float(creep_table.DEFAULT_T[1])
+    random = np.random.default_rng(11)
+    for ratio in (0.3, 1.0, 3.7):
+        contact = _contact(ratio)
+        for _ in range(20):
+            theta, chi = random.uniform(0.0, 2 * np.pi), random.uniform(-0.5 * np.pi, 0.5 * np.pi)
+            creepages = _creepages(contact, *1e-3 * np.array([np.cos(chi) * np.cos(theta),
+                                                              np.cos(chi) * np.sin(theta), np.sin(chi)]))  # fmt: skip
+            got = np.array(creep_forces(law, contact, *creepages, 30.0)[:2])
+            expected = np.array(creep_forces(linear, contact, *creepages, 30.0)[:2])
+            assert np.hypot(*(got - expected)) <= (1e-3 / t1) ** 2 * (1 + 4.2 * t1) * MU * LOAD
 
 
 def test_between_nodes_the_law_is_linear_in_the_compactified_size(small_table):

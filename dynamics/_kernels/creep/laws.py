@@ -328,7 +328,8 @@ class RegisteredCreepLaw(NamedTuple):
 class CreepTable(NamedTuple):
     """Kalker's exact theory tabulated (``contact_tables.creep_table``), as the kernels take it: axes and values.
 
-    The forces over (ln a/b, t_size, angle, spin_angle) in the table's normalisation:
+    The forces over (ln a/b, t_size, angle, spin_angle) in the table's normalisation, less the
+    linear theory near rest (:func:`linear_near_rest`, subtracted by :func:`subtract_linear_near_rest`):
     ``values[..., 0]`` and ``[..., 1]`` the force over ``mu N`` along and across its full-slip
     direction ``beta = atan2(eta^ / C22, xi^ / C11)``, ``[..., 2] = M_z / (mu N c)``.
     It is the law ``exact_table`` as the kernels take it (:func:`tabulated`), a type of its
@@ -389,7 +390,57 @@ def _bracket(nodes, value):
 
 
 @jit_borrowing_inline
-def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x, xi_y, spin):
+def linear_near_rest(sizes, t, size, xi_hat, eta_hat, psi_hat, c11, c22, c23, c33):
+    """The part of the linear theory a creep table's values leave out: ``(fx, fy, mz)`` normalised.
+
+    Kalker's linear theory in the table's normalisation (``F_x / (mu N) = 3 xi^``, ``F_y / (mu N)
+    = 3 eta^ + psi^``, ``M_z / (mu N c) = -3 C23 / C22 eta^ + C33 / C23 psi^``) times a share that
+    is 1 up to the first size node ``t_1`` and falls linearly in ``t`` to 0 at the second: the
+    creep law adds it back at the query, so that near rest the table holds only what departs
+    from the linear theory (of order ``t^2``). Linear in ``t`` between the nodes, the share is
+    interpolated exactly; without it the forces near rest were the interpolation of ``m`` times
+    a direction's slope, whose kinks at every direction node made the adaptive integrators take
+    30 times the steps (the Manchester wheelset, 20 s at 50 m/s). ``t``: the compactified size of
+    ``size``, ``m``; ``xi_hat, eta_hat >= 0`` and ``psi_hat`` mapped as in :func:`tabulated`.
+    """
+    t1 = sizes[1]
+    t2 = sizes[min(2, sizes.size - 1)]
+    if size == 0.0:
+        return 0.0, 0.0, 0.0
+    if t <= t1:
+        share = t / size
+    elif t < t2:
+        share = t1 * (t2 - t) / ((t2 - t1) * size)
+    else:
+        return 0.0, 0.0, 0.0
+    return (3.0 * xi_hat * share, (3.0 * eta_hat + psi_hat) * share,
+            (-3.0 * c23 / c22 * eta_hat + c33 / c23 * psi_hat) * share)  # fmt: skip
+
+
+@jit
+def subtract_linear_near_rest(sizes, normalised_sizes, angles, spin_angles, c11, c22, c23, c33, values):
+    """Subtract :func:`linear_near_rest` from a creep table's forces ``values`` (ratio, t, angle, spin angle, 3).
+
+    ``normalised_sizes``: the size ``m`` of each of ``sizes`` (the t nodes); ``c11 .. c33``:
+    Kalker's coefficients of each ratio; the forces along and across each node's ``beta``.
+    """
+    for r in range(values.shape[0]):
+        for i in range(values.shape[1]):
+            for k in range(values.shape[2]):
+                theta = angles[k]
+                beta = math.atan2(math.sin(theta) / c22[r], math.cos(theta) / c11[r])
+                for m in range(values.shape[3]):
+                    size, chi = normalised_sizes[i], spin_angles[m]
+                    fx, fy, mz = linear_near_rest(sizes, sizes[i], size, size * math.cos(chi) * math.cos(theta),
+                                                  size * math.cos(chi) * math.sin(theta), size * math.sin(chi),
+                                                  c11[r], c22[r], c23[r], c33[r])  # fmt: skip
+                    values[r, i, k, m, 0] -= fx * math.cos(beta) + fy * math.sin(beta)
+                    values[r, i, k, m, 1] -= -fx * math.sin(beta) + fy * math.cos(beta)
+                    values[r, i, k, m, 2] -= mz
+
+
+@jit_borrowing_inline
+def tabulated(table, a, b, c11, c22, c23, c33, shear_modulus, friction, normal, xi_x, xi_y, spin):
     """Creep forces by multilinear interpolation of a :class:`CreepTable` (the law ``exact_table``).
 
     The creepages normalised with the contact's own Kalker coefficients (``xi^ = -G c^2 C11 xi /
@@ -399,7 +450,11 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
     ``atan2(eta^, xi^)``, spin share ``asin(psi^ / m)``, both angles within 2e-8 rad) and
     interpolated in (ln a/b, t, angle, spin angle); a/b outside the table's ratios takes the
     nearest. The force comes along and across its full-slip direction ``beta``, turned back by
-    the contact's own ``beta``. Inlined into its callers. Returns ``(fx, fy, mz)`` [N, N, N m].
+    the contact's own ``beta``, and the linear theory near rest (:func:`linear_near_rest`, with
+    the contact's own coefficients) is added. In the first size cell the values (what departs
+    from the linear theory, 0 at rest) are weighted by ``(t / t_1)^2``, so that at rest the law
+    is the linear theory to first order. Inlined into its callers. Returns ``(fx, fy, mz)``
+    [N, N, N m].
     """
     if normal <= 0.0 or friction <= 0.0:
         return 0.0, 0.0, 0.0
@@ -417,8 +472,11 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
         return 0.0, 0.0, 0.0
     sign_x = math.copysign(1.0, xi_hat)
     sign_y = math.copysign(1.0, eta_hat)
+    t = size if size <= 1.0 else 2.0 - 1.0 / size
     i, fi = _bracket(table.log_ratios, math.log(a / b))
-    j, fj = _bracket(table.sizes, size if size <= 1.0 else 2.0 - 1.0 / size)
+    j, fj = _bracket(table.sizes, t)
+    if j == 0:
+        fj *= fj  # what departs from the linear theory grows like t^2 from rest
     k, fk = _bracket(table.angles, _first_quadrant_angle(abs(eta_hat), abs(xi_hat)))
     m, fm = _bracket(table.spin_angles, math.copysign(_first_quadrant_angle(abs(psi_hat), in_plane), sign_y * psi_hat))
     values = table.values
@@ -444,9 +502,11 @@ def tabulated(table, a, b, c11, c22, c23, shear_modulus, friction, normal, xi_x,
     u, v = abs(scale * xi_x), abs(scale * xi_y)
     norm = math.sqrt(u * u + v * v)
     cos_beta, sin_beta = (u / norm, v / norm) if norm > 0.0 else (1.0, 0.0)
-    fx = along * cos_beta - across * sin_beta
-    fy = along * sin_beta + across * cos_beta
-    return sign_x * fx * saturation, sign_y * fy * saturation, sign_y * mz * saturation * c
+    linear_x, linear_y, linear_mz = linear_near_rest(table.sizes, t, size, abs(xi_hat), abs(eta_hat),
+                                                     sign_y * psi_hat, c11, c22, c23, c33)  # fmt: skip
+    fx = along * cos_beta - across * sin_beta + linear_x
+    fy = along * sin_beta + across * cos_beta + linear_y
+    return sign_x * fx * saturation, sign_y * fy * saturation, sign_y * (mz + linear_mz) * saturation * c
 
 
 @jit
@@ -479,8 +539,8 @@ def _law_forces_by_type(law, contact, xi_x, xi_y, spin, speed):
 
         def tabulated_law(law, contact, xi_x, xi_y, spin, speed):
             c = contact
-            return tabulated(law, c.a, c.b, c.c11, c.c22, c.c23, c.shear_modulus, c.friction, c.normal, xi_x, xi_y,
-                             spin)  # fmt: skip
+            return tabulated(law, c.a, c.b, c.c11, c.c22, c.c23, c.c33, c.shear_modulus, c.friction, c.normal, xi_x,
+                             xi_y, spin)  # fmt: skip
 
         return tabulated_law
     return _built_in_law
