@@ -200,16 +200,22 @@ def locate(grid, value):
     if value > grid[n - 1]:
         return 0, 0.0, 2
     lo = min(int((value - grid[0]) / (grid[n - 1] - grid[0]) * (n - 1)), n - 2)
-    if grid[lo] <= value and (value < grid[lo + 1] or lo == n - 2):
-        return lo, (value - grid[lo]) / (grid[lo + 1] - grid[lo]), OK
-    lo, hi = 0, n - 1
+    if not (grid[lo] <= value and (value < grid[lo + 1] or lo == n - 2)):
+        lo = cell_by_bisection(grid, value)
+    return lo, (value - grid[lo]) / (grid[lo + 1] - grid[lo]), OK
+
+
+@jit_borrowing_inline
+def cell_by_bisection(grid, value):
+    """The last node ``i < grid.size - 1`` with ``grid[i] <= value`` (0 below the grid), by bisection."""
+    lo, hi = 0, grid.size - 1
     while hi - lo > 1:
         mid = (lo + hi) // 2
         if grid[mid] <= value:
             lo = mid
         else:
             hi = mid
-    return lo, (value - grid[lo]) / (grid[lo + 1] - grid[lo]), OK
+    return lo
 
 
 @jit_borrowing_inline

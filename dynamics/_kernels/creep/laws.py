@@ -16,6 +16,7 @@ from numba import types
 from numba.extending import overload
 
 from .._jit import jit, jit_borrowing_inline
+from ..contact.interp import cell_by_bisection
 
 #: Strips across and elements along the contact ellipse in FASTSIM by default.
 FASTSIM_STRIPS = 40
@@ -378,14 +379,7 @@ def _bracket(nodes, value):
     guess = (value - nodes[0]) * ((n - 1) / (nodes[n - 1] - nodes[0]))
     i = int(min(max(guess, 0.0), n - 2.0))
     if not nodes[i] <= value <= nodes[i + 1]:
-        low, high = 0, n - 1
-        while high - low > 1:
-            middle = (low + high) // 2
-            if nodes[middle] <= value:
-                low = middle
-            else:
-                high = middle
-        i = low
+        i = cell_by_bisection(nodes, value)
     return i, min(max((value - nodes[i]) / (nodes[i + 1] - nodes[i]), 0.0), 1.0)
 
 
@@ -398,10 +392,10 @@ def linear_near_rest(sizes, t, size, xi_hat, eta_hat, psi_hat, c11, c22, c23, c3
     is 1 up to the first size node ``t_1`` and falls linearly in ``t`` to 0 at the second: the
     creep law adds it back at the query, so that near rest the table holds only what departs
     from the linear theory (of order ``t^2``). Linear in ``t`` between the nodes, the share is
-    interpolated exactly; without it the forces near rest were the interpolation of ``m`` times
-    a direction's slope, whose kinks at every direction node made the adaptive integrators take
-    30 times the steps (the Manchester wheelset, 20 s at 50 m/s). ``t``: the compactified size of
-    ``size``, ``m``; ``xi_hat, eta_hat >= 0`` and ``psi_hat`` mapped as in :func:`tabulated`.
+    interpolated exactly. Without it the forces near rest would be ``m`` times an interpolated
+    slope, kinked at every direction node, which shortens adaptive integrators' steps. ``t``: the
+    compactified size of ``size``, ``m``; ``xi_hat, eta_hat >= 0`` and ``psi_hat`` mapped as in
+    :func:`tabulated`.
     """
     t1 = sizes[1]
     t2 = sizes[min(2, sizes.size - 1)]
