@@ -254,7 +254,7 @@ def _creep_table(args: argparse.Namespace) -> int:
                                   progress=not args.no_progress)  # fmt: skip
     except KeyboardInterrupt:
         kept = len(list(parts.glob("ratio-*.npy")))
-        print(f"wheelrail creep-table: {kept} ratios kept in {parts}; the same command continues from there",
+        print(f"wheelrail creep-table: {kept} ratio files kept in {parts}; the same command continues from there",
               file=sys.stderr)  # fmt: skip
         raise
     write_creep_table(table, args.output)

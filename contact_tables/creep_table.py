@@ -121,7 +121,7 @@ def _rotated(fx: float, fy: float, beta: float) -> tuple[float, float]:
 def _coefficients(ratios: np.ndarray, poisson_ratio: float) -> np.ndarray:
     """Kalker's C11, C22, C23, C33 of each ellipse ratio (:func:`contact_tables.hertz.kalker_coefficients`): (4, n)."""
     coefficients = kalker_coefficients(_C * np.sqrt(ratios), _C / np.sqrt(ratios), poisson_ratio)
-    return np.array([coefficients[k] for k in ("c11", "c22", "c23", "c33")], dtype=np.float64)
+    return np.array([coefficients[k] for k in COEFFICIENTS], dtype=np.float64)
 
 
 def _ratio_slab(ratio: float, t_nodes: np.ndarray, angles: np.ndarray, spin_angles: np.ndarray,
