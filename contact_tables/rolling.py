@@ -201,6 +201,11 @@ class NormalSolution:
         return float(self.in_contact.sum()) * self.grid.dx * self.grid.dy
 
 
+#: Elements clipped or admitted in one conjugate-gradient step whose displacements are added
+#: directly (a column of influence coefficients each); more, and they are recomputed by FFT.
+_DIRECT_CHANGES = 64
+
+
 def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus: float, poisson_ratio: float,
                  tolerance: float = 1e-10, max_iterations: int = 2000) -> NormalSolution:  # fmt: skip
     """Pressure of the normal problem of an undeformed ``gap`` (mx, my) [m] under ``load`` [N].
@@ -208,8 +213,10 @@ def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus:
     Polonsky & Keer's conjugate gradients (the reference, section 3): on the elements in
     contact the mean deformed gap is the approach; pressures are clipped at 0, elements that
     would overlap are re-admitted with the conjugacy restarted, and the pressures are scaled
-    to the load after each step. Stops when the relative change of the pressures is below
-    ``tolerance``.
+    to the load after each step. One FFT product per step (the displacements of the search
+    direction); the pressures' displacements follow the step, with those of the few elements
+    clipped or admitted added directly. Stops when the relative change of the pressures is
+    below ``tolerance``.
 
     Raises
     ------
@@ -217,41 +224,33 @@ def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus:
         If the load is not positive, the gap's shape is not the grid's, or the iteration does
         not converge within ``max_iterations``.
     """
-    gap = np.asarray(gap, dtype=np.float64)
+    gap = np.ascontiguousarray(gap, dtype=np.float64)
     if gap.shape != grid.shape:
         raise ValueError(f"the gap has shape {gap.shape}, the grid {grid.shape}: give one value per element")
     if not load > 0:
         raise ValueError(f"the normal load must be positive (got {load} N)")
     influence = influence_coefficients(grid, shear_modulus, poisson_ratio)
-    displacement = _Convolution(influence.nn, grid.shape)
-    element_area = grid.dx * grid.dy
+    product = _Convolution(influence.nn, grid.shape)
+    mean_pressure = load / (grid.dx * grid.dy * gap.size)
     # first guess: a uniform pressure where the gap is below its median
     pressure = np.where(gap <= np.median(gap), 1.0, 0.0)
-    pressure *= load / (pressure.sum() * element_area)
-    direction = np.zeros_like(pressure)
+    pressure *= mean_pressure * gap.size / pressure.sum()
+    displacement = product(pressure)
+    residual, direction = np.zeros_like(pressure), np.zeros_like(pressure)
+    changed, changes = np.zeros(_DIRECT_CHANGES, dtype=np.int64), np.zeros(_DIRECT_CHANGES)
     previous_norm, conjugate = 1.0, False
     for iteration in range(1, max_iterations + 1):
-        contact = pressure > 0.0
-        residual = displacement(pressure) + gap
-        approach = residual[contact].mean()
-        residual -= approach
-        norm = float(np.sum(residual[contact] ** 2))
-        direction = np.where(contact, residual + (norm / previous_norm if conjugate else 0.0) * direction, 0.0)
-        previous_norm = norm
-        response = displacement(direction)
-        response -= response[contact].mean()
-        curvature = float(np.sum(response[contact] * direction[contact]))
-        step = float(np.sum(residual[contact] * direction[contact])) / curvature if curvature > 0 else 0.0
-        old = pressure.copy()
-        pressure = np.where(contact, pressure - step * direction, 0.0)
-        pressure[pressure < 0.0] = 0.0
-        overlapping = (~contact) & (residual < 0.0)
-        conjugate = not overlapping.any()
-        pressure[overlapping] -= step * residual[overlapping]
-        pressure *= load / (pressure.sum() * element_area)
-        if np.abs(pressure - old).sum() <= tolerance * pressure.sum():
+        previous_norm = kernels.conjugate_direction(pressure, displacement, gap, residual, direction, previous_norm,
+                                                    conjugate)  # fmt: skip
+        response = product(direction)
+        admitted, exact, change = kernels.conjugate_step(influence.nn, pressure, residual, direction, response,
+                                                         displacement, mean_pressure, changed, changes)  # fmt: skip
+        conjugate = not admitted
+        if not exact:
+            displacement = product(pressure)
+        if change <= tolerance:
             contact = pressure > 0.0
-            approach = float((displacement(pressure) + gap)[contact].mean())
+            approach = float((product(pressure) + gap)[contact].mean())
             return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, approach, load, iteration)
     raise ValueError(f"the normal problem did not converge in {max_iterations} iterations; refine or enlarge the grid")
 
@@ -295,7 +294,9 @@ class RollingSolution:
 
 
 def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], friction: float, steady: bool,
-                tolerance: float, max_sweeps: int) -> RollingSolution:  # fmt: skip
+                tolerance: float, max_sweeps: int, relaxation: float) -> RollingSolution:  # fmt: skip
+    if not 0.0 < relaxation <= 1.0:
+        raise ValueError(f"relaxation must lie in (0, 1] (got {relaxation}); 0.7 is the default")
     grid, influence = normal.grid, normal.influence
     contact = normal.in_contact
     with np.errstate(invalid="ignore"):  # inf friction times 0 pressure outside the contact
@@ -306,7 +307,7 @@ def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], fr
     first, last = np.zeros(grid.shape[0], dtype=np.int64), np.zeros(grid.shape[0], dtype=np.int64)
     sweeps, change = kernels.tangential_gauss_seidel(
         *direct, rigid[0], rigid[1], bound, np.flatnonzero(contact), steady, px, py, qx, qy, sx, sy, stick, first,
-        last, tolerance, max_sweeps,
+        last, tolerance, max_sweeps, relaxation,
     )  # fmt: skip
     if change > tolerance * max(float(np.hypot(px, py).max()), 1e-300):
         raise ValueError(
@@ -324,8 +325,8 @@ def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], fr
 
 
 def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: float, friction: float,
-                  spin_lever: float = 1 / 6, tolerance: float = 1e-9,
-                  max_sweeps: int = 5000) -> RollingSolution:  # fmt: skip
+                  spin_lever: float = 1 / 6, tolerance: float = 1e-9, max_sweeps: int = 5000,
+                  relaxation: float = 0.7) -> RollingSolution:  # fmt: skip
     """Steady rolling in +x at creepages ``(xi, eta)`` [1] and ``spin`` [rad m-1], Coulomb ``friction`` [1].
 
     ``friction = inf``: no slip anywhere (the linear theory). The spin turns about the grid's
@@ -334,6 +335,9 @@ def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: f
     cancels most of the scheme's first-order error in the spin's lateral force (C23); 0 keeps
     the rigid slip at the element centres. Sweeps stop when the largest change of a traction
     is within ``tolerance`` times the largest traction; the moment is about the origin.
+    ``relaxation`` (0 to 1) scales each adhesive change; it does not change the solution, only
+    the sweeps it takes: 0.7 takes about two thirds of those of full steps
+    (``tools/bench_rolling.py``; CONTACT's SteadyGS under-relaxes adhesion too, by 0.8-0.9).
 
     Raises
     ------
@@ -344,16 +348,17 @@ def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: f
     xi, eta = creepage
     x, y = grid.mesh()
     rigid = (grid.dx * (xi - spin * y), grid.dx * (eta + spin * (x + spin_lever * grid.dx)))
-    return _tangential(normal, rigid, friction, True, tolerance, max_sweeps)
+    return _tangential(normal, rigid, friction, True, tolerance, max_sweeps, relaxation)
 
 
 def solve_shift(normal: NormalSolution, shift: tuple[float, float], friction: float, tolerance: float = 1e-9,
-                max_sweeps: int = 5000) -> RollingSolution:  # fmt: skip
+                max_sweeps: int = 5000, relaxation: float = 0.7) -> RollingSolution:  # fmt: skip
     """Body 1 shifted by ``shift`` (x, y) [m] from rest without traction (Cattaneo, Mindlin): ``S = shift + u``.
 
     The slips are returned divided by the grid's ``dx``, like the rolling ones; the
-    frictional power then is the work of the shift per ``dx``.
+    frictional power then is the work of the shift per ``dx``. The iteration's options are
+    :func:`solve_rolling`'s.
     """
     grid = normal.grid
     rigid = (np.full(grid.shape, float(shift[0])), np.full(grid.shape, float(shift[1])))
-    return _tangential(normal, rigid, friction, False, tolerance, max_sweeps)
+    return _tangential(normal, rigid, friction, False, tolerance, max_sweeps, relaxation)

@@ -1,6 +1,7 @@
-"""Tangential problem of rolling contact on the elastic half-space (numba kernels).
+"""Rolling contact on the elastic half-space (numba kernels).
 
-Block Gauss-Seidel (Kalker's ConvexGS, in SteadyGS's unknowns and order:
+The normal problem's conjugate-gradient steps (Polonsky & Keer; the FFT products are the
+caller's). The tangential problem by block Gauss-Seidel (Kalker's ConvexGS, in SteadyGS's unknowns and order:
 ``shared/reference/rolling-contact.md`` section 3). In steady rolling the slip of element
 ``I`` over one grid step is ``S_I = rigid_I + sum_J A(I - J) (p_J - p_(J+1))``, ``J + 1`` the
 element ahead in +x: the symmetric influence matrix ``A`` acts on the tractions' differences
@@ -9,7 +10,8 @@ tractions does not (the steady operator ``A (I - T)`` is not symmetric, and Gaus
 diverges in either direction of sweep). Each element in turn takes the traction its own conditions ask:
 adhesion ``S_I = 0`` where that traction stays within the bound ``g_I``, else slip ``|p_I| =
 g_I`` opposite to ``S_I``. The slips of all elements in contact are kept up to date after each
-change.
+change. Adhesive changes are under-relaxed: on this operator (all influence coefficients
+positive) Gauss-Seidel's full steps overshoot, and shorter ones converge in fewer sweeps.
 """
 
 from __future__ import annotations
@@ -64,7 +66,7 @@ def _add_row(kernel_xx, kernel_xy, kernel_yy, offset, first, last, delta_x, delt
 
 @jit_borrowing
 def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, steady, px, py, qx, qy, sx, sy,
-                            stick, first, last, tolerance, max_sweeps):  # fmt: skip
+                            stick, first, last, tolerance, max_sweeps, relaxation):  # fmt: skip
     """Solve the tangential problem; the tractions ``px``, ``py`` (mx, my) [Pa] start from 0.
 
     ``a_xx``, ``a_xy``, ``a_yy``: the influence coefficients over offsets ``-(m - 1) .. m - 1``
@@ -76,7 +78,8 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
     ``S = rigid + A q`` depends through the symmetric ``A``; else a shift, ``q = p``. ``first``,
     ``last``: (mx,) int work arrays. Elements are visited from the leading edge (+x) back; each
     takes the ``q`` that its own conditions ask with the tractions ahead of it held: adhesion
-    ``S = 0`` where the traction stays within the bound, else slip. ``sx``, ``sy`` receive the
+    ``S = 0`` where the traction stays within the bound (the change towards it times
+    ``relaxation``, 0 < relaxation <= 1), else slip. ``sx``, ``sy`` receive the
     slips [m], ``stick`` 1 where an element in contact adheres. Sweeps stop when the largest
     change of a traction in a sweep is within ``tolerance`` times the largest traction.
     Returns ``(sweeps, last change [Pa])``.
@@ -110,7 +113,9 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
                     # S = rest + A(0) p: rest, the slip without this element's own q, less A(0) times the p ahead
                     rest_x = sx[ix, iy] - self_x * (old_qx + ahead_x)
                     rest_y = sy[ix, iy] - self_y * (old_qy + ahead_y)
-                    new_x, new_y = -rest_x / self_x, -rest_y / self_y  # adhesion: S = 0
+                    adhesive_x, adhesive_y = -rest_x / self_x - ahead_x, -rest_y / self_y - ahead_y  # q of S = 0
+                    new_x = ahead_x + old_qx + relaxation * (adhesive_x - old_qx)
+                    new_y = ahead_y + old_qy + relaxation * (adhesive_y - old_qy)
                     g = bound[ix, iy]
                     if math.hypot(new_x, new_y) <= g:
                         inside[ix, iy] = 1
@@ -140,3 +145,103 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
         for iy in range(my):
             stick[ix, iy] = 1 if inside[ix, iy] == 1 else 0
     return sweeps, change
+
+
+@jit_borrowing
+def conjugate_direction(pressure, displacement, gap, residual, direction, previous_norm, conjugate):
+    """The normal problem's residual and search direction (Polonsky & Keer) on the elements in contact (``p > 0``).
+
+    ``residual = displacement + gap - approach`` on every element, the approach [m] the mean of
+    ``displacement + gap`` over the contact; ``direction = residual + (norm / previous_norm)
+    direction`` on the contact (``conjugate``; else the residual), 0 elsewhere. All (mx, my)
+    [m], the pressures [Pa]. Returns the sum of the residual squared over the contact [m2].
+    """
+    mx, my = pressure.shape
+    total, count = 0.0, 0
+    for i in range(mx):
+        for j in range(my):
+            if pressure[i, j] > 0.0:
+                total += displacement[i, j] + gap[i, j]
+                count += 1
+    approach = total / count
+    norm = 0.0
+    for i in range(mx):
+        for j in range(my):
+            residual[i, j] = displacement[i, j] + gap[i, j] - approach
+            if pressure[i, j] > 0.0:
+                norm += residual[i, j] ** 2
+    factor = norm / previous_norm if conjugate else 0.0
+    for i in range(mx):
+        for j in range(my):
+            direction[i, j] = residual[i, j] + factor * direction[i, j] if pressure[i, j] > 0.0 else 0.0
+    return norm
+
+
+@jit_borrowing
+def _stepped_pressure(pressure, stepped, residual, step):
+    """An element's pressure after a step: ``stepped`` clipped at 0 in contact, ``-step residual`` if it overlaps."""
+    if pressure > 0.0:
+        return max(stepped, 0.0)
+    return -step * residual if residual < 0.0 else 0.0
+
+
+@jit_borrowing
+def conjugate_step(kernel, pressure, residual, direction, response, displacement, mean_pressure, changed, changes):
+    """The normal problem's step along ``direction`` (Polonsky & Keer); the pressures [Pa] and displacements [m] follow.
+
+    ``response`` (mx, my): the displacements of ``direction`` [m]. On the contact (``p > 0``)
+    ``p -= step direction`` with ``step = sum(r d) / sum((response - mean) d)``, clipped at 0;
+    elements out of contact that overlap (``residual < 0``) are admitted with ``p = -step r``;
+    then all pressures are scaled to the mean ``mean_pressure`` [Pa] over the grid (load over
+    grid area). ``displacement`` becomes that of the new pressures: ``response`` times the step,
+    plus, for the elements clipped or admitted, their columns of ``kernel`` (the influence
+    coefficients, offset ``(kx, ky)`` at ``[kx + mx, ky + my - 1]``) [m Pa-1] directly if there
+    are at most ``changed.size`` of them (``changed``, ``changes``: int and float work arrays).
+    Returns ``(admitted, exact, change)``: whether any element was admitted, whether
+    ``displacement`` is exact (else the caller recomputes it), and the sum of the pressures'
+    changes over their sum [1].
+    """
+    mx, my = pressure.shape
+    mean_response, count = 0.0, 0
+    for i in range(mx):
+        for j in range(my):
+            if pressure[i, j] > 0.0:
+                mean_response += response[i, j]
+                count += 1
+    mean_response /= count
+    along = curvature = 0.0
+    for i in range(mx):
+        for j in range(my):
+            if pressure[i, j] > 0.0:
+                along += residual[i, j] * direction[i, j]
+                curvature += (response[i, j] - mean_response) * direction[i, j]
+    step = along / curvature if curvature > 0.0 else 0.0
+    admitted, listed, total = False, 0, 0.0
+    for i in range(mx):
+        for j in range(my):
+            stepped = pressure[i, j] - step * direction[i, j]  # 0 - 0 out of contact
+            new = _stepped_pressure(pressure[i, j], stepped, residual[i, j], step)
+            admitted |= pressure[i, j] == 0.0 and residual[i, j] < 0.0
+            if new != stepped:
+                if listed < changed.size:
+                    changed[listed], changes[listed] = i * my + j, new - stepped
+                listed += 1
+            total += new
+    scale = mean_pressure * mx * my / total
+    change = 0.0
+    for i in range(mx):
+        for j in range(my):
+            stepped = pressure[i, j] - step * direction[i, j]
+            new = scale * _stepped_pressure(pressure[i, j], stepped, residual[i, j], step)
+            change += abs(new - pressure[i, j])
+            pressure[i, j] = new
+            displacement[i, j] = scale * (displacement[i, j] - step * response[i, j])
+    exact = listed <= changed.size
+    if exact:
+        for a in range(listed):
+            ci, cj, amount = changed[a] // my, changed[a] % my, scale * changes[a]
+            for i in range(mx):
+                column = kernel[i - ci + mx]
+                for j in range(my):
+                    displacement[i, j] += amount * column[j - cj + my - 1]
+    return admitted, exact, change / (mean_pressure * mx * my)
