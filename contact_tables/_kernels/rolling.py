@@ -79,10 +79,10 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
     ``last``: (mx,) int work arrays. Elements are visited from the leading edge (+x) back; each
     takes the ``q`` that its own conditions ask with the tractions ahead of it held: adhesion
     ``S = 0`` where the traction stays within the bound (the change towards it times
-    ``relaxation``, 0 < relaxation <= 1), else slip. ``sx``, ``sy`` receive the
-    slips [m], ``stick`` 1 where an element in contact adheres. Sweeps stop when the largest
-    change of a traction in a sweep is within ``tolerance`` times the largest traction.
-    Returns ``(sweeps, last change [Pa])``.
+    ``relaxation``, 0 < relaxation <= 1, unless that leaves the traction beyond the bound),
+    else slip. ``sx``, ``sy`` receive the slips [m], ``stick`` 1 where an element in contact
+    adheres. Sweeps stop when the largest change of a traction in a sweep is within
+    ``tolerance`` times the largest traction. Returns ``(sweeps, last change [Pa])``.
     """
     mx, my = px.shape
     cx, cy = mx - 1, my - 1  # offset 0 in the kernel arrays
@@ -113,12 +113,15 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
                     # S = rest + A(0) p: rest, the slip without this element's own q, less A(0) times the p ahead
                     rest_x = sx[ix, iy] - self_x * (old_qx + ahead_x)
                     rest_y = sy[ix, iy] - self_y * (old_qy + ahead_y)
-                    adhesive_x, adhesive_y = -rest_x / self_x - ahead_x, -rest_y / self_y - ahead_y  # q of S = 0
-                    new_x = ahead_x + old_qx + relaxation * (adhesive_x - old_qx)
-                    new_y = ahead_y + old_qy + relaxation * (adhesive_y - old_qy)
+                    new_x, new_y = -rest_x / self_x, -rest_y / self_y  # adhesion: S = 0
                     g = bound[ix, iy]
                     if math.hypot(new_x, new_y) <= g:
                         inside[ix, iy] = 1
+                        # relaxed: the old q's traction (with the p ahead as it is now) moved part of the way
+                        relaxed_x = ahead_x + old_qx + relaxation * (new_x - ahead_x - old_qx)
+                        relaxed_y = ahead_y + old_qy + relaxation * (new_y - ahead_y - old_qy)
+                        if math.hypot(relaxed_x, relaxed_y) <= g:
+                            new_x, new_y = relaxed_x, relaxed_y
                     else:
                         new_x, new_y = _slip_traction(rest_x, rest_y, self_x, self_y, g)
                         inside[ix, iy] = 2

@@ -301,19 +301,32 @@ def test_bad_input_is_refused_with_the_fix():
         rolling.hertz_grid(1e-3, 1e-3, elements=1)
 
 
-def test_relaxation_changes_the_sweeps_not_the_solution():
+@pytest.mark.parametrize(
+    ("a", "b", "elements", "creepage", "spin"),
+    [
+        (6e-3, 3.6e-3, 14, (4e-4, -3e-4), 30.0),
+        # a/b = 10, a case of the bundled creep table's grid: a relaxed step there would leave an
+        # element's traction beyond its bound with a zero slip (it then takes the full step)
+        (5e-3 * 10**0.5, 5e-3 / 10**0.5, 28, (-3.1242219185220803e-4, -3.3107378148915917e-4), -4.357539218465741e-3),
+    ],
+)
+def test_relaxation_changes_the_sweeps_not_the_solution(a, b, elements, creepage, spin):
     # The relaxed Gauss-Seidel has the same fixed point as full steps: at a fixed point every
     # element's adhesive change is 0 whatever it is scaled by. Both stop when a sweep changes no
     # traction by more than 1e-11 of the largest; the last change bounds the error only through
     # the rate of convergence, and 1e-9 leaves a factor of 100 for it.
-    a = 6e-3
-    grid = rolling.hertz_grid(a, 0.6 * a, elements=14)
-    normal = rolling.hertz_pressure(grid, a, 0.6 * a, LOAD, G, NU)
-    full = rolling.solve_rolling(normal, (4e-4, -3e-4), 30.0, MU, tolerance=1e-11, relaxation=1.0)
-    relaxed = rolling.solve_rolling(normal, (4e-4, -3e-4), 30.0, MU, tolerance=1e-11, relaxation=0.7)
+    grid = rolling.hertz_grid(a, b, elements=elements)
+    normal = rolling.hertz_pressure(grid, a, b, LOAD, G, NU)
+    full = rolling.solve_rolling(normal, creepage, spin, MU, tolerance=1e-11, relaxation=1.0)
+    relaxed = rolling.solve_rolling(normal, creepage, spin, MU, tolerance=1e-11, relaxation=0.7)
     scale = float(np.hypot(full.traction_x, full.traction_y).max())
     assert np.abs(relaxed.traction_x - full.traction_x).max() <= 1e-9 * scale
     assert np.abs(relaxed.traction_y - full.traction_y).max() <= 1e-9 * scale
     np.testing.assert_array_equal(relaxed.stick, full.stick)
+
+
+def test_relaxation_beyond_one_is_refused():
+    grid = rolling.hertz_grid(1e-3, 1e-3, elements=4)
+    normal = rolling.hertz_pressure(grid, 1e-3, 1e-3, LOAD, G, NU)
     with pytest.raises(ValueError, match=r"relaxation must lie in \(0, 1\]"):
         rolling.solve_shift(normal, (1e-6, 0.0), MU, relaxation=1.5)
