@@ -602,7 +602,7 @@ BENCHMARKS = {
     "bench_fleet.py": (None, ["--tables", "40", "--fleet", "200"]),
     "bench_rolling.py": (
         ["--repeats", "1", "--elements", "10", "20"],
-        ["--repeats", "3", "--elements", "10", "20", "40"],
+        ["--repeats", "3", "--elements", "10", "20", "40", "--table-ratios", "2"],
     ),  # fmt: skip
 }
 
@@ -660,9 +660,12 @@ def _bench_lines(name: str, figures: dict) -> list[str]:
             if isinstance(row, dict)  # the grids' rows (the other figures are numbers)
         )
         ratio = f.get("fastsim / solver (40 x 40, partial slip)")
+        table = (f" A creep-table build on the bundled table's nodes ({f['creep table elements']} elements, one "
+                 f"process): {f['creep table s per ratio']:.1f} s per ellipse ratio, "
+                 f"{f['creep table solves/s']:.0f} solves/s." if "creep table solves/s" in f else "")  # fmt: skip
         return [f"- `bench_rolling.py` (the exact solver on kalker-hertz.md 3a's ellipse, 80 kN, per case): {grids}; "
                 f"FASTSIM {f['fastsim evaluations/s']:,.0f} evaluations/s"
-                + (f", {ratio:.0f} times the solver at 40 x 40." if ratio else ".")]  # fmt: skip
+                + (f", {ratio:.0f} times the solver at 40 x 40." if ratio else ".") + table]  # fmt: skip
     raise KeyError(name)
 
 
