@@ -1,8 +1,8 @@
 """Rolling contact on the elastic half-space (numba kernels).
 
 The normal problem's conjugate-gradient steps (Polonsky & Keer; the FFT products are the
-caller's). The tangential problem by block Gauss-Seidel (Kalker's ConvexGS, in SteadyGS's unknowns and order:
-``shared/reference/rolling-contact.md`` section 3). In steady rolling the slip of element
+caller's). The tangential problem by block Gauss-Seidel (Kalker's ConvexGS, in SteadyGS's
+unknowns and order: ``shared/reference/rolling-contact.md`` section 3). In steady rolling the slip of element
 ``I`` over one grid step is ``S_I = rigid_I + sum_J A(I - J) (p_J - p_(J+1))``, ``J + 1`` the
 element ahead in +x: the symmetric influence matrix ``A`` acts on the tractions' differences
 along the rolling direction. Iterating on those differences converges where iterating on the
@@ -196,10 +196,11 @@ def conjugate_step(kernel, pressure, residual, direction, response, displacement
     ``p -= step direction`` with ``step = sum(r d) / sum((response - mean) d)``, clipped at 0;
     elements out of contact that overlap (``residual < 0``) are admitted with ``p = -step r``;
     then all pressures are scaled to the mean ``mean_pressure`` [Pa] over the grid (load over
-    grid area). ``displacement`` becomes that of the new pressures: ``response`` times the step,
-    plus, for the elements clipped or admitted, their columns of ``kernel`` (the influence
-    coefficients, offset ``(kx, ky)`` at ``[kx + mx, ky + my - 1]``) [m Pa-1] directly if there
-    are at most ``changed.size`` of them (``changed``, ``changes``: int and float work arrays).
+    grid area). ``displacement``, that of the pressures on entry, becomes that of the new ones:
+    less the step times ``response``, plus the columns of ``kernel`` (the influence
+    coefficients, offset ``(kx, ky)`` at ``[kx + mx, ky + my - 1]``) [m Pa-1] of the elements
+    clipped or admitted times their change, all scaled; directly if there are at most
+    ``changed.size`` such elements (``changed``, ``changes``: int and float work arrays).
     Returns ``(admitted, exact, change)``: whether any element was admitted, whether
     ``displacement`` is exact (else the caller recomputes it), and the sum of the pressures'
     changes over their sum [1].
@@ -232,7 +233,7 @@ def conjugate_step(kernel, pressure, residual, direction, response, displacement
             total += new
     scale = mean_pressure * mx * my / total
     change = 0.0
-    for i in range(mx):
+    for i in range(mx):  # the new pressures again, scaled (a kernel allocates no array to keep them in)
         for j in range(my):
             stepped = pressure[i, j] - step * direction[i, j]
             new = scale * _stepped_pressure(pressure[i, j], stepped, residual[i, j], step)
