@@ -24,7 +24,6 @@ import time
 os.environ.setdefault("NUMBA_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
 from _report import report  # noqa: E402
 
 from contact_tables import creep_table, hertz, rolling  # noqa: E402
@@ -48,7 +47,7 @@ def _median_seconds(function, repeats: int) -> tuple[float, object]:
 
 def _creep_table_build(count: int) -> dict[str, float]:
     """Build ``count`` ratios of a creep table on the bundled table's nodes, elements and tolerance, one process."""
-    bundled = xr.open_dataset(DEFAULT_CREEP_TABLE)
+    bundled = creep_table.open_creep_table(DEFAULT_CREEP_TABLE)
     picks = np.unique(np.linspace(0, creep_table.DEFAULT_RATIOS.size - 1, max(count, 2)).round().astype(int))
     started = time.perf_counter()
     creep_table.build_creep_table(creep_table.DEFAULT_RATIOS[picks], bundled.t_size.values, bundled.angle.values,
@@ -69,7 +68,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--elements", type=int, nargs="+", default=[10, 20, 40, 60])
-    parser.add_argument("--table-ratios", type=int, default=0, help="time a creep-table build of this many ratios")
+    parser.add_argument("--table-ratios", type=int, default=0,
+                        help="time a creep-table build of this many ratios (at least 2)")  # fmt: skip
     parser.add_argument("--json", help="write the figures to this JSON file")
     args = parser.parse_args()
 
