@@ -305,9 +305,11 @@ def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], fr
     px, py, qx, qy, sx, sy = (np.zeros(grid.shape) for _ in range(6))
     stick = np.zeros(grid.shape, dtype=np.int64)
     first, last = np.zeros(grid.shape[0], dtype=np.int64), np.zeros(grid.shape[0], dtype=np.int64)
+    source_row = np.zeros(kernels.BLOCK, dtype=np.int64)
+    delta_x, delta_y = np.zeros(kernels.BLOCK), np.zeros(kernels.BLOCK)
     sweeps, change = kernels.tangential_gauss_seidel(
         *direct, rigid[0], rigid[1], bound, np.flatnonzero(contact), steady, px, py, qx, qy, sx, sy, stick, first,
-        last, tolerance, max_sweeps, relaxation,
+        last, source_row, delta_x, delta_y, tolerance, max_sweeps, relaxation,
     )  # fmt: skip
     if change > tolerance * max(float(np.hypot(px, py).max()), 1e-300):
         raise ValueError(

@@ -2,15 +2,18 @@
 
 The normal problem's conjugate-gradient steps (Polonsky & Keer; the FFT products are the
 caller's). The tangential problem by block Gauss-Seidel (Kalker's ConvexGS, in SteadyGS's
-unknowns and order: ``shared/reference/rolling-contact.md`` section 3). In steady rolling the slip of element
-``I`` over one grid step is ``S_I = rigid_I + sum_J A(I - J) (p_J - p_(J+1))``, ``J + 1`` the
-element ahead in +x: the symmetric influence matrix ``A`` acts on the tractions' differences
-along the rolling direction. Iterating on those differences converges where iterating on the
-tractions does not (the steady operator ``A (I - T)`` is not symmetric, and Gauss-Seidel on it
-diverges in either direction of sweep). Each element in turn takes the traction its own conditions ask:
-adhesion ``S_I = 0`` where that traction stays within the bound ``g_I``, else slip ``|p_I| =
-g_I`` opposite to ``S_I``. The slips of all elements in contact are kept up to date after each
-change. Adhesive changes are under-relaxed: on this operator (all influence coefficients
+unknowns and order: ``shared/reference/rolling-contact.md`` section 3). In steady rolling the
+slip of element ``I`` over one grid step is ``S_I = rigid_I + sum_J A(I - J) (p_J - p_(J+1))``,
+``J + 1`` the element ahead in +x: the symmetric influence matrix ``A`` acts on the tractions'
+differences along the rolling direction. Iterating on those differences converges where
+iterating on the tractions does not (the steady operator ``A (I - T)`` is not symmetric, and
+Gauss-Seidel on it diverges in either direction of sweep). Each element in turn takes the
+traction its own conditions ask: adhesion ``S_I = 0`` where that traction stays within the
+bound ``g_I``, else slip ``|p_I| = g_I`` opposite to ``S_I``. The slips of all elements in
+contact follow the changes in blocks of consecutive elements along x, each element taking
+those of its block's earlier ones directly: the result is Gauss-Seidel's, while the contact is
+passed over once per block (that pass is a sweep's cost, four multiply-adds per pair of
+elements). Adhesive changes are under-relaxed: on this operator (all influence coefficients
 positive) Gauss-Seidel's full steps overshoot, and shorter ones converge in fewer sweeps.
 """
 
@@ -51,22 +54,51 @@ def _slip_traction(rest_x, rest_y, self_x, self_y, bound):
     return px * scale, py * scale
 
 
+#: Changes of consecutive elements along x (one grid column) whose slips are applied to the
+#: contact together, in one pass over it: Gauss-Seidel's arithmetic, a quarter of the passes.
+BLOCK = 4
+
+
 @jit_borrowing
-def _add_row(kernel_xx, kernel_xy, kernel_yy, offset, first, last, delta_x, delta_y, slip_x, slip_y):
-    """``slip[j] += kernel[offset + j] . delta`` for ``first <= j < last``: one grid row's slips after a change."""
-    if last <= first:
-        return
-    xx, xy, yy = kernel_xx[offset + first : offset + last], kernel_xy[offset + first : offset + last], \
-        kernel_yy[offset + first : offset + last]  # fmt: skip
-    row_x, row_y = slip_x[first:last], slip_y[first:last]
-    for j in range(np.uint64(last - first)):  # unsigned: no negative-index test, so LLVM vectorises the loop
-        row_x[j] += xx[j] * delta_x + xy[j] * delta_y
-        row_y[j] += xy[j] * delta_x + yy[j] * delta_y
+def _add_block(a_xx, a_xy, a_yy, source_row, column, delta_x, delta_y, first, last, slip_x, slip_y):
+    """``slip[jx, j] += sum_m kernel[jx + source_row[m], column + j] . delta[m]`` over the contact's rows.
+
+    ``source_row`` (BLOCK,): the changed elements' kernel rows at ``jx = 0`` (``mx - 1 - ix``);
+    ``column``: the kernel column at ``j = 0`` (``my - 1 - iy``); unused slots carry a zero
+    change. ``first``, ``last``: each row's span of elements in contact. The kernels are
+    indexed flat and unsigned: no slices to build per row, and no negative-index test, so LLVM
+    vectorises the loop.
+    """
+    width = a_xx.shape[1]
+    flat_xx, flat_xy, flat_yy = a_xx.reshape(a_xx.size), a_xy.reshape(a_xy.size), a_yy.reshape(a_yy.size)
+    d0x, d1x, d2x, d3x = delta_x[0], delta_x[1], delta_x[2], delta_x[3]
+    d0y, d1y, d2y, d3y = delta_y[0], delta_y[1], delta_y[2], delta_y[3]
+    for jx in range(slip_x.shape[0]):
+        lo, hi = first[jx], last[jx]
+        if hi <= lo:
+            continue
+        k0 = np.uint64((source_row[0] + jx) * width + column + lo)
+        k1 = np.uint64((source_row[1] + jx) * width + column + lo)
+        k2 = np.uint64((source_row[2] + jx) * width + column + lo)
+        k3 = np.uint64((source_row[3] + jx) * width + column + lo)
+        row_x, row_y = slip_x[jx, lo:hi], slip_y[jx, lo:hi]
+        for j in range(np.uint64(hi - lo)):
+            xx0, xy0, yy0 = flat_xx[k0 + j], flat_xy[k0 + j], flat_yy[k0 + j]
+            xx1, xy1, yy1 = flat_xx[k1 + j], flat_xy[k1 + j], flat_yy[k1 + j]
+            xx2, xy2, yy2 = flat_xx[k2 + j], flat_xy[k2 + j], flat_yy[k2 + j]
+            xx3, xy3, yy3 = flat_xx[k3 + j], flat_xy[k3 + j], flat_yy[k3 + j]
+            near_x = (xx0 * d0x + xy0 * d0y) + (xx1 * d1x + xy1 * d1y)  # a tree of sums: short dependency chains
+            far_x = (xx2 * d2x + xy2 * d2y) + (xx3 * d3x + xy3 * d3y)
+            near_y = (xy0 * d0x + yy0 * d0y) + (xy1 * d1x + yy1 * d1y)
+            far_y = (xy2 * d2x + yy2 * d2y) + (xy3 * d3x + yy3 * d3y)
+            row_x[j] += near_x + far_x
+            row_y[j] += near_y + far_y
 
 
 @jit_borrowing
 def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, steady, px, py, qx, qy, sx, sy,
-                            stick, first, last, tolerance, max_sweeps, relaxation):  # fmt: skip
+                            stick, first, last, source_row, delta_x, delta_y, tolerance, max_sweeps,
+                            relaxation):  # fmt: skip
     """Solve the tangential problem; the tractions ``px``, ``py`` (mx, my) [Pa] start from 0.
 
     ``a_xx``, ``a_xy``, ``a_yy``: the influence coefficients over offsets ``-(m - 1) .. m - 1``
@@ -76,7 +108,8 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
     unknowns ``q`` (``qx``, ``qy``, work arrays) are the tractions' differences from the
     element ahead (``q = p(x) - p(x + dx)``, 0 beyond the leading edge), on which the slip
     ``S = rigid + A q`` depends through the symmetric ``A``; else a shift, ``q = p``. ``first``,
-    ``last``: (mx,) int work arrays. Elements are visited from the leading edge (+x) back; each
+    ``last``: (mx,) int, ``source_row`` (BLOCK,) int, ``delta_x``, ``delta_y`` (BLOCK,) work
+    arrays. Elements are visited from the leading edge (+x) back; each
     takes the ``q`` that its own conditions ask with the tractions ahead of it held: adhesion
     ``S = 0`` where the traction stays within the bound (the change towards it times
     ``relaxation``, 0 < relaxation <= 1, unless that leaves the traction beyond the bound),
@@ -107,12 +140,18 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
         change = largest = 0.0
         for iy in range(my):
             ahead_x = ahead_y = 0.0  # the traction of the element ahead (+x) in this row
+            pending = 0  # changes in this column not yet applied to the slips
             for ix in range(mx - 1, -1, -1):
                 old_qx, old_qy = qx[ix, iy], qy[ix, iy]
                 if inside[ix, iy] > 0:
+                    slip_x, slip_y = sx[ix, iy], sy[ix, iy]
+                    for m in range(pending):  # the pending changes' slips here (offset (ix - i_m, 0))
+                        r = source_row[m] + ix
+                        slip_x += a_xx[r, cy] * delta_x[m] + a_xy[r, cy] * delta_y[m]
+                        slip_y += a_xy[r, cy] * delta_x[m] + a_yy[r, cy] * delta_y[m]
                     # S = rest + A(0) p: rest, the slip without this element's own q, less A(0) times the p ahead
-                    rest_x = sx[ix, iy] - self_x * (old_qx + ahead_x)
-                    rest_y = sy[ix, iy] - self_y * (old_qy + ahead_y)
+                    rest_x = slip_x - self_x * (old_qx + ahead_x)
+                    rest_y = slip_y - self_y * (old_qy + ahead_y)
                     new_x, new_y = -rest_x / self_x, -rest_y / self_y  # adhesion: S = 0
                     g = bound[ix, iy]
                     if math.hypot(new_x, new_y) <= g:
@@ -135,13 +174,18 @@ def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, 
                     ahead_x, ahead_y = new_x, new_y
                 else:
                     new_qx, new_qy = new_x, new_y
-                delta_x, delta_y = new_qx - old_qx, new_qy - old_qy
-                if delta_x == 0.0 and delta_y == 0.0:
+                if new_qx == old_qx and new_qy == old_qy:
                     continue
+                source_row[pending], delta_x[pending], delta_y[pending] = cx - ix, new_qx - old_qx, new_qy - old_qy
                 qx[ix, iy], qy[ix, iy] = new_qx, new_qy
-                for jx in range(mx):  # the slips in contact follow the change
-                    _add_row(a_xx[cx + jx - ix], a_xy[cx + jx - ix], a_yy[cx + jx - ix], cy - iy, first[jx], last[jx],
-                             delta_x, delta_y, sx[jx], sy[jx])  # fmt: skip
+                pending += 1
+                if pending == BLOCK:  # the slips in contact follow the block's changes
+                    _add_block(a_xx, a_xy, a_yy, source_row, cy - iy, delta_x, delta_y, first, last, sx, sy)
+                    pending = 0
+            if pending > 0:
+                for m in range(pending, BLOCK):
+                    source_row[m], delta_x[m], delta_y[m] = source_row[0], 0.0, 0.0
+                _add_block(a_xx, a_xy, a_yy, source_row, cy - iy, delta_x, delta_y, first, last, sx, sy)
         if change <= tolerance * largest:
             break
     for ix in range(mx):
