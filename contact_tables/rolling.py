@@ -23,7 +23,9 @@ tangential one with its traction bound ``mu p_n`` ("Johnson's process").
   dx)`` with the rigid slip ``w = (xi - phi y, eta + phi x)``; adhesion ``S = 0`` where ``|p_t|
   <= mu p_n``, slip ``p_t = -mu p_n S / |S|`` elsewhere. A shift (Cattaneo) is the same with ``S
   = shift + u(x)``. Solved by block Gauss-Seidel from the leading to the trailing edge
-  (:mod:`contact_tables._kernels.rolling`).
+  (:mod:`contact_tables._kernels.rolling`); on large grids each sweep starts from all slips
+  recomputed by FFT and keeps current by direct updates only those of the elements still to
+  visit.
 
 Signs (the reference's): tractions act on body 1 (the upper body, z into it), displacements
 and velocities are body 1's relative to body 2, so a positive creepage gives ``F_x < 0``
@@ -177,6 +179,38 @@ class _Convolution:
         return fft.irfft2(self.spectrum * fft.rfft2(p, s=self.padded), s=self.padded)[:mx, :my]
 
 
+class _TangentialConvolution:
+    """The tangential displacements ``(A_xx q_x + A_xy q_y, A_xy q_x + A_yy q_y)`` by FFT, on arrays indexed ``[y, x]``.
+
+    Only over ``box`` (``(y0, y1, x0, x1)``, the elements whose ``q`` can be nonzero), with
+    the padding a linear convolution needs and FFT lengths of small prime factors; zero
+    outside it. ``influence`` is the :class:`Influence` of a grid of ``(mx, my)`` elements.
+    """
+
+    def __init__(self, influence: Influence, box: tuple[int, int, int, int]) -> None:
+        mx, my = (influence.xx.shape[0] - 1) // 2, (influence.xx.shape[1] + 1) // 2
+        y0, y1, x0, x1 = box
+        self.box = (slice(y0, y1), slice(x0, x1))
+        by, bx = y1 - y0, x1 - x0
+        self.padded = (fft.next_fast_len(2 * by - 1, real=True), fft.next_fast_len(2 * bx - 1, real=True))
+        ky, kx = np.meshgrid(np.arange(-(by - 1), by), np.arange(-(bx - 1), bx), indexing="ij")
+        spectra = []
+        for kernel in (influence.xx, influence.xy, influence.yy):
+            periodic = np.zeros(self.padded)
+            periodic[ky % self.padded[0], kx % self.padded[1]] = kernel[kx + mx, ky + my - 1]
+            spectra.append(fft.rfft2(periodic))
+        self.xx, self.xy, self.yy = spectra
+        self.shape = (my, mx)
+
+    def __call__(self, qx: np.ndarray, qy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        by, bx = self.box[0].stop - self.box[0].start, self.box[1].stop - self.box[1].start
+        spectrum_x, spectrum_y = fft.rfft2(qx[self.box], s=self.padded), fft.rfft2(qy[self.box], s=self.padded)
+        ux, uy = np.zeros(self.shape), np.zeros(self.shape)
+        ux[self.box] = fft.irfft2(self.xx * spectrum_x + self.xy * spectrum_y, s=self.padded)[:by, :bx]
+        uy[self.box] = fft.irfft2(self.xy * spectrum_x + self.yy * spectrum_y, s=self.padded)[:by, :bx]
+        return ux, uy
+
+
 @dataclass(frozen=True)
 class NormalSolution:
     """The normal problem's solution on a grid (:func:`solve_normal`)."""
@@ -293,6 +327,12 @@ class RollingSolution:
         return float(self.stick.sum()) * self.normal.grid.dx * self.normal.grid.dy
 
 
+#: Elements in contact from which each tangential sweep starts from all slips recomputed by FFT
+#: and keeps only those of the elements still to visit current (half the direct updates of a
+#: sweep that keeps them all); below, one FFT product costs more than that half.
+_FFT_REFRESH_FROM = 700
+
+
 def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], friction: float, steady: bool,
                 tolerance: float, max_sweeps: int, relaxation: float) -> RollingSolution:  # fmt: skip
     if not 0.0 < relaxation <= 1.0:
@@ -301,28 +341,45 @@ def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], fr
     contact = normal.in_contact
     with np.errstate(invalid="ignore"):  # inf friction times 0 pressure outside the contact
         bound = np.where(contact, friction * normal.pressure, 0.0)
-    direct = tuple(np.ascontiguousarray(array[1:-1]) for array in (influence.xx, influence.xy, influence.yy))
-    px, py, qx, qy, sx, sy = (np.zeros(grid.shape) for _ in range(6))
-    stick = np.zeros(grid.shape, dtype=np.int64)
-    first, last = np.zeros(grid.shape[0], dtype=np.int64), np.zeros(grid.shape[0], dtype=np.int64)
-    source_row = np.zeros(kernels.BLOCK, dtype=np.int64)
+    # the sweeps' arrays transposed, [y, x]: the lines they visit in turn are contiguous
+    kernels_yx = tuple(np.ascontiguousarray(array[1:-1].T) for array in (influence.xx, influence.xy, influence.yy))
+    rigid_x, rigid_y, bound, inside = (np.ascontiguousarray(array.T) for array in (*rigid, bound, contact))
+    lines, columns = np.flatnonzero(inside.any(axis=1)), np.flatnonzero(inside.any(axis=0))
+    first = np.full(inside.shape[0], inside.shape[1], dtype=np.int64)  # each line's span in contact
+    last = np.zeros(inside.shape[0], dtype=np.int64)
+    first[lines] = inside[lines].argmax(axis=1)
+    last[lines] = inside.shape[1] - inside[lines, ::-1].argmax(axis=1)
+    # q can be nonzero in contact and, rolling, at the element behind each line's trailing edge (q = -p ahead)
+    box = (lines[0], lines[-1] + 1, max(columns[0] - 1, 0) if steady else columns[0], columns[-1] + 1)
+    displacements = _TangentialConvolution(influence, box)
+    px, py, qx, qy = (np.zeros(inside.shape) for _ in range(4))
+    sx, sy = rigid_x.copy(), rigid_y.copy()
+    state = np.where(inside, 2, 0).astype(np.int64)
+    source_x = np.zeros(kernels.BLOCK, dtype=np.int64)
     delta_x, delta_y = np.zeros(kernels.BLOCK), np.zeros(kernels.BLOCK)
-    sweeps, change = kernels.tangential_gauss_seidel(
-        *direct, rigid[0], rigid[1], bound, np.flatnonzero(contact), steady, px, py, qx, qy, sx, sy, stick, first,
-        last, source_row, delta_x, delta_y, tolerance, max_sweeps, relaxation,
-    )  # fmt: skip
-    if change > tolerance * max(float(np.hypot(px, py).max()), 1e-300):
+    causal = contact.sum() >= _FFT_REFRESH_FROM
+    change, largest, sweeps = np.inf, 0.0, 0
+    while sweeps < max_sweeps and change > tolerance * largest:
+        if causal and sweeps > 0:  # all slips of the last sweep's q: it kept only those still to visit current
+            ux, uy = displacements(qx, qy)
+            sx, sy = rigid_x + ux, rigid_y + uy
+        change, largest = kernels.tangential_sweep(*kernels_yx, bound, state, steady, px, py, qx, qy, sx, sy, first,
+                                                   last, source_x, delta_x, delta_y, relaxation, causal)  # fmt: skip
+        sweeps += 1
+    if change > tolerance * max(largest, 1e-300):
         raise ValueError(
             f"the tangential problem did not converge in {max_sweeps} sweeps (last change {change:.3g} "
             "Pa); raise max_sweeps or the tolerance"
         )
+    ux, uy = displacements(qx, qy)
+    sx, sy, px, py, stick = (rigid_x + ux).T, (rigid_y + uy).T, px.T, py.T, (state == 1).T
     x, y = grid.mesh()
     area = grid.dx * grid.dy
     slip_x, slip_y = np.where(contact, sx / grid.dx, 0.0), np.where(contact, sy / grid.dx, 0.0)
     return RollingSolution(
-        normal=normal, traction_x=px, traction_y=py, slip_x=slip_x, slip_y=slip_y, stick=stick == 1,
+        normal=normal, traction_x=px, traction_y=py, slip_x=slip_x, slip_y=slip_y, stick=stick,
         force_x=float(px.sum() * area), force_y=float(py.sum() * area), moment_z=float(np.sum(x * py - y * px) * area),
-        frictional_power=float(np.sum(px * slip_x + py * slip_y) * area), sweeps=int(sweeps),
+        frictional_power=float(np.sum(px * slip_x + py * slip_y) * area), sweeps=sweeps,
     )  # fmt: skip
 
 

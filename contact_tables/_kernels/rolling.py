@@ -9,11 +9,13 @@ differences along the rolling direction. Iterating on those differences converge
 iterating on the tractions does not (the steady operator ``A (I - T)`` is not symmetric, and
 Gauss-Seidel on it diverges in either direction of sweep). Each element in turn takes the
 traction its own conditions ask: adhesion ``S_I = 0`` where that traction stays within the
-bound ``g_I``, else slip ``|p_I| = g_I`` opposite to ``S_I``. The slips of all elements in
-contact follow the changes in blocks of consecutive elements along x, each element taking
-those of its block's earlier ones directly: the result is Gauss-Seidel's, while the contact is
-passed over once per block (that pass is a sweep's cost, four multiply-adds per pair of
-elements). Adhesive changes are under-relaxed: on this operator (all influence coefficients
+bound ``g_I``, else slip ``|p_I| = g_I`` opposite to ``S_I``. The slips follow the changes in
+blocks of consecutive elements along x, each element taking those of its block's earlier ones
+directly: the result is Gauss-Seidel's, while the contact is passed over once per block (that
+pass is a sweep's cost, four multiply-adds per pair of elements). The pass covers either every
+line of the contact or, when the caller recomputes all slips by FFT before each sweep, only
+the lines the sweep has still to visit (``causal``: half the work). Adhesive changes are
+under-relaxed: on this operator (all influence coefficients
 positive) Gauss-Seidel's full steps overshoot, and shorter ones converge in fewer sweeps.
 """
 
@@ -54,34 +56,35 @@ def _slip_traction(rest_x, rest_y, self_x, self_y, bound):
     return px * scale, py * scale
 
 
-#: Changes of consecutive elements along x (one grid column) whose slips are applied to the
-#: contact together, in one pass over it: Gauss-Seidel's arithmetic, a quarter of the passes.
+#: Changes of consecutive elements along x whose slips are applied together, in one pass over
+#: the contact: Gauss-Seidel's arithmetic, a quarter of the passes.
 BLOCK = 4
 
 
 @jit_borrowing
-def _add_block(a_xx, a_xy, a_yy, source_row, column, delta_x, delta_y, first, last, slip_x, slip_y):
-    """``slip[jx, j] += sum_m kernel[jx + source_row[m], column + j] . delta[m]`` over the contact's rows.
+def _add_block(a_xx, a_xy, a_yy, iy, source_x, delta_x, delta_y, first, last, slip_x, slip_y, causal):
+    """``slip[jy, jx] += sum_m A(jx - source_x[m], jy - iy) . delta[m]`` on the lines in contact.
 
-    ``source_row`` (BLOCK,): the changed elements' kernel rows at ``jx = 0`` (``mx - 1 - ix``);
-    ``column``: the kernel column at ``j = 0`` (``my - 1 - iy``); unused slots carry a zero
-    change. ``first``, ``last``: each row's span of elements in contact. The kernels are
-    indexed flat and unsigned: no slices to build per row, and no negative-index test, so LLVM
-    vectorises the loop.
+    Arrays indexed ``[y, x]`` (:func:`tangential_sweep`). The changed elements ``(source_x[m],
+    iy)``, their changes ``delta`` [Pa]; unused slots carry a zero change. ``causal``: only
+    line ``iy`` and those after it (the sweep visits them later; the lines before take every
+    change of the sweep at the next one's start), else all. ``first``, ``last``: each line's
+    span of elements in contact. The kernels are indexed flat and unsigned: no slices to build
+    per line, and no negative-index test, so LLVM vectorises the loop.
     """
+    my, mx = slip_x.shape
     width = a_xx.shape[1]
     flat_xx, flat_xy, flat_yy = a_xx.reshape(a_xx.size), a_xy.reshape(a_xy.size), a_yy.reshape(a_yy.size)
     d0x, d1x, d2x, d3x = delta_x[0], delta_x[1], delta_x[2], delta_x[3]
     d0y, d1y, d2y, d3y = delta_y[0], delta_y[1], delta_y[2], delta_y[3]
-    for jx in range(slip_x.shape[0]):
-        lo, hi = first[jx], last[jx]
+    for jy in range(iy if causal else 0, my):
+        lo, hi = first[jy], last[jy]
         if hi <= lo:
             continue
-        k0 = np.uint64((source_row[0] + jx) * width + column + lo)
-        k1 = np.uint64((source_row[1] + jx) * width + column + lo)
-        k2 = np.uint64((source_row[2] + jx) * width + column + lo)
-        k3 = np.uint64((source_row[3] + jx) * width + column + lo)
-        row_x, row_y = slip_x[jx, lo:hi], slip_y[jx, lo:hi]
+        line = (my - 1 + jy - iy) * width + mx - 1 + lo  # offset (lo, jy - iy) less the source's x
+        k0, k1 = np.uint64(line - source_x[0]), np.uint64(line - source_x[1])
+        k2, k3 = np.uint64(line - source_x[2]), np.uint64(line - source_x[3])
+        line_x, line_y = slip_x[jy, lo:hi], slip_y[jy, lo:hi]
         for j in range(np.uint64(hi - lo)):
             xx0, xy0, yy0 = flat_xx[k0 + j], flat_xy[k0 + j], flat_yy[k0 + j]
             xx1, xy1, yy1 = flat_xx[k1 + j], flat_xy[k1 + j], flat_yy[k1 + j]
@@ -91,107 +94,88 @@ def _add_block(a_xx, a_xy, a_yy, source_row, column, delta_x, delta_y, first, la
             far_x = (xx2 * d2x + xy2 * d2y) + (xx3 * d3x + xy3 * d3y)
             near_y = (xy0 * d0x + yy0 * d0y) + (xy1 * d1x + yy1 * d1y)
             far_y = (xy2 * d2x + yy2 * d2y) + (xy3 * d3x + yy3 * d3y)
-            row_x[j] += near_x + far_x
-            row_y[j] += near_y + far_y
+            line_x[j] += near_x + far_x
+            line_y[j] += near_y + far_y
 
 
 @jit_borrowing
-def tangential_gauss_seidel(a_xx, a_xy, a_yy, rigid_x, rigid_y, bound, contact, steady, px, py, qx, qy, sx, sy,
-                            stick, first, last, source_row, delta_x, delta_y, tolerance, max_sweeps,
-                            relaxation):  # fmt: skip
-    """Solve the tangential problem; the tractions ``px``, ``py`` (mx, my) [Pa] start from 0.
+def tangential_sweep(a_xx, a_xy, a_yy, bound, state, steady, px, py, qx, qy, sx, sy, first, last, source_x,
+                     delta_x, delta_y, relaxation, causal):  # fmt: skip
+    """One Gauss-Seidel sweep of the tangential problem over the elements in contact.
 
-    ``a_xx``, ``a_xy``, ``a_yy``: the influence coefficients over offsets ``-(m - 1) .. m - 1``
-    (index ``[kx + mx - 1, ky + my - 1]``) [m Pa-1]; ``rigid_x``, ``rigid_y`` (mx, my): the rigid
-    slip over one step [m]; ``bound`` (mx, my): ``mu p_n`` [Pa] (inf: no slip); ``contact``
-    (n,) flat indices ``ix * my + iy`` of the elements in contact. ``steady``: rolling, the
-    unknowns ``q`` (``qx``, ``qy``, work arrays) are the tractions' differences from the
-    element ahead (``q = p(x) - p(x + dx)``, 0 beyond the leading edge), on which the slip
-    ``S = rigid + A q`` depends through the symmetric ``A``; else a shift, ``q = p``. ``first``,
-    ``last``: (mx,) int, ``source_row`` (BLOCK,) int, ``delta_x``, ``delta_y`` (BLOCK,) work
-    arrays. Elements are visited from the leading edge (+x) back; each
-    takes the ``q`` that its own conditions ask with the tractions ahead of it held: adhesion
-    ``S = 0`` where the traction stays within the bound (the change towards it times
-    ``relaxation``, 0 < relaxation <= 1, unless that leaves the traction beyond the bound),
-    else slip. ``sx``, ``sy`` receive the slips [m], ``stick`` 1 where an element in contact
-    adheres. Sweeps stop when the largest change of a traction in a sweep is within
-    ``tolerance`` times the largest traction. Returns ``(sweeps, last change [Pa])``.
+    Every array is indexed ``[y, x]`` (the grid transposed: a line of constant y is
+    contiguous). ``a_xx``, ``a_xy``, ``a_yy`` (2 my - 1, 2 mx - 1): the influence coefficients
+    of offset ``(kx, ky)`` at ``[ky + my - 1, kx + mx - 1]`` [m Pa-1]; ``bound``: ``mu p_n``
+    [Pa] (inf: no slip); ``state`` int: 0 out of contact, else 1 (adhesion) or 2 (slip), which
+    the sweep updates. ``steady``: rolling, the unknowns ``q`` (``qx``, ``qy``) are the
+    tractions' differences from the element ahead (``q = p(x) - p(x + dx)``, 0 beyond the
+    leading edge), on which the slip ``S = rigid + A q`` depends through the symmetric ``A``;
+    else a shift, ``q = p``. ``px``, ``py`` [Pa], ``qx``, ``qy``: the last sweep's, updated.
+    ``sx``, ``sy``: on entry the slips ``rigid + A q`` of the current ``q`` [m]; the sweep
+    keeps them current, all or (``causal``) those of the elements it has still to visit.
+    ``first``, ``last``: (my,) each line's span of elements in contact; ``source_x``,
+    ``delta_x``, ``delta_y`` (BLOCK,): work arrays.
+
+    Lines are visited along +y, each from the leading edge (+x) back; each element takes the
+    ``q`` that its own conditions ask with the tractions ahead of it held: adhesion ``S = 0``
+    where the traction stays within the bound (the change towards it times ``relaxation``, 0 <
+    relaxation <= 1, unless that leaves the traction beyond the bound), else slip. Returns
+    ``(change, largest)``: the largest change of a traction in the sweep and the largest
+    traction [Pa].
     """
-    mx, my = px.shape
-    cx, cy = mx - 1, my - 1  # offset 0 in the kernel arrays
-    n = contact.size
-    inside = stick  # marks the elements in contact first (then the adhering ones)
-    for ix in range(mx):
-        for iy in range(my):
-            px[ix, iy] = py[ix, iy] = qx[ix, iy] = qy[ix, iy] = 0.0
-            sx[ix, iy], sy[ix, iy] = rigid_x[ix, iy], rigid_y[ix, iy]
-            inside[ix, iy] = 0
-    for jx in range(mx):  # each row's span of elements in contact: first[jx] <= iy < last[jx]
-        first[jx], last[jx] = my, 0
-    for a in range(n):
-        ix, iy = contact[a] // my, contact[a] % my
-        inside[ix, iy] = 2
-        first[ix], last[ix] = min(first[ix], iy), max(last[ix], iy + 1)
-    self_x, self_y = a_xx[cx, cy], a_yy[cx, cy]  # a_xy is 0 at offset 0 (odd in both directions)
-    change = math.inf
-    sweeps = 0
-    while sweeps < max_sweeps and change > 0.0:
-        sweeps += 1
-        change = largest = 0.0
-        for iy in range(my):
-            ahead_x = ahead_y = 0.0  # the traction of the element ahead (+x) in this row
-            pending = 0  # changes in this column not yet applied to the slips
-            for ix in range(mx - 1, -1, -1):
-                old_qx, old_qy = qx[ix, iy], qy[ix, iy]
-                if inside[ix, iy] > 0:
-                    slip_x, slip_y = sx[ix, iy], sy[ix, iy]
-                    for m in range(pending):  # the pending changes' slips here (offset (ix - i_m, 0))
-                        r = source_row[m] + ix
-                        slip_x += a_xx[r, cy] * delta_x[m] + a_xy[r, cy] * delta_y[m]
-                        slip_y += a_xy[r, cy] * delta_x[m] + a_yy[r, cy] * delta_y[m]
-                    # S = rest + A(0) p: rest, the slip without this element's own q, less A(0) times the p ahead
-                    rest_x = slip_x - self_x * (old_qx + ahead_x)
-                    rest_y = slip_y - self_y * (old_qy + ahead_y)
-                    new_x, new_y = -rest_x / self_x, -rest_y / self_y  # adhesion: S = 0
-                    g = bound[ix, iy]
-                    if math.hypot(new_x, new_y) <= g:
-                        inside[ix, iy] = 1
-                        # relaxed: the old q's traction (with the p ahead as it is now) moved part of the way
-                        relaxed_x = ahead_x + old_qx + relaxation * (new_x - ahead_x - old_qx)
-                        relaxed_y = ahead_y + old_qy + relaxation * (new_y - ahead_y - old_qy)
-                        if math.hypot(relaxed_x, relaxed_y) <= g:
-                            new_x, new_y = relaxed_x, relaxed_y
-                    else:
-                        new_x, new_y = _slip_traction(rest_x, rest_y, self_x, self_y, g)
-                        inside[ix, iy] = 2
+    my, mx = px.shape
+    cy, cx = my - 1, mx - 1  # offset 0 in the kernel arrays
+    self_x, self_y = a_xx[cy, cx], a_yy[cy, cx]  # a_xy is 0 at offset 0 (odd in both directions)
+    change = largest = 0.0
+    for iy in range(my):
+        ahead_x = ahead_y = 0.0  # the traction of the element ahead (+x) on this line
+        pending = 0  # changes on this line not yet applied to the slips
+        for ix in range(mx - 1, -1, -1):
+            old_qx, old_qy = qx[iy, ix], qy[iy, ix]
+            if state[iy, ix] > 0:
+                slip_x, slip_y = sx[iy, ix], sy[iy, ix]
+                for m in range(pending):  # the pending changes' slips here (offset (ix - ix_m, 0))
+                    k = cx + ix - source_x[m]
+                    slip_x += a_xx[cy, k] * delta_x[m] + a_xy[cy, k] * delta_y[m]
+                    slip_y += a_xy[cy, k] * delta_x[m] + a_yy[cy, k] * delta_y[m]
+                # S = rest + A(0) p: rest, the slip without this element's own q, less A(0) times the p ahead
+                rest_x = slip_x - self_x * (old_qx + ahead_x)
+                rest_y = slip_y - self_y * (old_qy + ahead_y)
+                new_x, new_y = -rest_x / self_x, -rest_y / self_y  # adhesion: S = 0
+                g = bound[iy, ix]
+                if math.hypot(new_x, new_y) <= g:
+                    state[iy, ix] = 1
+                    # relaxed: the old q's traction (with the p ahead as it is now) moved part of the way
+                    relaxed_x = ahead_x + old_qx + relaxation * (new_x - ahead_x - old_qx)
+                    relaxed_y = ahead_y + old_qy + relaxation * (new_y - ahead_y - old_qy)
+                    if math.hypot(relaxed_x, relaxed_y) <= g:
+                        new_x, new_y = relaxed_x, relaxed_y
                 else:
-                    new_x = new_y = 0.0
-                change = max(change, abs(new_x - px[ix, iy]), abs(new_y - py[ix, iy]))
-                largest = max(largest, math.hypot(new_x, new_y))
-                px[ix, iy], py[ix, iy] = new_x, new_y
-                if steady:
-                    new_qx, new_qy = new_x - ahead_x, new_y - ahead_y
-                    ahead_x, ahead_y = new_x, new_y
-                else:
-                    new_qx, new_qy = new_x, new_y
-                if new_qx == old_qx and new_qy == old_qy:
-                    continue
-                source_row[pending], delta_x[pending], delta_y[pending] = cx - ix, new_qx - old_qx, new_qy - old_qy
-                qx[ix, iy], qy[ix, iy] = new_qx, new_qy
-                pending += 1
-                if pending == BLOCK:  # the slips in contact follow the block's changes
-                    _add_block(a_xx, a_xy, a_yy, source_row, cy - iy, delta_x, delta_y, first, last, sx, sy)
-                    pending = 0
-            if pending > 0:
-                for m in range(pending, BLOCK):
-                    source_row[m], delta_x[m], delta_y[m] = source_row[0], 0.0, 0.0
-                _add_block(a_xx, a_xy, a_yy, source_row, cy - iy, delta_x, delta_y, first, last, sx, sy)
-        if change <= tolerance * largest:
-            break
-    for ix in range(mx):
-        for iy in range(my):
-            stick[ix, iy] = 1 if inside[ix, iy] == 1 else 0
-    return sweeps, change
+                    new_x, new_y = _slip_traction(rest_x, rest_y, self_x, self_y, g)
+                    state[iy, ix] = 2
+            else:
+                new_x = new_y = 0.0
+            change = max(change, abs(new_x - px[iy, ix]), abs(new_y - py[iy, ix]))
+            largest = max(largest, math.hypot(new_x, new_y))
+            px[iy, ix], py[iy, ix] = new_x, new_y
+            if steady:
+                new_qx, new_qy = new_x - ahead_x, new_y - ahead_y
+                ahead_x, ahead_y = new_x, new_y
+            else:
+                new_qx, new_qy = new_x, new_y
+            if new_qx == old_qx and new_qy == old_qy:
+                continue
+            source_x[pending], delta_x[pending], delta_y[pending] = ix, new_qx - old_qx, new_qy - old_qy
+            qx[iy, ix], qy[iy, ix] = new_qx, new_qy
+            pending += 1
+            if pending == BLOCK:  # the slips still to be visited follow the block's changes
+                _add_block(a_xx, a_xy, a_yy, iy, source_x, delta_x, delta_y, first, last, sx, sy, causal)
+                pending = 0
+        if pending > 0:
+            for m in range(pending, BLOCK):
+                source_x[m], delta_x[m], delta_y[m] = source_x[0], 0.0, 0.0
+            _add_block(a_xx, a_xy, a_yy, iy, source_x, delta_x, delta_y, first, last, sx, sy, causal)
+    return change, largest
 
 
 @jit_borrowing

@@ -269,12 +269,17 @@ def _oracle():
     return module
 
 
+@pytest.mark.parametrize("fft_refresh", [False, True])
 @pytest.mark.parametrize("spin_lever", [0.0, 1 / 6])
-def test_gauss_seidel_agrees_with_an_independent_newton_solver_of_the_same_discrete_problem(spin_lever):
+def test_gauss_seidel_agrees_with_an_independent_newton_solver_of_the_same_discrete_problem(spin_lever, fft_refresh,
+                                                                                          monkeypatch):  # fmt: skip
     # The oracle (another algorithm, written independently for the creep-law tests) solves the
     # same discretisation: Hertz's pressure on the elements whose centres lie in the ellipse, the
     # shifted coefficients with delta_q = dx, the spin lever spin_lever * dx. Both iterate to
-    # 1e-10 or better: the totals agree to 1e-9 of mu N.
+    # 1e-10 or better: the totals agree to 1e-9 of mu N. The sweeps run both ways: all slips
+    # kept current by direct updates, or recomputed by FFT at each sweep's start (large grids).
+    if fft_refresh:
+        monkeypatch.setattr(rolling, "_FFT_REFRESH_FROM", 0)
     oracle = _oracle()
     elements = 16
     for ratio, creepage, spin in ((1.0, (1e-3, 0.0), 0.0), (0.5, (2e-4, -6e-4), 30.0), (2.5, (0.0, 3e-4), -80.0),
@@ -323,6 +328,37 @@ def test_relaxation_changes_the_sweeps_not_the_solution(a, b, elements, creepage
     assert np.abs(relaxed.traction_x - full.traction_x).max() <= 1e-9 * scale
     assert np.abs(relaxed.traction_y - full.traction_y).max() <= 1e-9 * scale
     np.testing.assert_array_equal(relaxed.stick, full.stick)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "elements", "strip"),
+    [(6e-3, 3.6e-3, 14, None), (6e-3, 1e-3, 24, None), (2e-3, 8e-3, 20, None), (5e-3, 5e-3, 30, 1.0)],
+)
+def test_sweeps_refreshed_by_fft_are_the_direct_sweeps(a, b, elements, strip, monkeypatch):
+    # Recomputing all slips by FFT at each sweep's start and updating directly only those of
+    # the elements still to visit is the same Gauss-Seidel iteration: the same sweeps, and
+    # tractions and slips equal to rounding (the FFT's, ~1e-15 of the largest products).
+    grid = rolling.hertz_grid(a, b, elements=elements, strip_width=strip)
+    normal = rolling.hertz_pressure(grid, a, b, LOAD, G, NU)
+    cases = [("rolling", (4e-4, -3e-4), 30.0), ("rolling", (3e-3, 1e-3), 0.0), ("shift", (2e-6, 1e-6), None)]
+    for refresh_from in (10**9, 0):
+        monkeypatch.setattr(rolling, "_FFT_REFRESH_FROM", refresh_from)
+        results = [
+            rolling.solve_rolling(normal, creepage, spin, MU, tolerance=1e-10) if kind == "rolling"
+            else rolling.solve_shift(normal, creepage, MU, tolerance=1e-10)
+            for kind, creepage, spin in cases
+        ]  # fmt: skip
+        if refresh_from:
+            direct = results
+    for by_fft, by_direct, (kind, creepage, _) in zip(results, direct, cases, strict=True):
+        scale = float(np.hypot(by_direct.traction_x, by_direct.traction_y).max())
+        rigid_slip = float(np.hypot(*creepage)) / (grid.dx if kind == "shift" else 1.0)  # [1], as the slips
+        assert by_fft.sweeps == by_direct.sweeps
+        assert np.abs(by_fft.traction_x - by_direct.traction_x).max() <= 1e-12 * scale
+        assert np.abs(by_fft.traction_y - by_direct.traction_y).max() <= 1e-12 * scale
+        assert np.abs(by_fft.slip_x - by_direct.slip_x).max() <= 1e-12 * rigid_slip
+        assert np.abs(by_fft.slip_y - by_direct.slip_y).max() <= 1e-12 * rigid_slip
+        np.testing.assert_array_equal(by_fft.stick, by_direct.stick)
 
 
 def test_relaxation_beyond_one_is_refused():
