@@ -163,15 +163,18 @@ def influence_coefficients(grid: ContactGrid, shear_modulus: float, poisson_rati
 class _Convolution:
     """``u = sum_J K(I - J) p_J`` on the grid by FFT (zero padding: a linear convolution, no wrap-around).
 
+    Padded to at least ``2 m - 1`` per axis, to a length of small prime factors (fast FFTs).
+
     ``kernel``: one of :class:`Influence`'s arrays (offset ``(kx, ky)`` at ``[kx + mx, ky + my - 1]``).
     """
 
     def __init__(self, kernel: np.ndarray, shape: tuple[int, int]) -> None:
         mx, my = shape
-        self.shape, self.padded = shape, (2 * mx, 2 * my)
+        self.shape = shape
+        self.padded = (fft.next_fast_len(2 * mx - 1, real=True), fft.next_fast_len(2 * my - 1, real=True))
         periodic = np.zeros(self.padded)
         kx, ky = np.meshgrid(np.arange(-(mx - 1), mx), np.arange(-(my - 1), my), indexing="ij")
-        periodic[kx % (2 * mx), ky % (2 * my)] = kernel[kx + mx, ky + my - 1]
+        periodic[kx % self.padded[0], ky % self.padded[1]] = kernel[kx + mx, ky + my - 1]
         self.spectrum = fft.rfft2(periodic)
 
     def __call__(self, p: np.ndarray) -> np.ndarray:
