@@ -11,9 +11,12 @@
 
 Method and formulas: ``shared/reference/rolling-contact.md`` (sections 1-3). A rectangular
 grid of elements with constant tractions; influence coefficients of uniform tractions on a
-rectangle (Love; Boussinesq and Cerruti for both half-spaces, :func:`influence_coefficients`);
-elastically similar (quasi-identical) bodies, so the normal problem is solved first and the
-tangential one with its traction bound ``mu p_n`` ("Johnson's process").
+rectangle (Love; Boussinesq and Cerruti for both half-spaces, :func:`influence_coefficients`).
+For elastically similar (quasi-identical) bodies the normal problem is solved first and the
+tangential one with its traction bound ``mu p_n`` ("Johnson's process"); for bodies of
+different materials (:func:`combined_materials`, Kalker's difference parameter K != 0) the
+pressure's tangential displacements enter the slip and the tractions' normal ones the gap, and
+:func:`solve_rolling` solves the two problems in turn (Panagiotopoulos' process).
 
 - Normal: the pressure ``p >= 0``, the deformed gap ``e = h - approach + u_n >= 0`` and ``p e
   = 0``, for a total load, by the constrained conjugate gradients of Polonsky & Keer (1999)
@@ -34,7 +37,7 @@ and velocities are body 1's relative to body 2, so a positive creepage gives ``F
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from scipy import fft
@@ -125,38 +128,90 @@ def _j2(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return _j1(y, x)
 
 
+def _j5(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``Y ln r + X atan(Y / X)``: the integral of ``X / r^2`` over X and Y; its terms 0 at r = 0 and at X = 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r = np.hypot(x, y)
+        return np.where(r == 0.0, 0.0, y * np.log(r)) + np.where(x == 0.0, 0.0, x * np.arctan(y / x))
+
+
+def _j6(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``X ln r + Y atan(X / Y)``: the integral of ``Y / r^2``."""
+    return _j5(y, x)
+
+
+@dataclass(frozen=True)
+class Materials:
+    """Two bodies' elastic constants combined (the reference, section 1): what the solvers take."""
+
+    shear_modulus: float  # G, with 1/G = (1/G1 + 1/G2) / 2 [Pa]
+    poisson_ratio: float  # nu, with nu/G = (nu1/G1 + nu2/G2) / 2 [1]
+    difference: float  # Kalker's difference parameter K = (G/4) [(1 - 2 nu1)/G1 - (1 - 2 nu2)/G2] [1]
+
+
+def combined_materials(shear_modulus_1: float, poisson_ratio_1: float, shear_modulus_2: float,
+                       poisson_ratio_2: float) -> Materials:  # fmt: skip
+    """Body 1's (the wheel's) and body 2's shear moduli [Pa] and Poisson's ratios combined.
+
+    ``K = 0`` for elastically similar bodies (quasi-identity): the normal and tangential
+    problems do not interact. Raises ValueError for a modulus that is not positive or a ratio
+    outside ``[0, 0.5]``.
+    """
+    for name, value in (("shear_modulus_1", shear_modulus_1), ("shear_modulus_2", shear_modulus_2)):
+        if not value > 0:
+            raise ValueError(f"{name} must be positive (got {value} Pa)")
+    for name, value in (("poisson_ratio_1", poisson_ratio_1), ("poisson_ratio_2", poisson_ratio_2)):
+        if not 0.0 <= value <= 0.5:
+            raise ValueError(f"{name} must lie in [0, 0.5] (got {value})")
+    g = 2.0 / (1.0 / shear_modulus_1 + 1.0 / shear_modulus_2)
+    nu = g * (poisson_ratio_1 / shear_modulus_1 + poisson_ratio_2 / shear_modulus_2) / 2.0
+    k = g / 4.0 * ((1.0 - 2.0 * poisson_ratio_1) / shear_modulus_1 - (1.0 - 2.0 * poisson_ratio_2) / shear_modulus_2)
+    return Materials(g, nu, k)
+
+
 @dataclass(frozen=True)
 class Influence:
     """Displacement per unit uniform traction on an element, by offset of element indices. [m Pa-1]
 
     Arrays ``(2 mx + 1, 2 my - 1)`` over offsets ``kx = -mx .. mx`` and ``ky = -(my - 1) .. my - 1``
     (index ``[kx + mx, ky + my - 1]``): the normal ``nn`` and the tangential ``xx``, ``xy`` (=
-    ``yx``), ``yy`` of both half-spaces together (quasi-identical bodies: no coupling between
-    the normal and the tangential problems).
+    ``yx``), ``yy`` of both half-spaces together, and the tangential displacements of a
+    pressure ``xn``, ``yn`` (the normal ones of a tangential traction are ``nx = -xn``, ``ny =
+    -yn``); those are None for quasi-identical bodies (difference parameter 0), which do not
+    couple the normal and the tangential problems.
     """
 
     nn: np.ndarray
     xx: np.ndarray
     xy: np.ndarray
     yy: np.ndarray
+    xn: np.ndarray | None = None
+    yn: np.ndarray | None = None
 
 
-def influence_coefficients(grid: ContactGrid, shear_modulus: float, poisson_ratio: float) -> Influence:
+def influence_coefficients(grid: ContactGrid, shear_modulus: float, poisson_ratio: float,
+                           difference: float = 0.0) -> Influence:  # fmt: skip
     """Love's and Cerruti's coefficients of uniform tractions on the grid's rectangles (the reference's table).
 
     ``A_nn = (1 - nu) [[j1 + j2]] / (pi G)``, ``A_xx = [[j1 + (1 - nu) j2]] / (pi G)``, ``A_yy =
-    [[j2 + (1 - nu) j1]] / (pi G)``, ``A_xy = -nu [[r]] / (pi G)``, with ``G`` the combined
-    shear modulus [Pa] and ``nu`` Poisson's ratio.
+    [[j2 + (1 - nu) j1]] / (pi G)``, ``A_xy = -nu [[r]] / (pi G)``, and for a ``difference``
+    parameter K != 0 ``A_xn = -K [[j5]] / (pi G)``, ``A_yn = -K [[j6]] / (pi G)``; ``G`` the
+    combined shear modulus [Pa], ``nu`` Poisson's ratio (:func:`combined_materials`).
     """
     mx, my = grid.shape
     kx, ky = np.meshgrid(np.arange(-mx, mx + 1), np.arange(-(my - 1), my), indexing="ij")
     nu, scale = poisson_ratio, 1.0 / (np.pi * shear_modulus)
     j1, j2 = _corners(_j1, grid, kx, ky), _corners(_j2, grid, kx, ky)
+    coupled = {}
+    if difference != 0.0:
+        coupled = {"xn": -difference * scale * _corners(_j5, grid, kx, ky),
+                   "yn": -difference * scale * _corners(_j6, grid, kx, ky)}  # fmt: skip
     return Influence(
         nn=(1.0 - nu) * scale * (j1 + j2),
         xx=scale * (j1 + (1.0 - nu) * j2),
         xy=-nu * scale * _corners(np.hypot, grid, kx, ky),
         yy=scale * (j2 + (1.0 - nu) * j1),
+        **coupled,
     )
 
 
@@ -226,6 +281,8 @@ class NormalSolution:
     approach: float  # [m]
     load: float  # [N]
     iterations: int
+    difference: float = 0.0  # Kalker's K [1]
+    gap: np.ndarray | None = None  # (mx, my) the undeformed gap solved for [m]; None for a prescribed pressure
 
     @property
     def in_contact(self) -> np.ndarray:
@@ -244,7 +301,8 @@ _DIRECT_CHANGES = 64
 
 
 def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus: float, poisson_ratio: float,
-                 tolerance: float = 1e-10, max_iterations: int = 2000) -> NormalSolution:  # fmt: skip
+                 tolerance: float = 1e-10, max_iterations: int = 2000,
+                 difference: float = 0.0) -> NormalSolution:  # fmt: skip
     """Pressure of the normal problem of an undeformed ``gap`` (mx, my) [m] under ``load`` [N].
 
     Polonsky & Keer's conjugate gradients (the reference, section 3): on the elements in
@@ -253,7 +311,9 @@ def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus:
     to the load after each step. One FFT product per step (the displacements of the search
     direction); the pressures' displacements follow the step, with those of the few elements
     clipped or admitted added directly. Stops when the relative change of the pressures is
-    below ``tolerance``.
+    below ``tolerance``. ``difference``: Kalker's K of the two bodies (:func:`combined_materials`);
+    if not 0, :func:`solve_rolling` solves this problem again with the tangential tractions'
+    normal displacements (the gap is kept for that).
 
     Raises
     ------
@@ -266,8 +326,16 @@ def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus:
         raise ValueError(f"the gap has shape {gap.shape}, the grid {grid.shape}: give one value per element")
     if not load > 0:
         raise ValueError(f"the normal load must be positive (got {load} N)")
-    influence = influence_coefficients(grid, shear_modulus, poisson_ratio)
-    product = _Convolution(influence.nn, grid.shape)
+    influence = influence_coefficients(grid, shear_modulus, poisson_ratio, difference)
+    pressure, approach, iterations = _normal_pressure(grid, influence.nn, gap, load, tolerance, max_iterations)
+    return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, approach, load, iterations,
+                          difference, gap)  # fmt: skip
+
+
+def _normal_pressure(grid: ContactGrid, kernel: np.ndarray, gap: np.ndarray, load: float, tolerance: float,
+                     max_iterations: int) -> tuple[np.ndarray, float, int]:  # fmt: skip
+    """:func:`solve_normal`'s iteration with the coefficients ``kernel``: ``(pressure, approach, iterations)``."""
+    product = _Convolution(kernel, grid.shape)
     mean_pressure = load / (grid.dx * grid.dy * gap.size)
     # first guess: a uniform pressure where the gap is below its median
     pressure = np.where(gap <= np.median(gap), 1.0, 0.0)
@@ -280,32 +348,33 @@ def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus:
         previous_norm = kernels.conjugate_direction(pressure, displacement, gap, residual, direction, previous_norm,
                                                     conjugate)  # fmt: skip
         response = product(direction)
-        admitted, exact, change = kernels.conjugate_step(influence.nn, pressure, residual, direction, response,
+        admitted, exact, change = kernels.conjugate_step(kernel, pressure, residual, direction, response,
                                                          displacement, mean_pressure, changed, changes)  # fmt: skip
         conjugate = not admitted
         if not exact:
             displacement = product(pressure)
         if change <= tolerance:
             contact = pressure > 0.0
-            approach = float((product(pressure) + gap)[contact].mean())
-            return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, approach, load, iteration)
+            return pressure, float((product(pressure) + gap)[contact].mean()), iteration
     raise ValueError(f"the normal problem did not converge in {max_iterations} iterations; refine or enlarge the grid")
 
 
 def hertz_pressure(grid: ContactGrid, a: float, b: float, load: float, shear_modulus: float,
-                   poisson_ratio: float) -> NormalSolution:  # fmt: skip
+                   poisson_ratio: float, difference: float = 0.0) -> NormalSolution:  # fmt: skip
     """Hertz's pressure ``p0 sqrt(1 - x^2/a^2 - y^2/b^2)`` on the elements whose centres lie in the ellipse.
 
     Prescribed instead of solved (CONTACT's Hertz option, as Kalker's tables are computed):
     scaled so that the elements carry ``load`` [N]; on a strip grid (2D) the ellipse is the
-    strip ``|x| < a``. The approach is not computed (NaN).
+    strip ``|x| < a``. The approach is not computed (NaN). With a ``difference`` parameter K
+    != 0 the pressure still is Hertz's, and only its tangential displacements enter the
+    tangential problem.
     """
     x, y = grid.mesh()
     ratio = 1.0 - (x / a) ** 2 - (0.0 if grid.strip else (y / b) ** 2)
     pressure = np.sqrt(np.clip(ratio, 0.0, None))
     pressure *= load / (pressure.sum() * grid.dx * grid.dy)
-    influence = influence_coefficients(grid, shear_modulus, poisson_ratio)
-    return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, np.nan, load, 0)
+    influence = influence_coefficients(grid, shear_modulus, poisson_ratio, difference)
+    return NormalSolution(grid, influence, shear_modulus, poisson_ratio, pressure, np.nan, load, 0, difference)
 
 
 @dataclass(frozen=True)
@@ -322,7 +391,8 @@ class RollingSolution:
     force_y: float
     moment_z: float  # about the grid's origin [N m]
     frictional_power: float  # the tractions' power on the slip per unit rolling speed, <= 0 [N]
-    sweeps: int
+    sweeps: int  # of the last tangential solve
+    alternations: int = 1  # normal and tangential solves in turn (bodies of different materials)
 
     @property
     def stick_area(self) -> float:
@@ -388,7 +458,7 @@ def _tangential(normal: NormalSolution, rigid: tuple[np.ndarray, np.ndarray], fr
 
 def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: float, friction: float,
                   spin_lever: float = 1 / 6, tolerance: float = 1e-9, max_sweeps: int = 5000,
-                  relaxation: float = 0.7) -> RollingSolution:  # fmt: skip
+                  relaxation: float = 0.7, max_alternations: int = 100) -> RollingSolution:  # fmt: skip
     """Steady rolling in +x at creepages ``(xi, eta)`` [1] and ``spin`` [rad m-1], Coulomb ``friction`` [1].
 
     ``friction = inf``: no slip anywhere (the linear theory). The spin turns about the grid's
@@ -401,16 +471,47 @@ def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: f
     the sweeps it takes: 0.7 takes about two thirds of those of full steps
     (``tools/bench_rolling.py``; CONTACT's SteadyGS under-relaxes adhesion too, by 0.8-0.9).
 
+    Bodies of different materials (``normal.difference``, Kalker's K, not 0): the pressure's
+    tangential displacements add to the slip, and the tractions' normal displacements to the
+    gap of a pressure solved from one (:func:`solve_normal`), which is solved again; the two
+    problems in turn (Panagiotopoulos' process, the reference section 1) until the pressure
+    changes by no more than ``tolerance`` of its peak, at most ``max_alternations`` times. The
+    returned tractions are those of the returned ``normal``'s pressure.
+
     Raises
     ------
     ValueError
-        If the sweeps do not converge within ``max_sweeps``.
+        If the sweeps do not converge within ``max_sweeps``, or the alternation within
+        ``max_alternations``.
     """
     grid = normal.grid
     xi, eta = creepage
     x, y = grid.mesh()
     rigid = (grid.dx * (xi - spin * y), grid.dx * (eta + spin * (x + spin_lever * grid.dx)))
-    return _tangential(normal, rigid, friction, True, tolerance, max_sweeps, relaxation)
+    if normal.difference == 0.0:
+        return _tangential(normal, rigid, friction, True, tolerance, max_sweeps, relaxation)
+    influence = normal.influence
+    coupling = {name: _Convolution(getattr(influence, name), grid.shape) for name in ("xn", "yn")}
+    current = normal
+    for alternation in range(1, max_alternations + 1):
+        # the steady pressure's slip over a step: sum_J A_tn(I - J) (p_J - p_(J+1)), J + 1 the element ahead
+        change_ahead = current.pressure - np.concatenate([current.pressure[1:], np.zeros((1, grid.shape[1]))])
+        coupled = (rigid[0] + coupling["xn"](change_ahead), rigid[1] + coupling["yn"](change_ahead))
+        result = _tangential(current, coupled, friction, True, tolerance, max_sweeps, relaxation)
+        if normal.gap is None:  # a prescribed pressure: nothing to solve again
+            return result
+        # the tractions' normal displacements, A_nx = -A_xn, A_ny = -A_yn
+        lift = -(coupling["xn"](result.traction_x) + coupling["yn"](result.traction_y))
+        pressure, approach, iterations = _normal_pressure(grid, influence.nn, normal.gap + lift, normal.load, 1e-10,
+                                                          2000)  # fmt: skip
+        change = float(np.abs(pressure - current.pressure).max())
+        if change <= tolerance * float(pressure.max()):
+            return replace(result, alternations=alternation)
+        current = replace(normal, pressure=pressure, approach=approach, iterations=iterations)
+    raise ValueError(
+        f"the normal and tangential problems did not agree within {max_alternations} alternations (K = "
+        f"{normal.difference:.3g}); raise max_alternations or the tolerance"
+    )
 
 
 def solve_shift(normal: NormalSolution, shift: tuple[float, float], friction: float, tolerance: float = 1e-9,
@@ -419,8 +520,19 @@ def solve_shift(normal: NormalSolution, shift: tuple[float, float], friction: fl
 
     The slips are returned divided by the grid's ``dx``, like the rolling ones; the
     frictional power then is the work of the shift per ``dx``. The iteration's options are
-    :func:`solve_rolling`'s.
+    :func:`solve_rolling`'s. Quasi-identical bodies only: with a difference parameter K != 0
+    the tractions at rest under load are not 0 and depend on how the load was applied.
+
+    Raises
+    ------
+    ValueError
+        If ``normal.difference`` is not 0, or the sweeps do not converge.
     """
+    if normal.difference != 0.0:
+        raise ValueError(
+            f"solve_shift takes quasi-identical bodies (difference 0, got {normal.difference:.3g}): with K != 0 "
+            "the state at rest depends on the loading history; solve steady rolling instead"
+        )
     grid = normal.grid
     rigid = (np.full(grid.shape, float(shift[0])), np.full(grid.shape, float(shift[1])))
     return _tangential(normal, rigid, friction, False, tolerance, max_sweeps, relaxation)

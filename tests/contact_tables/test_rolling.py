@@ -33,10 +33,13 @@ def _circle_radius(load: float, relative_radius: float, poisson_ratio: float) ->
 def test_influence_coefficients_are_the_point_kernels_integrated_over_an_element():
     # R section 2: the coefficients of a uniform traction on a rectangle are the point kernels
     # (1 - nu)/(pi G r), [(1 - nu)/r + nu X^2/r^3]/(pi G), [(1 - nu)/r + nu Y^2/r^3]/(pi G) and
-    # nu X Y/(pi G r^3) integrated over it; the self term has the closed form
-    # (1 - nu)/(pi G) 2 [dx asinh(dy/dx) + dy asinh(dx/dy)].
+    # nu X Y/(pi G r^3) integrated over it, and those of a pressure's tangential displacements
+    # -K X/(pi G r^2), -K Y/(pi G r^2); the self term has the closed form
+    # (1 - nu)/(pi G) 2 [dx asinh(dy/dx) + dy asinh(dx/dy)], and the pressure's tangential ones
+    # vanish there (odd in X, in Y).
     grid = rolling.hertz_grid(1e-3, 0.5e-3, elements=4, margin=0)  # elements 0.5 x 0.25 mm
-    influence = rolling.influence_coefficients(grid, G, NU)
+    difference = 0.13  # Kalker's K: the pressure's tangential kernels -K X/(pi G r^2), -K Y/(pi G r^2)
+    influence = rolling.influence_coefficients(grid, G, NU, difference)
     mx, my = grid.shape
     dx, dy = grid.dx, grid.dy
     scale = 1 / (np.pi * G)
@@ -47,6 +50,8 @@ def test_influence_coefficients_are_the_point_kernels_integrated_over_an_element
         "xx": lambda x, y: scale * ((1 - NU) / np.hypot(x, y) + NU * x * x / np.hypot(x, y) ** 3),
         "yy": lambda x, y: scale * ((1 - NU) / np.hypot(x, y) + NU * y * y / np.hypot(x, y) ** 3),
         "xy": lambda x, y: scale * NU * x * y / np.hypot(x, y) ** 3,
+        "xn": lambda x, y: -difference * scale * x / np.hypot(x, y) ** 2,
+        "yn": lambda x, y: -difference * scale * y / np.hypot(x, y) ** 2,
     }
     for kx, ky in ((3, 2), (2, -1), (-3, 1), (1, 0), (-4, -3)):
         for name, kernel in kernels.items():
@@ -55,6 +60,8 @@ def test_influence_coefficients_are_the_point_kernels_integrated_over_an_element
                                             y0 - dy / 2, y0 + dy / 2, epsabs=1e-22, epsrel=1e-11)  # fmt: skip
             value = getattr(influence, name)[kx + mx, ky + my - 1]
             assert value == pytest.approx(expected, rel=1e-9, abs=1e-25), (name, kx, ky)
+    assert influence.xn[mx, my - 1] == influence.yn[mx, my - 1] == 0.0
+    assert rolling.influence_coefficients(grid, G, NU).xn is None  # quasi-identical: no coupling
 
 
 def _hertz_from_axes(a: float, b: float, load: float) -> tuple[float, float, float, float]:
@@ -366,3 +373,103 @@ def test_relaxation_beyond_one_is_refused():
     normal = rolling.hertz_pressure(grid, 1e-3, 1e-3, LOAD, G, NU)
     with pytest.raises(ValueError, match=r"relaxation must lie in \(0, 1\]"):
         rolling.solve_shift(normal, (1e-6, 0.0), MU, relaxation=1.5)
+
+
+def test_combined_materials_are_the_references_constants():
+    # R section 1: 1/G = (1/G1 + 1/G2)/2, nu/G = (nu1/G1 + nu2/G2)/2 and K = (G/4) [(1 - 2 nu1)/G1
+    # - (1 - 2 nu2)/G2]: 0 for like bodies, odd in the exchange of the bodies; a rigid body 1 on
+    # an incompressible body 2 does not couple (K = 0), on a compressible one K -> -(1 - 2 nu2)/2.
+    steel = rolling.combined_materials(8.1e10, 0.28, 8.1e10, 0.28)
+    assert (steel.shear_modulus, steel.poisson_ratio, steel.difference) == pytest.approx((8.1e10, 0.28, 0.0))
+    g1, nu1, g2, nu2 = 8e10, 0.3, 2e10, 0.45
+    mixed = rolling.combined_materials(g1, nu1, g2, nu2)
+    g = 2 / (1 / g1 + 1 / g2)
+    assert mixed.shear_modulus == pytest.approx(g, rel=1e-15)
+    assert mixed.poisson_ratio == pytest.approx(g * (nu1 / g1 + nu2 / g2) / 2, rel=1e-15)
+    assert mixed.difference == pytest.approx(g / 4 * ((1 - 2 * nu1) / g1 - (1 - 2 * nu2) / g2), rel=1e-15)
+    assert rolling.combined_materials(g2, nu2, g1, nu1).difference == pytest.approx(-mixed.difference, rel=1e-15)
+    assert rolling.combined_materials(1e20, 0.3, g2, 0.5).difference == pytest.approx(0.0, abs=1e-9)  # G / G1
+    assert rolling.combined_materials(1e20, 0.3, g2, 0.3).difference == pytest.approx(-0.2, rel=1e-9)
+    with pytest.raises(ValueError, match="poisson_ratio_2 must lie in"):
+        rolling.combined_materials(g1, nu1, g2, 0.7)
+    with pytest.raises(ValueError, match="shear_modulus_1 must be positive"):
+        rolling.combined_materials(0.0, nu1, g2, nu2)
+
+
+def _dense(kernel, mx, my):
+    """The influence matrix of an :class:`rolling.Influence` array over the grid's elements, flat ``ix * my + iy``."""
+    ix, iy = np.divmod(np.arange(mx * my), my)
+    return kernel[ix[:, None] - ix[None, :] + mx, iy[:, None] - iy[None, :] + my - 1]
+
+
+def _behind(field):
+    """``field(x) - field(x + dx)`` on the grid (0 beyond the leading edge): the steady slip's differences."""
+    return field - np.concatenate([field[1:], np.zeros((1, field.shape[1]))])
+
+
+@pytest.mark.parametrize("difference", [0.12, -0.2])
+def test_different_materials_satisfy_both_problems_contact_conditions(difference):
+    # Bodies of different materials (K != 0, R sections 1-2): the slip over a step is S = dx w +
+    # sum_J A_tt (q_J) + sum_J A_tn (p_n,J - p_n,J+1) (the steady pressure's tangential
+    # displacements too) and the deformed gap e = h + A_nn p_n + A_nx p_x + A_ny p_y - approach,
+    # A_nx = -A_xn. Assembled here as dense matrices from the coefficients (checked against the
+    # point kernels above), the returned solution must satisfy both problems' conditions:
+    # adhesion S = 0 where |p_t| < mu p_n, slip p_t = -mu p_n S/|S|, p_n e = 0, e >= 0.
+    a = _circle_radius(LOAD, 0.3, NU)
+    relative_radius = 0.3
+    grid = rolling.hertz_grid(a, a, elements=12)
+    gap = rolling.quadratic_gap(grid, 1 / (2 * relative_radius), 1 / (2 * relative_radius))
+    normal = rolling.solve_normal(grid, gap, LOAD, G, NU, difference=difference)
+    (xi, eta), spin = (4e-4, -2e-4), 0.3
+    result = rolling.solve_rolling(normal, (xi, eta), spin, MU, tolerance=1e-12)
+    assert result.alternations > 1
+    mx, my = grid.shape
+    influence, pn = result.normal.influence, result.normal.pressure
+    px, py = result.traction_x.ravel(), result.traction_y.ravel()
+    x, y = (v.ravel() for v in grid.mesh())
+    dense = {name: _dense(getattr(influence, name), mx, my) for name in ("nn", "xx", "xy", "yy", "xn", "yn")}
+    qx, qy, dn = _behind(result.traction_x).ravel(), _behind(result.traction_y).ravel(), _behind(pn).ravel()
+    sx = grid.dx * (xi - spin * y) + dense["xx"] @ qx + dense["xy"] @ qy + dense["xn"] @ dn
+    sy = grid.dx * (eta + spin * (x + grid.dx / 6)) + dense["xy"] @ qx + dense["yy"] @ qy + dense["yn"] @ dn
+    contact = pn.ravel() > 0
+    bound = MU * pn.ravel()
+    stick, slip = result.stick.ravel(), contact & ~result.stick.ravel()
+    rigid = grid.dx * np.hypot(xi, eta)
+    assert stick.any() and slip.any()
+    assert np.abs(np.hypot(sx, sy)[stick]).max() <= 1e-8 * rigid
+    assert np.hypot(px, py)[slip] == pytest.approx(bound[slip], rel=1e-12)
+    along = (px * sx + py * sy)[slip] / (np.hypot(px, py) * np.hypot(sx, sy))[slip]
+    assert along.max() <= -1 + 1e-9  # the traction opposes the slip
+    deformed = gap.ravel() + dense["nn"] @ pn.ravel() - dense["xn"] @ px - dense["yn"] @ py
+    approach = deformed[contact].mean()
+    scale = approach - gap.ravel()[contact].min()  # the pressure's deformation, about the approach
+    assert np.abs(deformed[contact] - approach).max() <= 1e-7 * scale  # the last alternation's pressure
+    assert (deformed[~contact] - approach).min() >= -1e-7 * scale
+
+
+def test_different_materials_are_odd_in_the_difference_parameter_at_zero_creepage():
+    # With Hertz's pressure prescribed and no creepage, the pressure's tangential displacements
+    # (proportional to K) drive the tangential problem alone, and Coulomb's law is odd in the
+    # tangential quantities: K -> -K reverses every traction. A positive K (body 1 the more
+    # compressible, its surface drawn towards the contact's centre: u_x = -K X/(pi G r^2) per
+    # unit force) acts like a positive creepage near the centre (S = -dx du_x/dx > 0): F_x < 0.
+    a = _circle_radius(LOAD, 0.3, NU)
+    grid = rolling.hertz_grid(a, 0.7 * a, elements=16)
+    results = []
+    for difference in (0.1, -0.1):
+        normal = rolling.hertz_pressure(grid, a, 0.7 * a, LOAD, G, NU, difference=difference)
+        results.append(rolling.solve_rolling(normal, (0.0, 0.0), 0.0, MU, tolerance=1e-12))
+    positive, negative = results
+    scale = float(np.hypot(positive.traction_x, positive.traction_y).max())
+    assert np.abs(positive.traction_x + negative.traction_x).max() <= 1e-9 * scale
+    assert np.abs(positive.traction_y + negative.traction_y).max() <= 1e-9 * scale
+    np.testing.assert_array_equal(positive.stick, negative.stick)
+    assert positive.force_x < -0.01 * MU * LOAD
+    assert positive.alternations == 1  # a prescribed pressure is not solved again
+
+
+def test_a_shift_of_different_materials_is_refused_with_the_reason():
+    grid = rolling.hertz_grid(1e-3, 1e-3, elements=4)
+    normal = rolling.hertz_pressure(grid, 1e-3, 1e-3, LOAD, G, NU, difference=0.1)
+    with pytest.raises(ValueError, match="loading history"):
+        rolling.solve_shift(normal, (1e-6, 0.0), MU)
