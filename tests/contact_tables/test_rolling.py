@@ -473,3 +473,34 @@ def test_a_shift_of_different_materials_is_refused_with_the_reason():
     normal = rolling.hertz_pressure(grid, 1e-3, 1e-3, LOAD, G, NU, difference=0.1)
     with pytest.raises(ValueError, match="loading history"):
         rolling.solve_shift(normal, (1e-6, 0.0), MU)
+
+
+def test_plane_rolling_of_different_materials_gives_the_closed_form_force():
+    # Derived here for a strip (plane strain) in complete adhesion (friction = inf) with Hertz's
+    # pressure p = p0 sqrt(1 - x^2/a^2). The pressure's kernel -K X/(pi G r^2) integrated over y
+    # is -K sign(X)/G, so its slip gradient is -2 K p/G; the traction's is -(2 (1 - nu)/(pi G))
+    # H[q] (H[q](x) = p.v. int q(s)/(x - s) ds), and adhesion, du_x/dx = xi, reads
+    #   (1/pi) H[q] = f,   f = -G/(2 (1 - nu)) (xi + 2 K p / G),
+    # with q bounded at the leading edge x = a. Its solution's total is int f(s) sqrt((a + s)/(a - s))
+    # ds (the adjoint problem's solution for a constant: (1/pi) H[sqrt((a - s)/(a + s))] = 1), so
+    #   F_x = -pi a G xi / (2 (1 - nu)) - 2 a K p0 / (1 - nu)   per unit width.
+    # The creepage's part is Kalker's 2D linear theory; the K part, here at xi = 0, converges at
+    # order 1/2 (the pressure's differences along x near its square-root edges): its error
+    # shrinks by about 1/sqrt(2) as the elements halve, and the extrapolation of 50 and 100 elements
+    # at that order is within 0.5 % of the closed form (the strip's finite width, 200 a, included).
+    radius, a, difference = 0.5, 5e-3, 0.1
+    width = 200 * a
+    normal_per_width = np.pi * a * a * G / (4 * radius * (1 - NU))  # R section 4, 2D Hertz
+    p0 = 2 * normal_per_width / (np.pi * a)
+    expected = -2 * a * difference * p0 / (1 - NU)
+    ratios = []
+    for elements in (50, 100):
+        grid = rolling.hertz_grid(a, a, elements=elements, strip_width=width)
+        normal = rolling.hertz_pressure(grid, a, a, normal_per_width * width, G, NU, difference=difference)
+        result = rolling.solve_rolling(normal, (0.0, 0.0), 0.0, np.inf, tolerance=1e-10)
+        ratios.append(result.force_x / width / expected)
+    errors = [1 - ratio for ratio in ratios]
+    assert 0 < errors[1] < errors[0] < 0.04
+    assert errors[1] / errors[0] == pytest.approx(1 / np.sqrt(2), abs=0.05)
+    extrapolated = (ratios[1] * np.sqrt(2) - ratios[0]) / (np.sqrt(2) - 1)
+    assert extrapolated == pytest.approx(1.0, abs=5e-3)
