@@ -16,42 +16,36 @@
 Frames and signs: ``docs/conventions.md``; schema: ``docs/contact_tables.md``.
 """
 
-from . import batch, fleet, rolling
-from ._kernels.search import PackedAssembly
-from .assembly import Assembly, BuiltAssembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table, builder_fingerprint
-from .conicity import ConicityResult, DeltaR, conicity_result, delta_r_function, equivalent_conicity
-from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
-from .io import open_table, write_table
-from .packing import pack
-from .search import search_pose
-from .single_wheel import DEFAULT_PHI, build_single_wheel_table
+from profiles_db._lazy import lazy_attributes
 
-__all__ = [
-    "batch",
-    "fleet",
-    "rolling",
-    "Assembly",
-    "BuiltAssembly",
-    "ScanSpec",
-    "build_table",
-    "build_single_wheel_table",
-    "builder_fingerprint",
-    "write_table",
-    "open_table",
-    "equivalent_conicity",
-    "conicity_result",
-    "ConicityResult",
-    "delta_r_function",
-    "DeltaR",
-    "pack",
-    "PackedAssembly",
-    "search_pose",
-    "DEFAULT_Y",
-    "DEFAULT_PSI",
-    "DEFAULT_PHI",
-    "AssemblyError",
-    "ContactSearchError",
-    "GridError",
-    "TableSchemaError",
-]
+#: Where each public name lives: imported on first use (``profiles_db._lazy``).
+_WHERE = {
+    "batch": ".batch",
+    "fleet": ".fleet",
+    "rolling": ".rolling",
+    "Assembly": ".assembly",
+    "BuiltAssembly": ".assembly",
+    "ScanSpec": ".build",
+    "build_table": ".build",
+    "build_single_wheel_table": ".single_wheel",
+    "builder_fingerprint": ".build",
+    "write_table": ".io",
+    "open_table": ".io",
+    "equivalent_conicity": ".conicity",
+    "conicity_result": ".conicity",
+    "ConicityResult": ".conicity",
+    "delta_r_function": ".conicity",
+    "DeltaR": ".conicity",
+    "pack": ".packing",
+    "PackedAssembly": "._kernels.search",
+    "search_pose": ".search",
+    "DEFAULT_Y": ".build",
+    "DEFAULT_PSI": ".build",
+    "DEFAULT_PHI": ".single_wheel",
+    "AssemblyError": ".errors",
+    "ContactSearchError": ".errors",
+    "GridError": ".errors",
+    "TableSchemaError": ".errors",
+}
+__all__ = list(_WHERE)
+__getattr__, __dir__ = lazy_attributes(__name__, _WHERE)

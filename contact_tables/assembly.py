@@ -23,7 +23,7 @@ from typing import Any, Literal
 import numpy as np
 
 import profiles_db
-from profiles_db import Profile, parameters
+from profiles_db import Profile
 from profiles_db.generators import incline
 from profiles_db.profile import check_inclination
 
@@ -200,6 +200,8 @@ class Assembly:
         return self._placements[SIDES.index(side)]
 
     def _place_rail(self, side: str) -> RailPlacement:
+        from profiles_db import parameters  # scipy, when a rail is placed: reading a table's assembly needs none
+
         rail = self.rail_profile(side)
         applied = 0.0
         if rail.inclination is not None:
@@ -228,6 +230,8 @@ class Assembly:
 
     def _gauge_point(self, rail: Profile, reference_height: float) -> float:
         """Gauge-side flank position ``gauge_height`` below ``reference_height``. [m]"""
+        from profiles_db import parameters
+
         level = reference_height - self.gauge_height
         z = rail.z
         top = int(np.argmax(z))

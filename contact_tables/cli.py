@@ -30,20 +30,17 @@ import time
 import tomllib
 from fractions import Fraction
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from profiles_db import ProfileError, UnknownProfileError, resolve
 from profiles_db.io import atomic_output, check_output, prepare_output_folder
 
-from .assembly import SIDES, Assembly, BuiltAssembly
-from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec, build_table
-from .conicity import conicity_result
-from .diagnostics import table_holes, table_warnings
 from .errors import AssemblyError, ContactSearchError, GridError, TableSchemaError
-from .io import open_table, write_table
-from .schema import touching
-from .single_wheel import DEFAULT_PHI, build_single_wheel_table
+
+if TYPE_CHECKING:  # the commands import what they use when they run: the CLI starts without numba or xarray
+    from .assembly import Assembly
+    from .build import ScanSpec
 
 __all__ = ["register", "run", "add_cluster_options"]
 
@@ -92,6 +89,12 @@ def _axis(option: str | None, grid: dict, name: str, default: np.ndarray) -> np.
 
 def _assembly_and_grid(args: argparse.Namespace) -> tuple[Assembly, np.ndarray, np.ndarray, np.ndarray, ScanSpec]:
     """The assembly, the y, psi and (single wheel) phi grids and the scan settings of a command."""
+    from profiles_db import resolve
+
+    from .assembly import Assembly
+    from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec
+    from .single_wheel import DEFAULT_PHI
+
     spec_data = tomllib.loads(Path(args.spec).read_text()) if args.spec else {}
     fields = dict(spec_data.get("assembly", {}))
     for key in _PROFILE_KEYS:
@@ -148,7 +151,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="one wheel on its rail over (y, psi, phi), for independent wheels (table_kind single_wheel)",
     )
     build.add_argument("--phi", help="single wheel: roll angles MIN:MAX:STEP in mrad (default -20:20:5)")
-    build.add_argument("--side", choices=SIDES, default="left", help="single wheel: which wheel of the assembly")
+    build.add_argument("--side", choices=("left", "right"), default="left",
+                       help="single wheel: which wheel of the assembly")  # fmt: skip
     build.add_argument(
         "--smooth",
         type=float,
@@ -213,6 +217,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _build(args: argparse.Namespace) -> int:
+    from .build import build_table
+    from .io import write_table
+    from .single_wheel import build_single_wheel_table
+
     check_output(args.output)
     assembly, y, psi, phi, spec = _assembly_and_grid(args)
     if args.single_wheel:
@@ -266,6 +274,7 @@ def _creep_table(args: argparse.Namespace) -> int:
 
 def _batch(args: argparse.Namespace) -> int:
     from .batch import build_many, read_pairs
+    from .build import DEFAULT_PSI, DEFAULT_Y, ScanSpec
 
     prepare_output_folder(args.output)
     rows = read_pairs(args.pairs)
@@ -341,6 +350,8 @@ def _format_jump(column, label: str, k: int) -> str:
 
 def _jump_lines(table, psi_mrad: float | None = None, phi_mrad: float | None = None) -> list[str]:
     """The table's jumps, a line each (a single-wheel table's per roll angle, optionally one)."""
+    from .assembly import SIDES
+
     single = table.attrs["table_kind"] == "single_wheel"
     lines = []
     for k_psi, psi in enumerate(table["psi"].values):
@@ -363,6 +374,8 @@ def _jump_lines(table, psi_mrad: float | None = None, phi_mrad: float | None = N
 
 
 def _inspect_single_wheel(path: Path, table) -> int:
+    from .diagnostics import table_holes
+
     attrs = table.attrs
     y, psi, phi = (table[name].values for name in ("y", "psi", "phi"))
     print(f"table       {path}  ({attrs['title']}, schema {attrs['schema_version']})")
@@ -393,6 +406,8 @@ _FLANGE_ANGLE = 0.35
 
 def _flanging_amplitudes(table, psi: float) -> list[int]:
     """Which of the 2, 3 and 4 mm headline amplitudes reach flange contact at ``psi`` [rad]."""
+    from .schema import touching
+
     angle = touching(table.sel(psi=psi), "contact_angle").max("side")
     y = np.abs(table["y"].values)
     return [mm for mm in (2, 3, 4) if np.nanmax(angle.values[y <= mm * 1e-3], initial=0.0) > _FLANGE_ANGLE]
@@ -400,11 +415,17 @@ def _flanging_amplitudes(table, psi: float) -> list[int]:
 
 def _print_warnings(table) -> None:
     """Print the table's warnings (:func:`contact_tables.diagnostics.table_warnings`)."""
+    from .diagnostics import table_warnings
+
     for line in table_warnings(table):
         print(f"warning     {line}")
 
 
 def _inspect(args: argparse.Namespace) -> int:
+    from .assembly import SIDES, BuiltAssembly
+    from .diagnostics import table_holes
+    from .io import open_table
+
     if args.psi is not None and not args.plot:
         raise ValueError(f"--psi {args.psi:g} chooses the yaw angle of the plot: give --plot PNG too")
     args.psi = 0.0 if args.psi is None else args.psi
@@ -479,6 +500,8 @@ def _save_table_figure(table, psi: float, path: Path) -> None:
 
 
 def _jumps(args: argparse.Namespace) -> int:
+    from .io import open_table
+
     table = open_table(args.table)
     lines = _jump_lines(table, args.psi, args.phi)
     print("\n".join(lines) if lines else "no jumps")
@@ -486,6 +509,10 @@ def _jumps(args: argparse.Namespace) -> int:
 
 
 def _conicity(args: argparse.Namespace) -> int:
+    from .build import build_table
+    from .conicity import conicity_result
+    from .io import open_table
+
     if args.table is not None:
         table = open_table(args.table)
         if table.attrs["table_kind"] != "wheelset":
@@ -502,6 +529,8 @@ def _conicity(args: argparse.Namespace) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Run a parsed contact-table command; errors become one-line messages, exit code 2."""
+    from profiles_db import ProfileError, UnknownProfileError
+
     try:
         return args.handler(args)
     except (

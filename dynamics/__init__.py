@@ -14,40 +14,34 @@ in ``dynamics._kernels``):
   ``wheelrail`` command line (:mod:`dynamics.cli`).
 """
 
-from .analyses.creep_curves import creep_curves
-from .analyses.quasi_static import quasi_static
-from .analyses.stability import critical_speed, jacobian, least_damping, limit_cycle_amplitudes, linear_stability
-from .analyses.sweep import sweep
-from .contact.table import FIELDS, ContactTable
-from .errors import OutOfTableRangeError, TableMismatchError
-from .simulation.run import event_lines, simulate, write_result
-from .simulation.track import Curve, Irregularities, Straight, Track, erri_b176_alignment_psd, rational_psd
-from .vehicles import presets
-from .vehicles.vehicle import Vehicle, VehicleParameters
+from profiles_db._lazy import lazy_attributes
 
-__all__ = [
-    "ContactTable",
-    "FIELDS",
-    "OutOfTableRangeError",
-    "TableMismatchError",
-    "simulate",
-    "quasi_static",
-    "creep_curves",
-    "write_result",
-    "event_lines",
-    "jacobian",
-    "least_damping",
-    "sweep",
-    "linear_stability",
-    "critical_speed",
-    "limit_cycle_amplitudes",
-    "Track",
-    "Straight",
-    "Curve",
-    "Irregularities",
-    "rational_psd",
-    "erri_b176_alignment_psd",
-    "Vehicle",
-    "VehicleParameters",
-    "presets",
-]
+#: Where each public name lives: imported on first use (``profiles_db._lazy``).
+_WHERE = {
+    "ContactTable": ".contact.table",
+    "FIELDS": ".contact.table",
+    "OutOfTableRangeError": ".errors",
+    "TableMismatchError": ".errors",
+    "simulate": ".simulation.run",
+    "quasi_static": ".analyses.quasi_static",
+    "creep_curves": ".analyses.creep_curves",
+    "write_result": ".simulation.run",
+    "event_lines": ".simulation.run",
+    "jacobian": ".analyses.stability",
+    "least_damping": ".analyses.stability",
+    "sweep": ".analyses.sweep",
+    "linear_stability": ".analyses.stability",
+    "critical_speed": ".analyses.stability",
+    "limit_cycle_amplitudes": ".analyses.stability",
+    "Track": ".simulation.track",
+    "Straight": ".simulation.track",
+    "Curve": ".simulation.track",
+    "Irregularities": ".simulation.track",
+    "rational_psd": ".simulation.track",
+    "erri_b176_alignment_psd": ".simulation.track",
+    "Vehicle": ".vehicles.vehicle",
+    "VehicleParameters": ".vehicles.vehicle",
+    "presets": ".vehicles.presets",
+}
+__all__ = list(_WHERE)
+__getattr__, __dir__ = lazy_attributes(__name__, _WHERE)

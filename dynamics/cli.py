@@ -15,7 +15,6 @@ import sys
 from pathlib import Path
 
 from contact_tables import cli as tables_cli
-from contact_tables._kernels._jit import compile_notice
 from profiles_db import cli as profiles_cli
 
 __all__ = ["main", "build_parser"]
@@ -450,6 +449,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
     args = build_parser().parse_args(_join_negative_ranges(argv))
     args.command_line = " ".join(["wheelrail", *argv])
+    from contact_tables._kernels._jit import compile_notice  # numba: after --help, which needs none
+
     try:
         with compile_notice(_COMPILE_ESTIMATE.get(args.command, _COMPILE_ESTIMATE["simulate"]), _notice(args.command)):
             return args.runner(args)

@@ -5,26 +5,21 @@ EN 15302, 60E1 ...), curate and smooth them, compute wear parameters, and look t
 by name. Frame and signs: ``docs/conventions.md``.
 """
 
-from .errors import (
-    ProfileError,
-    ProfileFormatError,
-    ProfileGeometryError,
-    ProfileOrientationError,
-    UnknownProfileError,
-)
-from .profile import Profile
-from .registry import describe, list_profiles, load, load_file, resolve
+from ._lazy import lazy_attributes
 
-__all__ = [
-    "Profile",
-    "load",
-    "load_file",
-    "resolve",
-    "list_profiles",
-    "describe",
-    "ProfileError",
-    "ProfileFormatError",
-    "ProfileGeometryError",
-    "ProfileOrientationError",
-    "UnknownProfileError",
-]
+#: Where each public name lives: imported on first use (``profiles_db._lazy``).
+_WHERE = {
+    "Profile": ".profile",
+    "load": ".registry",
+    "load_file": ".registry",
+    "resolve": ".registry",
+    "list_profiles": ".registry",
+    "describe": ".registry",
+    "ProfileError": ".errors",
+    "ProfileFormatError": ".errors",
+    "ProfileGeometryError": ".errors",
+    "ProfileOrientationError": ".errors",
+    "UnknownProfileError": ".errors",
+}
+__all__ = list(_WHERE)
+__getattr__, __dir__ = lazy_attributes(__name__, _WHERE)

@@ -12,15 +12,15 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import parameters
 from .errors import ProfileError, UnknownProfileError
-from .io import atomic_output, check_output, write_profile
-from .profile import Profile
-from .registry import describe, list_profiles, parse_option_value, resolve
+
+if TYPE_CHECKING:  # the commands import what they use when they run: the CLI starts without scipy
+    from . import parameters
+    from .profile import Profile
 
 __all__ = ["register"]
 
@@ -30,6 +30,8 @@ _READER_FLAGS = ("kind", "units", "z_direction", "side", "lateral_origin", "incl
 
 def _fraction(text: str) -> float:
     """An ``--inclination`` value: a number or a fraction like 1/40."""
+    from .registry import parse_option_value
+
     value = parse_option_value(text)
     if isinstance(value, str):
         raise argparse.ArgumentTypeError(f"{text!r} is not a number or a fraction like 1/40")
@@ -88,6 +90,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _list(args: argparse.Namespace) -> int:
+    from .registry import describe, list_profiles
+
     names = list_profiles(args.kind)
     width = max(len(name) for name in names)
     for name in names:
@@ -115,6 +119,8 @@ def _summary(profile: Profile) -> list[str]:
 
 
 def _measures(profile: Profile) -> list[str]:
+    from . import parameters
+
     lines = []
     try:
         if profile.kind == "wheel":
@@ -148,12 +154,16 @@ def _header_comparison(profile: Profile, measured: parameters.WheelParameters) -
 
 
 def _show(args: argparse.Namespace) -> int:
+    from .registry import resolve
+
     profile = resolve(args.profile, **_reader_options(args))
     print("\n".join(_summary(profile) + _measures(profile)))
     return 0
 
 
 def _check(args: argparse.Namespace) -> int:
+    from .registry import resolve
+
     failures = 0
     for path in args.files:
         try:
@@ -169,6 +179,9 @@ def _check(args: argparse.Namespace) -> int:
 
 
 def _convert(args: argparse.Namespace) -> int:
+    from .io import check_output, write_profile
+    from .registry import resolve
+
     check_output(args.output, "OUTPUT")
     profile = resolve(args.source, **_reader_options(args))
     write_profile(profile, args.output)
@@ -178,6 +191,9 @@ def _convert(args: argparse.Namespace) -> int:
 
 def _plot(args: argparse.Namespace) -> int:
     import matplotlib
+
+    from .io import atomic_output, check_output
+    from .registry import resolve
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -21,7 +21,7 @@ from typing import Any
 
 from . import generators
 from .errors import ProfileError, ProfileFormatError, UnknownProfileError
-from .io import read_raw, to_profile
+from .io import read_raw
 from .profile import Profile
 
 __all__ = [
@@ -234,6 +234,8 @@ def load_file(path: str | Path, **options: Any) -> Profile:
     ProfileError
         A subclass naming the file, the line or point, and the fix.
     """
+    from .io.frame import to_profile  # scipy, on first use: listing the registry needs none
+
     return to_profile(read_raw(path), **options)
 
 

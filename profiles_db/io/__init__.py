@@ -15,7 +15,6 @@ from ..profile import Profile
 from ._atomic import OutputPathError, atomic_output, check_output, prepare_output_folder
 from ._memory import InsufficientMemoryError, check_memory
 from ._raw import RawProfile, read_text_lines
-from .frame import to_profile
 from .miniprof import read_miniprof
 from .simpack import read_simpack, write_simpack
 from .text import read_text, write_csv
@@ -85,3 +84,12 @@ def write_profile(profile: Profile, path: str | Path) -> None:
             f"use {'.prw' if profile.kind == 'wheel' else '.prr'}"
         )
     WRITERS[suffix](profile, path)
+
+
+def __getattr__(name: str):
+    """``to_profile`` on first use: its module (the frame's curation) loads scipy, which the CLI need not."""
+    if name == "to_profile":
+        from .frame import to_profile
+
+        return to_profile
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
