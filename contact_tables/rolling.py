@@ -300,8 +300,13 @@ class NormalSolution:
 _DIRECT_CHANGES = 64
 
 
+#: :func:`solve_normal`'s stopping rule and iteration limit, also those of the normal problem
+#: :func:`solve_rolling` solves again for bodies of different materials.
+_NORMAL_TOLERANCE, _NORMAL_MAX_ITERATIONS = 1e-10, 2000
+
+
 def solve_normal(grid: ContactGrid, gap: np.ndarray, load: float, shear_modulus: float, poisson_ratio: float,
-                 tolerance: float = 1e-10, max_iterations: int = 2000,
+                 tolerance: float = _NORMAL_TOLERANCE, max_iterations: int = _NORMAL_MAX_ITERATIONS,
                  difference: float = 0.0) -> NormalSolution:  # fmt: skip
     """Pressure of the normal problem of an undeformed ``gap`` (mx, my) [m] under ``load`` [N].
 
@@ -473,10 +478,11 @@ def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: f
 
     Bodies of different materials (``normal.difference``, Kalker's K, not 0): the pressure's
     tangential displacements add to the slip, and the tractions' normal displacements to the
-    gap of a pressure solved from one (:func:`solve_normal`), which is solved again; the two
-    problems in turn (Panagiotopoulos' process, the reference section 1) until the pressure
-    changes by no more than ``tolerance`` of its peak, at most ``max_alternations`` times. The
-    returned tractions are those of the returned ``normal``'s pressure.
+    gap of a pressure solved from one (:func:`solve_normal`), which is solved again (to its
+    default tolerance); the two problems in turn (Panagiotopoulos' process, the reference
+    section 1) until the pressure changes by no more than ``tolerance`` of its peak, at most
+    ``max_alternations`` times. The returned tractions are those of the returned ``normal``'s
+    pressure.
 
     Raises
     ------
@@ -502,8 +508,8 @@ def solve_rolling(normal: NormalSolution, creepage: tuple[float, float], spin: f
             return result
         # the tractions' normal displacements, A_nx = -A_xn, A_ny = -A_yn
         lift = -(coupling["xn"](result.traction_x) + coupling["yn"](result.traction_y))
-        pressure, approach, iterations = _normal_pressure(grid, influence.nn, normal.gap + lift, normal.load, 1e-10,
-                                                          2000)  # fmt: skip
+        pressure, approach, iterations = _normal_pressure(grid, influence.nn, normal.gap + lift, normal.load,
+                                                          _NORMAL_TOLERANCE, _NORMAL_MAX_ITERATIONS)  # fmt: skip
         change = float(np.abs(pressure - current.pressure).max())
         if change <= tolerance * float(pressure.max()):
             return replace(result, alternations=alternation)

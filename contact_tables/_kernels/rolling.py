@@ -15,8 +15,8 @@ directly: the result is Gauss-Seidel's, while the contact is passed over once pe
 pass is a sweep's cost, four multiply-adds per pair of elements). The pass covers either every
 line of the contact or, when the caller recomputes all slips by FFT before each sweep, only
 the lines the sweep has still to visit (``causal``: half the work). Adhesive changes are
-under-relaxed: on this operator (all influence coefficients
-positive) Gauss-Seidel's full steps overshoot, and shorter ones converge in fewer sweeps.
+under-relaxed: on this operator (all influence coefficients positive) Gauss-Seidel's full
+steps overshoot, and shorter ones converge in fewer sweeps.
 """
 
 from __future__ import annotations
