@@ -43,8 +43,8 @@ __all__ = [
 #: Bogie variants by the paper's and the lecture's names: the vehicle model, its options and
 #: the parameters it changes. The paper's three bogies are BW, BA (the original articulated
 #: bogie: the preset's linkage) and BA-modified (the linkage that keeps the two wheel pairs
-#: parallel, steering gain -0.5: the least unstable linear linkage on straight track); BI is
-#: the lecture's.
+#: parallel, steering gain -0.5: stable on examples/tram_paper.toml's straights with its large
+#: wheels leading, notebooks/independent_wheels section 5); BI is the lecture's.
 BOGIES = {
     "BW": ("bogie", {"independent_wheels": False}, {}),  # two rigid wheelsets
     "BI": ("bogie", {"independent_wheels": True}, {}),  # independent wheels, axle bridges, rigid frame

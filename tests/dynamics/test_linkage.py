@@ -2,11 +2,12 @@
 
 References: the loop closure solved numerically here (brentq on each rod's length, every wheel
 written out in its own half-frame's axes rather than by the kernel's symmetries), its first
-order derived in the kernel's docstring (steer = (e - c) / c times the articulation for a rod
-along x), and the circle geometry of a curve: with the joint and both pairs' centres on the
-centre line, each half-frame lies on a chord (yaw asin(a / 2R)), the track's tangent at a
-point of the arc turns by twice the chord's angle, a rigid bogie's leading wheelset meets the
-rail at about a / R, and a pair's kingpin line makes the chord's angle with the radius.
+order derived in the kernel's docstring and below (steer = (h a + d (e - c)) / (c (a + d))
+times the articulation; (e - c) / c for a rod along x), and the circle geometry of a curve:
+with the joint and both pairs' centres on the centre line, each half-frame lies on a chord (yaw
+asin(a / 2R)), the track's tangent at a point of the arc turns by twice the chord's angle, a
+rigid bogie's leading wheelset meets the rail at about a / R, and a pair's kingpin line makes
+the chord's angle with the radius.
 """
 
 from __future__ import annotations
@@ -62,6 +63,21 @@ def test_a_rod_along_x_steers_at_e_minus_c_over_c(arm):
     for front, left in WHEELS:
         _, slope = wheel_steer(linkage, 0.0, front, left)
         assert slope == pytest.approx((1.0 if front else -1.0) * (E - arm) / arm, rel=1e-12)
+
+
+@pytest.mark.parametrize("arm, anchor_x, anchor_y", [(0.5, 0.9, -0.25), (0.5, 0.0, -0.25), (0.5, 0.9, -0.75),
+                                                     (0.4, 0.6, 0.1), (0.6, 1.2, 0.3)])  # fmt: skip
+def test_any_rod_steers_at_its_first_order_gain(arm, anchor_x, anchor_y):
+    # The rod from the arm's tip T = (a, e - c) to the anchor A = (-d, h) keeps its length: to
+    # first order (T - A) . (dT - dA) = 0 with dT = (c sigma, 0) and dA = (h alpha, d alpha)
+    # (A turned by -alpha), so sigma = alpha (h a + d (e - c)) / (c (a + d)). A rod through
+    # the joint (h a = -d (e - c)) does not steer; anchored at the joint's station (d = 0) it
+    # steers at h / c.
+    a, e, c, d, h = A, E, arm, anchor_x, anchor_y
+    gain = (h * a + d * (e - c)) / (c * (a + d))
+    for front, left in WHEELS:
+        _, slope = wheel_steer(Linkage(a, e, c, d, h), 0.0, front, left)
+        assert slope == pytest.approx((1.0 if front else -1.0) * gain, rel=1e-12, abs=1e-15)
 
 
 @pytest.mark.parametrize("radius", [13.0, 18.0, 25.0, 50.0, 100.0, 300.0, 1000.0, -13.0, -50.0])

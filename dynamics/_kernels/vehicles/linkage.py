@@ -15,8 +15,10 @@ in the front half-frame's axes, and the rod's length closes the loop ``|T(sigma)
 = L`` with ``T(sigma) = (a + c sin(sigma), e - c cos(sigma))``. Written ``U sin(sigma) - V
 cos(sigma) = Q`` (``U = a - A_x``, ``V = e - A_y``, ``Q = (L^2 - c^2 - U^2 - V^2) / (2c)``) its
 root through 0 is ``sigma = atan2(V, U) + asin(Q / hypot(U, V))``. To first order ``sigma =
-h alpha / c``: with the rod along x (``h = e - c``), a gain ``(e - c) / c``, radial (1/2,
-:func:`dynamics.vehicles.linkage.radial_arm`) for ``c = 2 e / 3``. The other wheels follow by
+alpha (h a + d (e - c)) / (c (a + d))`` (the rod's length kept: ``(T - A) . (dT - dA) = 0``):
+with the rod along x (``h = e - c``) a gain ``(e - c) / c``, radial (1/2,
+:func:`dynamics.vehicles.linkage.radial_arm`) for ``c = 2 e / 3``; a rod through the joint
+does not steer. The other wheels follow by
 symmetry: mirrored in y (the right wheel) ``sigma_R(alpha) = -sigma_L(-alpha)``; mirrored in x
 (the rear pair, whose rods anchor on the front half-frame) ``sigma_rear(alpha) =
 -sigma_front(alpha)``.
