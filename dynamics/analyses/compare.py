@@ -42,27 +42,36 @@ __all__ = [
 
 #: Bogie variants by the paper's and the lecture's names: the vehicle model, its options and
 #: the parameters it changes. The paper's three bogies are BW, BA (the original articulated
-#: bogie: the preset's linkage) and BA-modified (the linkage that keeps the two wheel pairs
-#: parallel, steering gain -0.5: stable on examples/tram_paper.toml's straights with its large
-#: wheels leading, notebooks/independent_wheels section 5); BI is the lecture's.
+#: bogie) and BA-modified, which differ in one dimension of the wheel-alignment linkage
+#: (:mod:`dynamics.vehicles.linkage`): 0.5 m steering arms, their rods anchored on the other
+#: half-frame 0.25 m across the centre line, 0.9 m behind the joint in the original (each rod
+#: runs through the joint, so the pairs keep the yaw of their half-frames, to first order)
+#: and at the joint's station in the modified one (the pairs stay parallel, a first-order gain
+#: of -1/2: stable on examples/tram_paper.toml's straights with its large wheels leading,
+#: notebooks/independent_wheels section 5). BI is the lecture's.
+_ORIGINAL_LINKAGE = {"steering_arm": 0.5, "rod_anchor_x": 0.9, "rod_anchor_offset": -0.5}
 BOGIES = {
     "BW": ("bogie", {"independent_wheels": False}, {}),  # two rigid wheelsets
     "BI": ("bogie", {"independent_wheels": True}, {}),  # independent wheels, axle bridges, rigid frame
-    "BA": ("articulated", {}, {}),  # two half-frames with a yaw joint and a steering linkage
-    "BA-modified": ("articulated", {}, {"steering_gain": -0.5}),
+    "BA": ("articulated", {}, _ORIGINAL_LINKAGE),  # two half-frames with a yaw joint and a steering linkage
+    "BA-modified": ("articulated", {}, {**_ORIGINAL_LINKAGE, "rod_anchor_x": 0.0}),
 }
 DIRECTIONS = ("go", "back")
 
 
-def bogie_vehicle(config: RunConfig, name: str, parameters=None) -> Vehicle:
-    """The configuration's vehicle as the bogie variant ``name`` of :data:`BOGIES`."""
+def bogie_vehicle(config: RunConfig, name: str, **overrides) -> Vehicle:
+    """The configuration's vehicle as the bogie variant ``name`` of :data:`BOGIES`.
+
+    ``overrides``: vehicle parameters set on top of the configuration's and the variant's
+    (``steering_gain=-0.5, steering_arm=0.0``: the linear linkage instead of the variant's rods).
+    """
     if name not in BOGIES:
         raise ValueError(f"unknown bogie {name!r}; accepted: {', '.join(BOGIES)}")
     model, options, changes = BOGIES[name]
     kind = VEHICLE_MODELS[model].table_kind
     if kind not in config.tables:
         raise ValueError(f"{config.path}: no {kind.replace('_', '-')} table for {name}; list it in [comparison] bogies")
-    parameters = dataclasses.replace(parameters or config.vehicle.parameters, **changes)
+    parameters = dataclasses.replace(config.vehicle.parameters, **{**changes, **overrides})
     return Vehicle(parameters, model, config.tables[kind], car_body=config.vehicle.car_body, **options)
 
 
@@ -121,7 +130,8 @@ def _run_options(config: RunConfig) -> dict:
     return simulate_options(dataclasses.replace(config, run=run))
 
 
-def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bool = False) -> dict:
+def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bool = False,
+                   overrides: dict | None = None) -> dict:  # fmt: skip
     """Run the configuration's bogie as each variant in ``bogies``, both ways over its track.
 
     Parameters
@@ -135,6 +145,8 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
         ``"go"`` and/or ``"back"``; default ``[comparison] directions``, or both.
     progress : bool
         Progress bars of the runs.
+    overrides : dict, optional
+        Vehicle parameters set on every variant (:func:`bogie_vehicle`).
 
     Returns
     -------
@@ -155,7 +167,7 @@ def compare_bogies(config: RunConfig, bogies=None, directions=None, progress: bo
     tracks = {"go": config.track, "back": reverse_track(config.track)}
     results = {}
     for name in bogies:
-        vehicle = bogie_vehicle(config, name)
+        vehicle = bogie_vehicle(config, name, **(overrides or {}))
         for direction in directions:
             running = vehicle if direction == "go" else turned_round(vehicle)
             result = simulate(running, tracks[direction], progress=progress, **options)
@@ -263,8 +275,9 @@ def straight_track_damping(config: RunConfig, bogies) -> xr.DataArray:
 def linkage_sweep(config: RunConfig, parameter: str, values, progress: bool = False) -> xr.Dataset:
     """The articulated bogie's straight-track behaviour against one of its parameters.
 
-    For each value of the vehicle parameter ``parameter`` (``steering_gain``,
-    ``articulation_stiffness``, ...): the least damping of the model linearised on straight
+    For each value of the vehicle parameter ``parameter`` (``rod_anchor_x``,
+    ``articulation_stiffness``, ``steering_gain``: the linear linkage, without the rods of
+    :data:`BOGIES`, ...): the least damping of the model linearised on straight
     track at the run's speed (the largest real part of its eigenvalues, zero modes left out:
     > 0 grows), and the run over the configuration's track (go direction) summarised over its
     straight sections: flange contacts per km and the time share flanging.
@@ -284,10 +297,12 @@ def linkage_sweep(config: RunConfig, parameter: str, values, progress: bool = Fa
     out = {name: np.full(values.size, np.nan) for name in ("least_damping", "flange_contacts_per_km",
                                                            "flange_time_fraction", "lateral_rms")}  # fmt: skip
     for n, value in enumerate(values):
-        vehicle = bogie_vehicle(config, "BA", dataclasses.replace(base, **{parameter: float(value)}))
+        overrides = {parameter: float(value)}
+        if parameter == "steering_gain":
+            overrides["steering_arm"] = 0.0  # the gain steers the pairs where there are no rods
+        vehicle = bogie_vehicle(config, "BA", **overrides)
         out["least_damping"][n] = least_damping(vehicle, speed, creep=config.creep, friction=config.friction)
-        swept = dataclasses.replace(config, vehicle=vehicle)
-        results = compare_bogies(swept, bogies=["BA"], directions=["go"], progress=progress)
+        results = compare_bogies(config, bogies=["BA"], directions=["go"], progress=progress, overrides=overrides)
         summary = summarise(results, config.track).sel(bogie="BA", direction="go", section=straights)
         lengths = summary["section_end"] - summary["section_start"]
         out["flange_contacts_per_km"][n] = float((summary["flange_contacts_per_km"] * lengths).sum() / lengths.sum())
