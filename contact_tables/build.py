@@ -157,7 +157,9 @@ def run_scan(packed: PackedAssembly, y: np.ndarray, psi: np.ndarray, assembly: A
         "njumps": np.zeros((npsi, 2), dtype=np.int64),
         "ends": np.full((ny, npsi, 2, k, search.N_END_FIELDS), np.nan),
     }
-    chunk = chunk or 2 * thread_count()  # columns per kernel call: every thread busy, the bar still moves
+    # Columns per kernel call: all of them without a bar (each call ends when its slowest thread
+    # does); with one, about ten calls, each with work for every thread.
+    chunk = chunk or (max(4 * thread_count(), -(-npsi // 10)) if progress else npsi)
     bar = progress_bar(npsi, progress)
     for start in range(0, npsi, chunk):
         part = slice(start, min(start + chunk, npsi))

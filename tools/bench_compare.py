@@ -11,7 +11,8 @@ the other: above 1 is faster here). Each round runs, on one thread unless said:
 - ``simulation``: the Manchester wheelset and bogie, Polach, 20 s at 50 m/s from a 3 mm
   offset, each tree on the same table file (built by this tree): times real time and the
   right-hand side's evaluations per simulated second;
-- ``lookups``: 400,000 touching-candidate lookups at random poses (``touching_many``);
+- ``lookups``: 400,000 touching-candidate lookups at random poses (``touching_many``), and
+  the same poses' full two-wheel lookups (``lookup_batch``, as ``bench_online.py``);
 - ``creep``: each built-in creep law's evaluations per second on 20,000 random creepages at
   one contact (``bench_online.py``'s cases, ``evaluate_batch``).
 
@@ -91,6 +92,8 @@ def measure(kind: str, repeats: int, table_path: str) -> dict[str, float]:
         return figures
     table = dynamics.ContactTable.from_dataset(ct.open_table(table_path))
     if kind == "lookups":
+        from dynamics._kernels.contact import interp
+
         random = np.random.default_rng(1)
         y, psi = random.uniform(-0.011, 0.011, 400_000), random.uniform(-0.009, 0.009, 400_000)
         table.touching_many(y[:10], psi[:10])
@@ -99,7 +102,18 @@ def measure(kind: str, repeats: int, table_path: str) -> dict[str, float]:
             started = time.perf_counter()
             table.touching_many(y, psi)
             times.append(time.perf_counter() - started)
-        return {"touching lookups/s": y.size / statistics.median(times)}
+        figures = {"touching lookups/s": y.size / statistics.median(times)}
+        packed, chunk = table.packed, 1000  # full lookups into one buffer of a chunk, as bench_online.py
+        outputs = (np.zeros((chunk, 2, table.candidates, len(interp.FIELDS))), np.zeros((chunk, 2), dtype=np.int64),
+                   np.zeros((chunk, interp.N_POSE)), np.zeros(chunk, dtype=np.int64))  # fmt: skip
+        interp.lookup_batch(packed, y[:chunk], psi[:chunk], *outputs)
+        times = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            for start in range(0, y.size, chunk):
+                interp.lookup_batch(packed, y[start : start + chunk], psi[start : start + chunk], *outputs)
+            times.append(time.perf_counter() - started)
+        return figures | {"full lookups/s": y.size / statistics.median(times)}
     figures = {}
     for name, preset in (("wheelset", dynamics.presets.wheelset), ("bogie", dynamics.presets.bogie)):
         vehicle = preset("manchester-1", table)

@@ -1020,22 +1020,14 @@ def scan_table(packed, settings, out):
     """Solve every pose of a (y, psi) grid; detect and refine the jumps and the branch ends along y.
 
     ``settings`` (:class:`ScanSettings`) gives the grid and options, ``out``
-    (:class:`ScanOutputs`) receives the results. ``prange`` runs over psi, so the result does
-    not depend on the number of threads. Each column is solved outwards from its node nearest
-    ``y_centred``, first towards +y, then from there towards -y, each pose warm-started from
-    the last two solved ones: where a pose has two rigid solutions (roll and height) the
-    column keeps the one reached from the centred wheelset, and on a grid symmetric about a
-    node at the centre a symmetric pair gives a symmetric table. With ``sides`` 1 the right
-    side's outputs are left as they are.
-
-    At most one jump per y-cell is found (``j_max = ny - 1`` holds them all; more than
-    ``j_max`` would be counted but not stored). ``out_ends`` is NaN on entry: at node
-    ``iy``, for each branch that is a candidate at only one of the nodes ``iy`` and
-    ``iy + 1``, where between them it begins or ends (:func:`_branch_end`; the ``E_*``
-    fields). The two branches of a jump in the cell are left out: the jump record describes
-    them.
+    (:class:`ScanOutputs`) receives the results. Each column is solved outwards from its node
+    nearest ``y_centred``, towards +y and, from the centred pose's state, towards -y
+    (:func:`_solve_column_half`); the two halves run as separate tasks, and then each column
+    side's jumps and branch ends are found (:func:`_jumps_and_ends`). ``prange`` runs over
+    these tasks, so the result does not depend on the number of threads. With ``sides`` 1 the
+    right side's outputs are left as they are.
     """
-    y_grid, psi_grid = settings.y_grid, settings.psi_grid
+    npsi, n_sides = settings.psi_grid.size, settings.sides
     # Local names first: inside prange numba drops writes made through a NamedTuple attribute
     # (numba issues 5872, 7135, 10338; still in 0.68). Called kernels may write through them.
     out_cand, out_valid, out_roll, out_axle, out_active = out.cand, out.valid, out.roll, out.axle, out.active
@@ -1046,143 +1038,175 @@ def scan_table(packed, settings, out):
         out.njumps,
         out.ends,
     )
+    for task in prange(2 * npsi):
+        _solve_column_half(
+            packed, settings, task // 2, task % 2 == 1, out_cand, out_valid, out_roll, out_axle, out_active,
+            out_overflow, out_status,
+        )  # fmt: skip
+    for task in prange(n_sides * npsi):
+        _jumps_and_ends(
+            packed, settings, task // n_sides, task % n_sides, out_cand, out_valid, out_roll, out_active, out_jumps,
+            out_njumps, out_ends,
+        )  # fmt: skip
+
+
+@jit
+def _solve_column_half(packed, settings, ip, downward, out_cand, out_valid, out_roll, out_axle, out_active,
+                       out_overflow, out_status):  # fmt: skip
+    """Solve psi column ``ip`` from its node nearest ``y_centred`` towards +y, or (``downward``) towards -y.
+
+    Each pose is warm-started from the last two solved ones and its candidates labelled by
+    continuation from the pose before (:func:`_assign_labels`): where a pose has two rigid
+    solutions (roll and height) the column keeps the one reached from the centred wheelset,
+    and on a grid symmetric about a node at the centre a symmetric pair gives a symmetric
+    table. The downward half solves the centred pose again first, as the upward half does
+    (the same numbers), and continues from its state without writing it.
+    """
+    y_grid, psi = settings.y_grid, settings.psi_grid[ip]
     solve_roll, fixed_roll, n_sides = settings.solve_roll, settings.fixed_roll, settings.sides
-    prominence, k_max, jump_tol = settings.prominence, settings.candidates, settings.jump_tolerance
-    ny, npsi = y_grid.size, psi_grid.size
-    j_max = out_jumps.shape[2]
-    for ip in prange(npsi):
-        psi = psi_grid[ip]
-        gaps = np.empty(packed.wheel.shape[2])
-        cand = np.zeros((2, MAX_SCAN, N_FIELDS))
-        labels = np.empty(MAX_SCAN, dtype=np.int64)
-        last_t = np.zeros((2, k_max))
-        present = np.zeros((2, k_max), dtype=np.bool_)
-        branches = Branches(last_t, present)
-        phi_prev = 0.0
-        phi_prev2 = 0.0
-        solved = 0  # poses solved so far on this pass: the warm start extrapolates from the last two
-        centre = int(np.argmin(np.abs(y_grid - settings.y_centred)))
-        centre_t = np.zeros((2, k_max))
-        centre_present = np.zeros((2, k_max), dtype=np.bool_)
-        centre_phi, centre_solved = 0.0, 0
-        for m in range(ny):
-            if m < ny - centre:  # centre, centre + 1, ..., ny - 1
-                iy = centre + m
-                iy_from = max(iy - 1, centre)
-            else:  # centre - 1, ..., 0: again from the centre's state
-                iy = ny - 1 - m
-                iy_from = iy + 1
-                if iy == centre - 1:
-                    last_t[:, :] = centre_t
-                    present[:, :] = centre_present
-                    phi_prev = phi_prev2 = centre_phi
-                    solved = centre_solved
-            guess = phi_prev if solved < 2 else 2.0 * phi_prev - phi_prev2
-            if not solve_roll:
-                guess = fixed_roll
+    prominence, k_max = settings.prominence, settings.candidates
+    ny = y_grid.size
+    gaps = np.empty(packed.wheel.shape[2])
+    cand = np.zeros((2, MAX_SCAN, N_FIELDS))
+    labels = np.empty(MAX_SCAN, dtype=np.int64)
+    branches = Branches(np.zeros((2, k_max)), np.zeros((2, k_max), dtype=np.bool_))
+    phi_prev = phi_prev2 = 0.0
+    solved = 0  # poses solved so far on this half: the warm start extrapolates from the last two
+    centre = int(np.argmin(np.abs(y_grid - settings.y_centred)))
+    if downward and centre == 0:
+        return
+    count = ny - centre if not downward else centre + 1
+    iy_from, roll_from = centre, 0.0
+    for m in range(count):
+        iy = centre + m if not downward else centre - m
+        guess = phi_prev if solved < 2 else 2.0 * phi_prev - phi_prev2
+        if not solve_roll:
+            guess = fixed_roll
+        phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
+            packed, y_grid[iy], psi, guess, solve_roll, prominence, gaps, cand, n_sides
+        )
+        # Where the roll itself jumps the extrapolated guess can be far off: then start again
+        # from the last solved roll, and from a level wheelset.
+        for attempt in range(2):
+            retry = phi_prev if attempt == 0 else 0.0
+            if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess or (attempt == 1 and phi_prev == 0.0):
+                continue
             phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
-                packed, y_grid[iy], psi, guess, solve_roll, prominence, gaps, cand, n_sides
+                packed, y_grid[iy], psi, retry, solve_roll, prominence, gaps, cand, n_sides
             )
-            # Where the roll itself jumps the extrapolated guess can be far off: then start again
-            # from the last solved roll, and from a level wheelset.
-            for attempt in range(2):
-                retry = phi_prev if attempt == 0 else 0.0
-                if not solve_roll or (status & _UNSOLVED) == 0 or retry == guess or (attempt == 1 and phi_prev == 0.0):
-                    continue
-                phi, axle_l, axle_r, ncand, overflow, status = solve_pose(
-                    packed, y_grid[iy], psi, retry, solve_roll, prominence, gaps, cand, n_sides
-                )
-            if (status & _UNSOLVED) == 0:
-                phi_prev2, phi_prev = phi_prev, phi
-                solved += 1
+        if (status & _UNSOLVED) == 0:
+            phi_prev2, phi_prev = phi_prev, phi
+            solved += 1
+        if m == 0:
+            roll_from = phi
+        writes = not (downward and m == 0)  # the upward half writes the centred pose
+        if writes:
             out_roll[iy, ip] = phi
             out_axle[iy, ip, 0] = axle_l
             out_axle[iy, ip, 1] = axle_r
             out_status[iy, ip] = status
-            dropped = overflow
-            for side in range(n_sides):
-                n = ncand[side]
-                _assign_labels(
-                    packed, settings, psi, y_grid[iy_from], out_roll[iy_from, ip], y_grid[iy], phi, side, cand, n,
-                    branches, labels,
-                )  # fmt: skip
-                out_active[iy, ip, side] = -1
-                best = _active(cand, side, n)
-                for c in range(n):
-                    label = labels[c]
-                    if label < 0:
-                        dropped += 1
-                        continue
-                    out_valid[iy, ip, side, label] = True
-                    out_cand[iy, ip, side, label, :] = cand[side, c, :]
-                    if c == best:
-                        out_active[iy, ip, side] = label
+        dropped = overflow
+        for side in range(n_sides):
+            n = ncand[side]
+            _assign_labels(
+                packed, settings, psi, y_grid[iy_from], roll_from, y_grid[iy], phi, side, cand, n, branches, labels
+            )
+            if not writes:
+                continue
+            out_active[iy, ip, side] = -1
+            best = _active(cand, side, n)
+            for c in range(n):
+                label = labels[c]
+                if label < 0:
+                    dropped += 1
+                    continue
+                out_valid[iy, ip, side, label] = True
+                out_cand[iy, ip, side, label, :] = cand[side, c, :]
+                if c == best:
+                    out_active[iy, ip, side] = label
+        if writes:
             out_overflow[iy, ip] = dropped
             if dropped > 0:
                 out_status[iy, ip] |= STATUS_OVERFLOW
-            if iy == centre:
-                centre_t[:, :] = last_t
-                centre_present[:, :] = present
-                centre_phi, centre_solved = phi_prev, solved
-        for side in range(n_sides):
-            count = 0
-            for iy in range(1, ny):
-                a, b = out_active[iy - 1, ip, side], out_active[iy, ip, side]
-                if a < 0 or b < 0 or a == b:
-                    continue
-                if count >= j_max:
-                    count += 1  # counted, not stored (the caller gives room for one per y-cell)
-                    continue
-                lo = BranchPoint(y_grid[iy - 1], out_roll[iy - 1, ip], out_cand[iy - 1, ip, side, a, C_T])
-                hi = BranchPoint(y_grid[iy], out_roll[iy, ip], out_cand[iy, ip, side, b, C_T])
-                other = 1 - side
-                other_lo = out_cand[iy - 1, ip, other, max(out_active[iy - 1, ip, other], 0), C_T]
-                other_hi = out_cand[iy, ip, other, max(out_active[iy, ip, other], 0), C_T]
-                while hi.y - lo.y > jump_tol:
-                    y_mid = 0.5 * (lo.y + hi.y)
-                    before, phi_mid, t_before, t_after = _before_is_active(
-                        packed, settings, psi, side, y_mid, 0.5 * (lo.roll + hi.roll), lo, hi, other_lo, other_hi
-                    )
-                    if before:
-                        lo = BranchPoint(y_mid, phi_mid, t_before)
-                    else:
-                        hi = BranchPoint(y_mid, phi_mid, t_after)
-                ends = 0
-                _, before_continues = _follow_branch(packed, side, psi, lo, hi.y, hi.roll, jump_tol)
-                if not before_continues:
-                    ends |= JUMP_BEFORE_ENDS
-                _, after_reaches_back = _follow_branch(packed, side, psi, hi, lo.y, lo.roll, jump_tol)
-                if not after_reaches_back:
-                    ends |= JUMP_AFTER_ENDS
-                row_lo = np.zeros(N_FIELDS)
-                row_hi = np.zeros(N_FIELDS)
-                for row, end in ((row_lo, lo), (row_hi, hi)):
-                    describe_contact(packed, side, _side_pose(make_pose(end.y, psi, end.roll), side), end.t, 0.0, row)
-                jump = out_jumps[ip, side, count]
-                jump[J_Y] = 0.5 * (lo.y + hi.y)
-                jump[J_S_BEFORE], jump[J_S_AFTER] = row_lo[C_S], row_hi[C_S]
-                jump[J_YRAIL_BEFORE], jump[J_YRAIL_AFTER] = row_lo[C_YRAIL], row_hi[C_YRAIL]
-                jump[J_DELTA_BEFORE], jump[J_DELTA_AFTER] = row_lo[C_DELTA], row_hi[C_DELTA]
-                jump[J_R_BEFORE], jump[J_R_AFTER] = row_lo[C_R], row_hi[C_R]
-                jump[J_Z_BEFORE], jump[J_Z_AFTER] = row_lo[C_Z], row_hi[C_Z]
-                jump[J_LABEL_BEFORE], jump[J_LABEL_AFTER] = a, b
-                jump[J_ROLL_BEFORE], jump[J_ROLL_AFTER] = lo.roll, hi.roll
-                jump[J_AXLE_BEFORE], jump[J_AXLE_AFTER] = -row_lo[C_GAP], -row_hi[C_GAP]  # the touching branch
-                jump[J_ENDS] = ends
-                count += 1
-            out_njumps[ip, side] = count
-            for iy in range(1, ny):
-                y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
-                for label in range(k_max):
-                    here, there = out_valid[iy - 1, ip, side, label], out_valid[iy, ip, side, label]
-                    if here == there or _in_jump(out_jumps[ip, side], min(count, j_max), label, y_lo, y_hi):
-                        continue
-                    has, lacks = (iy - 1, iy) if here else (iy, iy - 1)  # the node with the branch, without
-                    row = out_cand[has, ip, side, label]
-                    y_end, gap_end, weight_end = _branch_end(
-                        packed, settings, psi, side, gaps, cand, BranchPoint(y_grid[has], out_roll[has, ip], row[C_T]),
-                        row[C_GAP], row[C_WEIGHT], y_grid[lacks], out_roll[lacks, ip],
-                    )  # fmt: skip
-                    out_ends[iy - 1, ip, side, label, E_Y] = y_end
-                    out_ends[iy - 1, ip, side, label, E_GAP] = gap_end
-                    out_ends[iy - 1, ip, side, label, E_WEIGHT] = weight_end
+        iy_from, roll_from = iy, phi
+
+
+@jit
+def _jumps_and_ends(packed, settings, ip, side, out_cand, out_valid, out_roll, out_active, out_jumps, out_njumps,
+                    out_ends):  # fmt: skip
+    """Find the jumps and the branch ends of one side of solved psi column ``ip`` along y.
+
+    At most one jump per y-cell is found (``j_max = ny - 1`` holds them all; more than
+    ``j_max`` would be counted but not stored). ``out_ends`` is NaN on entry: at node
+    ``iy``, for each branch that is a candidate at only one of the nodes ``iy`` and
+    ``iy + 1``, where between them it begins or ends (:func:`_branch_end`; the ``E_*``
+    fields). The two branches of a jump in the cell are left out: the jump record describes
+    them.
+    """
+    y_grid, psi = settings.y_grid, settings.psi_grid[ip]
+    k_max, jump_tol = settings.candidates, settings.jump_tolerance
+    ny = y_grid.size
+    j_max = out_jumps.shape[2]
+    gaps = np.empty(packed.wheel.shape[2])
+    cand = np.zeros((2, MAX_SCAN, N_FIELDS))
+    count = 0
+    for iy in range(1, ny):
+        a, b = out_active[iy - 1, ip, side], out_active[iy, ip, side]
+        if a < 0 or b < 0 or a == b:
+            continue
+        if count >= j_max:
+            count += 1  # counted, not stored (the caller gives room for one per y-cell)
+            continue
+        lo = BranchPoint(y_grid[iy - 1], out_roll[iy - 1, ip], out_cand[iy - 1, ip, side, a, C_T])
+        hi = BranchPoint(y_grid[iy], out_roll[iy, ip], out_cand[iy, ip, side, b, C_T])
+        other = 1 - side
+        other_lo = out_cand[iy - 1, ip, other, max(out_active[iy - 1, ip, other], 0), C_T]
+        other_hi = out_cand[iy, ip, other, max(out_active[iy, ip, other], 0), C_T]
+        while hi.y - lo.y > jump_tol:
+            y_mid = 0.5 * (lo.y + hi.y)
+            before, phi_mid, t_before, t_after = _before_is_active(
+                packed, settings, psi, side, y_mid, 0.5 * (lo.roll + hi.roll), lo, hi, other_lo, other_hi
+            )
+            if before:
+                lo = BranchPoint(y_mid, phi_mid, t_before)
+            else:
+                hi = BranchPoint(y_mid, phi_mid, t_after)
+        ends = 0
+        _, before_continues = _follow_branch(packed, side, psi, lo, hi.y, hi.roll, jump_tol)
+        if not before_continues:
+            ends |= JUMP_BEFORE_ENDS
+        _, after_reaches_back = _follow_branch(packed, side, psi, hi, lo.y, lo.roll, jump_tol)
+        if not after_reaches_back:
+            ends |= JUMP_AFTER_ENDS
+        row_lo = np.zeros(N_FIELDS)
+        row_hi = np.zeros(N_FIELDS)
+        for row, end in ((row_lo, lo), (row_hi, hi)):
+            describe_contact(packed, side, _side_pose(make_pose(end.y, psi, end.roll), side), end.t, 0.0, row)
+        jump = out_jumps[ip, side, count]
+        jump[J_Y] = 0.5 * (lo.y + hi.y)
+        jump[J_S_BEFORE], jump[J_S_AFTER] = row_lo[C_S], row_hi[C_S]
+        jump[J_YRAIL_BEFORE], jump[J_YRAIL_AFTER] = row_lo[C_YRAIL], row_hi[C_YRAIL]
+        jump[J_DELTA_BEFORE], jump[J_DELTA_AFTER] = row_lo[C_DELTA], row_hi[C_DELTA]
+        jump[J_R_BEFORE], jump[J_R_AFTER] = row_lo[C_R], row_hi[C_R]
+        jump[J_Z_BEFORE], jump[J_Z_AFTER] = row_lo[C_Z], row_hi[C_Z]
+        jump[J_LABEL_BEFORE], jump[J_LABEL_AFTER] = a, b
+        jump[J_ROLL_BEFORE], jump[J_ROLL_AFTER] = lo.roll, hi.roll
+        jump[J_AXLE_BEFORE], jump[J_AXLE_AFTER] = -row_lo[C_GAP], -row_hi[C_GAP]  # the touching branch
+        jump[J_ENDS] = ends
+        count += 1
+    out_njumps[ip, side] = count
+    for iy in range(1, ny):
+        y_lo, y_hi = y_grid[iy - 1], y_grid[iy]
+        for label in range(k_max):
+            here, there = out_valid[iy - 1, ip, side, label], out_valid[iy, ip, side, label]
+            if here == there or _in_jump(out_jumps[ip, side], min(count, j_max), label, y_lo, y_hi):
+                continue
+            has, lacks = (iy - 1, iy) if here else (iy, iy - 1)  # the node with the branch, without
+            row = out_cand[has, ip, side, label]
+            y_end, gap_end, weight_end = _branch_end(
+                packed, settings, psi, side, gaps, cand, BranchPoint(y_grid[has], out_roll[has, ip], row[C_T]),
+                row[C_GAP], row[C_WEIGHT], y_grid[lacks], out_roll[lacks, ip],
+            )  # fmt: skip
+            out_ends[iy - 1, ip, side, label, E_Y] = y_end
+            out_ends[iy - 1, ip, side, label, E_GAP] = gap_end
+            out_ends[iy - 1, ip, side, label, E_WEIGHT] = weight_end

@@ -212,6 +212,19 @@ def test_results_do_not_depend_on_the_thread_count(assembly):
         np.testing.assert_array_equal(one[name].values, many[name].values)
 
 
+def test_results_do_not_depend_on_how_the_columns_are_split_into_kernel_calls(assembly):
+    # The build runs every psi column in one call without a progress bar and in about ten
+    # calls with one; each column's halves and jumps are solved from that column alone.
+    from contact_tables.build import run_scan
+
+    y, psi = np.round(np.arange(-20, 21) * 0.3e-3, 12), np.array([-0.02, -0.01, 0.0, 0.01, 0.02])
+    packed = ct.pack(assembly)
+    whole = run_scan(packed, y, psi, assembly, ct.ScanSpec())
+    by_column = run_scan(packed, y, psi, assembly, ct.ScanSpec(), chunk=1)
+    for name, values in whole.items():
+        np.testing.assert_array_equal(values, by_column[name], err_msg=name)
+
+
 def test_a_shallow_minimum_takes_its_share_of_the_load_from_zero(assembly):
     # The tread has a second, shallow gap minimum (a climb of 2.3 um to the saddle, below the
     # 5 um prominence), which the search keeps only once its gap is within the prominence P of
