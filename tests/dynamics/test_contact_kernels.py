@@ -71,17 +71,33 @@ def test_rolling_wheelset_creepages_match_the_textbook_forms():
 
 
 def test_single_contact_carries_the_load_through_its_normal():
-    # One candidate at contact angle delta: N cos(delta) = Q, and N = K (approach cos delta)^1.5.
+    # One candidate at contact angle delta: N cos(delta) = Q.
     normal = np.zeros(1)
     cosine = np.array([np.cos(0.4)])
-    approach = share_normal_load(60e3, np.array([0.0]), cosine, np.array([9e10]), cosine, np.array([1.0]), normal)
+    share_normal_load(60e3, np.array([0.0]), cosine, np.array([9e10]), cosine, np.array([1.0]), normal)
     assert normal[0] * np.cos(0.4) == pytest.approx(60e3, rel=1e-12)
-    assert 9e10 * (approach * np.cos(0.4)) ** 1.5 == pytest.approx(normal[0], rel=1e-12)
+
+
+@pytest.mark.parametrize("reach", [1.0 - 1e-6, 1.0 + 1e-6])
+def test_a_second_candidate_shares_the_load_only_within_the_first_ones_approach(reach):
+    # The lower candidate alone penetrates p = (Q / (cos(d) K))^(2/3) along its normal, which is
+    # an approach of p / cos(d); a second candidate whose gap is just beyond that stays unloaded,
+    # one just within it takes a share, and the load balance holds either way.
+    load, cosines, stiffness = 60e3, np.cos(np.array([0.05, 0.9])), np.array([9e10, 7e10])
+    alone_approach = (load / (cosines[0] * stiffness[0])) ** (2 / 3) / cosines[0]
+    gaps = np.array([0.0, reach * alone_approach])
+    normal = np.zeros(2)
+    share_normal_load(load, gaps, cosines, stiffness, cosines, np.ones(2), normal)
+    assert normal @ cosines == pytest.approx(load, rel=1e-9)
+    if reach > 1.0:
+        assert normal[1] == 0.0
+    else:
+        assert normal[1] > 0.0
 
 
 @pytest.mark.parametrize("seed", range(8))
 def test_shared_load_solves_the_vertical_balance(seed):
-    # Three candidates a few micrometres apart share a wheel's load: the approach is the root of
+    # Three candidates a few micrometres apart share a wheel's load: their forces follow the root of
     # sum_k K_k ((Delta - gap_k) cos d_k)_+^1.5 v_k = Q (DESIGN.md section 6), found here
     # independently by bracketing (scipy's brentq).
     rng = np.random.default_rng(seed)
@@ -97,8 +113,7 @@ def test_shared_load_solves_the_vertical_balance(seed):
 
     root = scipy.optimize.brentq(lambda a: carried(a) - load, 0.0, 1e-3, xtol=1e-18, rtol=1e-15)
     normal = np.zeros(3)
-    approach = share_normal_load(load, gaps, cosines, stiffness, vertical, np.ones(3), normal)
-    assert approach == pytest.approx(root, rel=1e-9)
+    share_normal_load(load, gaps, cosines, stiffness, vertical, np.ones(3), normal)
     assert normal @ vertical == pytest.approx(load, rel=1e-9)
     expected = stiffness * np.clip((root - gaps) * cosines, 0.0, None) ** 1.5
     np.testing.assert_allclose(normal, expected, rtol=1e-8, atol=1e-9 * load)

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import dynamics
+from dynamics._kernels.vehicles.models import track_point
 from dynamics.simulation.run import _sliding_mean
 
 
@@ -24,6 +25,27 @@ def test_curve_ramps_curvature_and_cant_linearly_over_the_clothoids():
     roll = samples[np.searchsorted(np.arange(samples.shape[0]) * step + start, 260.0), 1]
     assert roll == pytest.approx(math.asin(0.12 / 1.5))  # positive: lifts the left rail (Rx sense)
     assert track.length == pytest.approx(420.0)
+
+
+def test_track_point_differentiates_the_sampled_columns_over_one_sample():
+    # Samples h apart of curvature k0 + k1 s, roll c s^2 and alignment a s: the linear
+    # interpolant's error is h-periodic, so it cancels in the central differences over one
+    # sample, which give the exact k1, 2 c s, a and 2 c between the samples as at them.
+    # Beyond the ends the values are held: no slope.
+    h, start = 0.5, -10.0
+    s_nodes = start + h * np.arange(200)
+    k0, k1, c, a = 1e-3, 2e-6, 3e-5, 4e-4
+    track = np.column_stack([k0 + k1 * s_nodes, c * s_nodes**2, a * s_nodes])
+    for s in (0.0, 13.37, 41.2):
+        point = track_point(track, start, h, s)
+        assert point.curvature == pytest.approx(k0 + k1 * s, rel=1e-12)
+        assert point.alignment == pytest.approx(a * s, rel=1e-12)
+        assert point.curvature_slope == pytest.approx(k1, rel=1e-9)
+        assert point.roll_slope == pytest.approx(2 * c * s, rel=1e-9, abs=1e-15)
+        assert point.alignment_slope == pytest.approx(a, rel=1e-9)
+        assert point.roll_second_derivative == pytest.approx(2 * c, rel=1e-7)
+    beyond = track_point(track, start, h, s_nodes[-1] + 5.0)
+    assert beyond.roll == track[-1, 1] and beyond.roll_slope == 0.0 and beyond.roll_second_derivative == 0.0
 
 
 def test_bad_track_sections_are_refused_with_the_field_named():

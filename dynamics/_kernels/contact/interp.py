@@ -459,7 +459,7 @@ def lookup_with_slopes(table, y, psi, out_fields, out_valid, out_active, out_pos
     cell = Cell(i, i1, u, j, j1, v)
     status = _lookup_in_cell(table, y, cell, out_fields, out_valid, out_active, out_pose[:N_POSE], work)
     if status == OK:
-        _slopes_in_cell(table, cell, out_pose[N_POSE:].reshape(2, N_POSE))
+        _slopes_in_cell(table, cell, out_pose)
     return status
 
 
@@ -657,27 +657,29 @@ def _jump_in_cell(table, cell, y, side, out_fields, out_valid, work):
 
 @jit_borrowing
 def _slopes_in_cell(table, cell, out):
-    """Derivatives of the pose values by y and psi in the :class:`Cell` ``cell``: ``out`` (2, N_POSE).
+    """Derivatives of the pose values by y and psi in the :class:`Cell` ``cell``: ``out[N_POSE:]``.
 
-    Row 0: d/dy [rad m-1, 1], row 1: d/dpsi [1, m rad-1]; from the bilinear corners of the
+    ``out`` (3 N_POSE,) as :func:`lookup_with_slopes`' ``out_pose``, its first ``N_POSE`` left
+    alone: then d/dy [rad m-1, 1], then d/dpsi [1, m rad-1]; from the bilinear corners of the
     cell over the nodes that have a contact (0 if a pair of them lacks one). In a cell
     holding a jump the pose itself is interpolated towards the jump (:func:`lookup`); these
     slopes stay the cell's bilinear ones there.
     """
     y_grid, psi_grid, flags, pose = table.y_grid, table.psi_grid, table.flags, table.pose
     i, i1, u, j, j1, v = cell
+    by_y, by_psi = N_POSE, 2 * N_POSE
     for n in range(N_POSE):
-        out[0, n] = out[1, n] = 0.0
+        out[by_y + n] = out[by_psi + n] = 0.0
     if i1 > i:
         for b, w in ((j, 1.0 - v), (j1, v)):
             if node_solved(flags[i, b]) and node_solved(flags[i1, b]):
                 for n in range(N_POSE):
-                    out[0, n] += w * (pose[i1, b, n] - pose[i, b, n]) / (y_grid[i1] - y_grid[i])
+                    out[by_y + n] += w * (pose[i1, b, n] - pose[i, b, n]) / (y_grid[i1] - y_grid[i])
     if j1 > j:
         for a, w in ((i, 1.0 - u), (i1, u)):
             if node_solved(flags[a, j]) and node_solved(flags[a, j1]):
                 for n in range(N_POSE):
-                    out[1, n] += w * (pose[a, j1, n] - pose[a, j, n]) / (psi_grid[j1] - psi_grid[j])
+                    out[by_psi + n] += w * (pose[a, j1, n] - pose[a, j, n]) / (psi_grid[j1] - psi_grid[j])
 
 
 @jit_borrowing_inline

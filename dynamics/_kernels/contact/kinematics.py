@@ -150,7 +150,9 @@ def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, activ
     that ``sum N_k * vertical_per_normal_k = load``, where ``vertical_per_normal_k`` is the
     vertical force per unit normal force of contact k (``cos(delta_k)`` plus the vertical
     component of its creep force over ``N_k``); a candidate whose ``vertical_per_normal`` is
-    not positive cannot carry load and gets no normal force here.
+    not positive cannot carry load and gets no normal force here. Where the lowest candidate
+    alone reaches no other, it carries ``load / vertical_per_normal`` and ``Delta`` is not
+    needed: the test compares cubes, with no cube root.
 
     Parameters
     ----------
@@ -162,12 +164,7 @@ def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, activ
     active : float64 (K,)
         1.0 for candidates that exist.
     normal : float64 (K,)
-        Output: normal forces. [N]
-
-    Returns
-    -------
-    float
-        The approach ``Delta`` [m]; NaN if no candidate can carry the load.
+        Output: normal forces (all 0 if no candidate can carry the load). [N]
     """
     k_max = gaps.size
     lowest = 1e300
@@ -176,17 +173,30 @@ def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, activ
         if _carries(active, vertical_per_normal, k):
             lowest = min(lowest, gaps[k])
     if lowest == 1e300 or not load > 0.0:
-        return math.nan
+        return
     alone = -1
     for k in range(k_max):
         if _carries(active, vertical_per_normal, k) and gaps[k] == lowest and stiffness[k] > 0.0:
             alone = k
     if alone < 0 or not cosines[alone] > 0.0:
-        return math.nan
+        return
+    # The lowest candidate alone penetrates p = (load / (v K))^(2/3) along its normal; another
+    # candidate k touches at that approach if (gap_k - gap) cos(delta) < p, i.e. if the cube of
+    # the left side is below (load / (v K))^2.
+    alone_force = load / vertical_per_normal[alone]
+    squared = (alone_force / stiffness[alone]) ** 2
+    reaches_another = False
+    for k in range(k_max):
+        if k != alone and _carries(active, vertical_per_normal, k):
+            distance = (gaps[k] - lowest) * cosines[alone]
+            reaches_another = reaches_another or distance * distance * distance < squared
+    if not reaches_another:
+        normal[alone] = alone_force
+        return
     # The lowest candidate alone needs the largest approach; the others only help. The
     # carried load is convex and increasing in Delta, so Newton steps from there approach
     # the root from above, without overshoot.
-    alone_penetration = np.cbrt(load / vertical_per_normal[alone] / stiffness[alone]) ** 2
+    alone_penetration = np.cbrt(squared)
     approach = gaps[alone] + alone_penetration / cosines[alone]
     for _ in range(60):
         carried, slope = 0.0, 0.0
@@ -208,7 +218,6 @@ def share_normal_load(load, gaps, cosines, stiffness, vertical_per_normal, activ
     for k in range(k_max):
         if _carries(active, vertical_per_normal, k):
             normal[k] = _hertz_force(approach, gaps[k], cosines[k], stiffness[k])
-    return approach
 
 
 @jit_borrowing

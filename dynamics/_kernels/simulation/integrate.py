@@ -266,7 +266,12 @@ JACOBIAN_STEPS = 50
 
 @jit_borrowing
 def _lu_factor(a, pivots):
-    """LU factorisation of ``a`` (n, n) in place, with partial pivoting (row swaps in ``pivots``)."""
+    """LU factorisation of ``a`` (n, n) in place, with partial pivoting (row swaps in ``pivots``).
+
+    Row by row, each row's multiplier held in a register: LLVM cannot tell the rows of one
+    array apart, and indexed by ``a[i, k]`` inside the update loop it reloads the multiplier
+    at every element.
+    """
     n = a.shape[0]
     for k in range(n):
         p = k
@@ -277,27 +282,37 @@ def _lu_factor(a, pivots):
         if p != k:
             for j in range(n):
                 a[k, j], a[p, j] = a[p, j], a[k, j]
+        pivot_row = a[k]
         for i in range(k + 1, n):
-            a[i, k] /= a[k, k]
+            row = a[i]
+            multiplier = row[k] / pivot_row[k]
+            row[k] = multiplier
             for j in range(k + 1, n):
-                a[i, j] -= a[i, k] * a[k, j]
+                row[j] -= multiplier * pivot_row[j]
 
 
 @jit_borrowing
 def _lu_solve(lu, pivots, b):
-    """Solve ``A z = b`` in place in ``b``, with ``lu, pivots`` from :func:`_lu_factor` of ``A``."""
+    """Solve ``A z = b`` in place in ``b``, with ``lu, pivots`` from :func:`_lu_factor` of ``A``.
+
+    Each row's sum is kept in a register (the same order of operations as updating ``b[i]``
+    in place, which LLVM stores and reloads at every term).
+    """
     n = b.size
     for k in range(n):
         p = pivots[k]
         if p != k:
             b[k], b[p] = b[p], b[k]
     for i in range(n):
+        row, total = lu[i], b[i]
         for j in range(i):
-            b[i] -= lu[i, j] * b[j]
+            total -= row[j] * b[j]
+        b[i] = total
     for i in range(n - 1, -1, -1):
+        row, total = lu[i], b[i]
         for j in range(i + 1, n):
-            b[i] -= lu[i, j] * b[j]
-        b[i] /= lu[i, i]
+            total -= row[j] * b[j]
+        b[i] = total / row[i]
 
 
 @jit_borrowing

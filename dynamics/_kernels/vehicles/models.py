@@ -195,10 +195,21 @@ class ModelInputs(NamedTuple):
     equations: object
 
 
+class TrackPoint(NamedTuple):
+    """The track at one distance (:func:`track_point`): each column's value and the slopes the models take."""
+
+    curvature: float  # [m-1]
+    roll: float  # track roll angle [rad]
+    alignment: float  # [m]
+    curvature_slope: float  # d/ds [m-2]
+    roll_slope: float  # [rad m-1]
+    alignment_slope: float  # [1]
+    roll_second_derivative: float  # d2/ds2 [rad m-2]
+
+
 @jit_borrowing
-def track_at(track, track_start, track_step, s, column):
-    """A track column linearly interpolated at distance ``s`` [m] (held at the ends)."""
-    x = (s - track_start) / track_step
+def _sample(track, x, column):
+    """A track column linearly interpolated at the fractional sample index ``x`` (held at the ends)."""
     n = track.shape[0]
     if not x > 0.0:
         return track[0, column]
@@ -210,18 +221,24 @@ def track_at(track, track_start, track_step, s, column):
 
 
 @jit_borrowing
-def track_slope(track, track_start, track_step, s, column):
-    """d/ds of a track column at ``s`` (central difference over one sample). [unit m-1]"""
-    h = track_step
-    return (track_at(track, track_start, h, s + h, column) - track_at(track, track_start, h, s - h, column)) / (2 * h)
+def track_point(track, track_start, track_step, s):
+    """The :class:`TrackPoint` at distance ``s`` [m], ``track``'s samples ``track_step`` apart from ``track_start``.
 
-
-@jit_borrowing
-def track_second_derivative(track, track_start, track_step, s, column):
-    """d2/ds2 of a track column at ``s`` (second difference over one sample). [unit m-2]"""
+    Values linearly interpolated between the samples, held at the ends; slopes by central
+    differences over one sample, ``(f(s + h) - f(s - h)) / 2h``, and the roll's second
+    derivative by the second difference ``(f(s + h) - 2 f(s) + f(s - h)) / h^2``.
+    """
     h = track_step
-    ahead, behind = track_at(track, track_start, h, s + h, column), track_at(track, track_start, h, s - h, column)
-    return (ahead - 2.0 * track_at(track, track_start, h, s, column) + behind) / (h * h)
+    x = (s - track_start) / h
+    values = (_sample(track, x, T_KAPPA), _sample(track, x, T_THETA), _sample(track, x, T_ALIGN))
+    ahead = (_sample(track, x + 1.0, T_KAPPA), _sample(track, x + 1.0, T_THETA), _sample(track, x + 1.0, T_ALIGN))
+    behind = (_sample(track, x - 1.0, T_KAPPA), _sample(track, x - 1.0, T_THETA), _sample(track, x - 1.0, T_ALIGN))
+    return TrackPoint(
+        values[T_KAPPA], values[T_THETA], values[T_ALIGN],
+        (ahead[T_KAPPA] - behind[T_KAPPA]) / (2.0 * h), (ahead[T_THETA] - behind[T_THETA]) / (2.0 * h),
+        (ahead[T_ALIGN] - behind[T_ALIGN]) / (2.0 * h),
+        (ahead[T_THETA] - 2.0 * values[T_THETA] + behind[T_THETA]) / (h * h),
+    )  # fmt: skip
 
 
 @jit_borrowing
@@ -249,16 +266,24 @@ def bump_stop_force(displacement, clearance, bump_x, bump_f):
 
 
 @jit_borrowing
-def wheelset_state_relative_to_rails(track, track_start, track_step, s, speed, y, psi, vy):
-    """Lateral displacement, yaw and lateral velocity relative to the rails (alignment removed)."""
-    alignment = track_at(track, track_start, track_step, s, T_ALIGN)
-    slope = track_slope(track, track_start, track_step, s, T_ALIGN)
-    return y - alignment, psi - slope, vy - speed * slope
+def wheelset_state_relative_to_rails(point, speed, y, psi, vy):
+    """Lateral displacement, yaw and lateral velocity relative to the rails at the :class:`TrackPoint` ``point``."""
+    return y - point.alignment, psi - point.alignment_slope, vy - speed * point.alignment_slope
 
 
 @jit_borrowing
 def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out_candidates, out_wheels):
     """Contact forces of the model's wheelset ``w`` (its state from ``x[w * N_WHEELSET]``), at distance ``s``.
+
+    :func:`wheelset_contact_at` of the :class:`TrackPoint` at ``s``: the parameters and returns are its.
+    """
+    point = track_point(model.track, model.track_start, model.track_step, s)
+    return wheelset_contact_at(model, w, x, point, speed, support_roll, support_roll_rate, out_candidates, out_wheels)
+
+
+@jit_borrowing
+def wheelset_contact_at(model, w, x, point, speed, support_roll, support_roll_rate, out_candidates, out_wheels):
+    """Contact forces of the model's wheelset ``w`` (its state from ``x[w * N_WHEELSET]``) at the track ``point``.
 
     ``model``: the :class:`ModelInputs`; ``support_roll`` [rad] and ``support_roll_rate``
     [rad s-1]: the roll of what the primary suspension joins it to, relative to the track at the wheelset (0 for a frame
@@ -269,15 +294,11 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
     """
     p, source, scratch, law = model.parameters, model.sources[w], model.scratch[w], model.creep_law
     g = model.geometry[w]
-    track, track_start, track_step = model.track, model.track_start, model.track_step
     offset = w * N_WHEELSET
-    kappa = track_at(track, track_start, track_step, s, T_KAPPA)
-    theta = track_at(track, track_start, track_step, s, T_THETA)
-    lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
+    kappa = point.curvature
+    lateral_acceleration = -GRAVITY * math.sin(point.roll) - speed * speed * kappa
     transfer = p.carried_mass * lateral_acceleration * g.load_transfer_height / (2.0 * g.contact_half_distance)
-    y, psi, vy = wheelset_state_relative_to_rails(
-        track, track_start, track_step, s, speed, x[offset + WS_Y], x[offset + WS_PSI], x[offset + WS_VY]
-    )
+    y, psi, vy = wheelset_state_relative_to_rails(point, speed, x[offset + WS_Y], x[offset + WS_PSI], x[offset + WS_VY])
     rolling = speed / g.rolling_radius
     spin_l = rolling + (x[offset + WS_OMEGA_L] if p.free_spin else 0.0)
     spin_r = rolling + (x[offset + WS_OMEGA_R] if p.free_spin else 0.0)
@@ -285,7 +306,7 @@ def wheelset_contact(model, w, x, s, speed, support_roll, support_roll_rate, out
         spin_momentum = p.wheel_spin_inertia * (spin_l + spin_r)
     else:
         spin_momentum = p.wheelset_spin_inertia * spin_l
-    track_roll_rate = speed * track_slope(track, track_start, track_step, s, T_THETA)
+    track_roll_rate = speed * point.roll_slope
     contact = ContactModel(law, p.shear_modulus, p.friction, g.reference_load, p.with_contact_angle, p.with_spin)
     motion = WheelsetMotion(y, psi, vy, x[offset + WS_VPSI], x[offset + WS_VPSI] + speed * kappa, spin_l, spin_r,
                             spin_momentum, track_roll_rate, speed * (1.0 - kappa * y))  # fmt: skip
@@ -386,9 +407,9 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
     track, track_start, track_step = model.track, model.track_start, model.track_step
     bump_x, bump_f = model.bump_travel, model.bump_force
     a, gain = p.half_wheelbase, p.steering_gain
-    kappa = track_at(track, track_start, track_step, s, T_KAPPA)
-    theta = track_at(track, track_start, track_step, s, T_THETA)
-    lateral_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
+    centre = track_point(track, track_start, track_step, s)
+    kappa = centre.curvature
+    lateral_acceleration = -GRAVITY * math.sin(centre.roll) - speed * speed * kappa
     y_p, v_p = x[FRAME], x[FRAME + 2]
     alpha = x[WS_PSI] - x[N_WHEELSET + WS_PSI]
     alpha_rate = x[WS_VPSI] - x[N_WHEELSET + WS_VPSI]
@@ -403,8 +424,8 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
         x_w = a if w == 0 else -a
         steer_sign = 1.0 if w == 0 else -1.0
         psi_f, rate_f = x[offset + WS_PSI], x[offset + WS_VPSI]
-        s_w = s + x_w
-        kappa_w = track_at(track, track_start, track_step, s_w, T_KAPPA)
+        at_pair = track_point(track, track_start, track_step, s + x_w)
+        kappa_w = at_pair.curvature
         relative_yaw = psi_f - kappa_w * x_w  # the half-frame's yaw relative to the track at the pair
         linkage = Linkage(a, e, p.steering_arm, p.rod_anchor_x, e - p.steering_arm + p.rod_anchor_offset)
         frame_moment = 0.0
@@ -420,7 +441,7 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
             y_centre = y_p + x_w * psi_f - 0.5 * kappa_w * x_w * x_w + e_w * (math.cos(relative_yaw) - 1.0)
             vy_centre = v_p + x_w * rate_f - e_w * math.sin(relative_yaw) * rate_f
             y_w, psi_w, vy_w = wheelset_state_relative_to_rails(
-                track, track_start, track_step, s_w, speed, y_centre, relative_yaw + steer, vy_centre
+                at_pair, speed, y_centre, relative_yaw + steer, vy_centre
             )
             work = scratch[w]
             fields, valid, active, pose, lookup_work, per_candidate, failed_query = work
@@ -478,7 +499,7 @@ def _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheel
     acc_y = (j * j * q_y - m * a * j * q_front + m * a * j * q_rear) / determinant
     acc_front = (q_front - m * a * acc_y) / j
     acc_rear = (q_rear + m * a * acc_y) / j
-    track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
+    track_yaw = speed * speed * centre.curvature_slope
     acc_front -= track_yaw
     acc_rear -= track_yaw
     front, rear = 0, N_WHEELSET
@@ -533,36 +554,36 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
     p, track, track_start, track_step = model.parameters, model.track, model.track_start, model.track_step
     if p.model == MODEL_ARTICULATED:
         return _articulated(model, x, dx, s, speed, acceleration, out_candidates, out_wheels)
+    centre = track_point(track, track_start, track_step, s)
     if p.model == MODEL_WHEELSET:
-        status, lateral, yaw, axle_l, axle_r, _, lateral_acceleration = wheelset_contact(
-            model, 0, x, s, speed, 0.0, 0.0, out_candidates[0], out_wheels[0]
+        status, lateral, yaw, axle_l, axle_r, _, lateral_acceleration = wheelset_contact_at(
+            model, 0, x, centre, speed, 0.0, 0.0, out_candidates[0], out_wheels[0]
         )
         if status != interp.OK:
             return EVENT_LEFT_TABLE
-        track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
+        track_yaw = speed * speed * centre.curvature_slope
         _wheelset_accelerations(p, model.geometry[0].rolling_radius, x, dx, 0, (lateral, yaw, axle_l, axle_r),
                                 (0.0, 0.0, 0.0, 0.0), lateral_acceleration, track_yaw, acceleration)  # fmt: skip
         return EVENT_NONE
     # Two-axle bogie: wheelset 0 leads at +a, wheelset 1 trails at -a.
-    kappa = track_at(track, track_start, track_step, s, T_KAPPA)
-    theta = track_at(track, track_start, track_step, s, T_THETA)
+    kappa, theta = centre.curvature, centre.roll
     frame_acceleration = -GRAVITY * math.sin(theta) - speed * speed * kappa
     y_f, psi_f, vy_f, vpsi_f = x[FRAME], x[FRAME + 1], x[FRAME + 2], x[FRAME + 3]
     rolls = p.primary_roll_stiffness > 0.0
     phi_f, vphi_f = (x[FRAME_ROLL], x[FRAME_ROLL + 1]) if rolls else (0.0, 0.0)
-    theta_slope = track_slope(track, track_start, track_step, s, T_THETA) if rolls else 0.0
+    theta_slope = centre.roll_slope if rolls else 0.0
     frame_force = frame_moment = frame_roll_moment = 0.0
     a = p.half_wheelbase
     for w in range(2):
         x_w = a if w == 0 else -a
-        s_w = s + x_w
+        axle = track_point(track, track_start, track_step, s + x_w)
         support_roll = support_roll_rate = 0.0
         if rolls:  # the frame's roll relative to the track at this axle: less the track's twist from the centre
-            support_roll = phi_f + theta - track_at(track, track_start, track_step, s_w, T_THETA)
-            twist_slope = theta_slope - track_slope(track, track_start, track_step, s_w, T_THETA)
+            support_roll = phi_f + theta - axle.roll
+            twist_slope = theta_slope - axle.roll_slope
             support_roll_rate = vphi_f + speed * twist_slope
-        status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration = wheelset_contact(
-            model, w, x, s_w, speed, support_roll, support_roll_rate, out_candidates[w], out_wheels[w]
+        status, lateral, yaw, axle_l, axle_r, roll_moment, lateral_acceleration = wheelset_contact_at(
+            model, w, x, axle, speed, support_roll, support_roll_rate, out_candidates[w], out_wheels[w]
         )
         if status != interp.OK:
             return EVENT_LEFT_TABLE
@@ -573,7 +594,7 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         support_y = y_f + x_w * psi_f - 0.5 * kappa * x_w * x_w + p.primary_lateral_arm * phi_f
         support_vy = vy_f + x_w * vpsi_f + p.primary_lateral_arm * vphi_f
         support_yaw = psi_f - kappa * x_w
-        track_yaw = speed * speed * track_slope(track, track_start, track_step, s_w, T_KAPPA)
+        track_yaw = speed * speed * axle.curvature_slope
         spring_y, spring_yaw = _wheelset_accelerations(
             p, model.geometry[w].rolling_radius, x, dx, w * N_WHEELSET, (lateral, yaw, axle_l, axle_r),
             (support_y, support_vy, support_yaw, vpsi_f), lateral_acceleration, track_yaw, acceleration,
@@ -589,7 +610,7 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
     yaw_stiffness = 2.0 * p.secondary_longitudinal_stiffness * p.secondary_half_spacing**2 + p.secondary_yaw_stiffness
     yaw_damping = 2.0 * p.secondary_longitudinal_damping * p.secondary_half_spacing**2
     secondary_moment = -yaw_stiffness * (psi_f - body_yaw) - yaw_damping * vpsi_f
-    track_yaw = speed * speed * track_slope(track, track_start, track_step, s, T_KAPPA)
+    track_yaw = speed * speed * centre.curvature_slope
     dx[FRAME] = vy_f
     dx[FRAME + 1] = vpsi_f
     dx[FRAME + 2] = (frame_force + secondary) / p.frame_mass + frame_acceleration
@@ -602,7 +623,7 @@ def _built_in_equations(model, t, x, dx, s, speed, acceleration, out_candidates,
         # primary, m_b a through the secondary (a: the track's lateral acceleration).
         steady = p.primary_lateral_arm * (p.frame_mass + p.body_mass) + arm * p.body_mass
         frame_roll_moment += steady * frame_acceleration
-        track_roll_acceleration = speed * speed * track_second_derivative(track, track_start, track_step, s, T_THETA)
+        track_roll_acceleration = speed * speed * centre.roll_second_derivative
         dx[FRAME_ROLL] = vphi_f
         dx[FRAME_ROLL + 1] = frame_roll_moment / p.frame_roll_inertia - track_roll_acceleration
     else:
