@@ -92,28 +92,17 @@ def measure(kind: str, repeats: int, table_path: str) -> dict[str, float]:
         return figures
     table = dynamics.ContactTable.from_dataset(ct.open_table(table_path))
     if kind == "lookups":
+        from bench_online import full_lookup_outputs, in_chunks, median_rate
+
         from dynamics._kernels.contact import interp
 
         random = np.random.default_rng(1)
         y, psi = random.uniform(-0.011, 0.011, 400_000), random.uniform(-0.009, 0.009, 400_000)
-        table.touching_many(y[:10], psi[:10])
-        times = []
-        for _ in range(repeats):
-            started = time.perf_counter()
-            table.touching_many(y, psi)
-            times.append(time.perf_counter() - started)
-        figures = {"touching lookups/s": y.size / statistics.median(times)}
-        packed, chunk = table.packed, 1000  # full lookups into one buffer of a chunk, as bench_online.py
-        outputs = (np.zeros((chunk, 2, table.candidates, len(interp.FIELDS))), np.zeros((chunk, 2), dtype=np.int64),
-                   np.zeros((chunk, interp.N_POSE)), np.zeros(chunk, dtype=np.int64))  # fmt: skip
-        interp.lookup_batch(packed, y[:chunk], psi[:chunk], *outputs)
-        times = []
-        for _ in range(repeats):
-            started = time.perf_counter()
-            for start in range(0, y.size, chunk):
-                interp.lookup_batch(packed, y[start : start + chunk], psi[start : start + chunk], *outputs)
-            times.append(time.perf_counter() - started)
-        return figures | {"full lookups/s": y.size / statistics.median(times)}
+        full = in_chunks(interp.lookup_batch, table.packed, y, psi, full_lookup_outputs(table.candidates))
+        return {
+            "touching lookups/s": median_rate(y.size, repeats, lambda: table.touching_many(y, psi)),
+            "full lookups/s": median_rate(y.size, repeats, full),  # as bench_online.py
+        }
     figures = {}
     for name, preset in (("wheelset", dynamics.presets.wheelset), ("bogie", dynamics.presets.bogie)):
         vehicle = preset("manchester-1", table)

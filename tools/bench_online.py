@@ -40,7 +40,7 @@ from dynamics.creep import CREEP_LAWS, CreepContact, creep_law, evaluate_batch  
 CHUNK = 1000
 
 
-def _in_chunks(kernel, table, ys, psis, outputs):
+def in_chunks(kernel, table, ys, psis, outputs):
     """A call running ``kernel(table, ys, psis, *outputs)`` over :data:`CHUNK` queries at a time."""
 
     def call():
@@ -50,7 +50,14 @@ def _in_chunks(kernel, table, ys, psis, outputs):
     return call
 
 
-def _median_rate(count: int, repeats: int, call) -> float:
+def full_lookup_outputs(candidates: int) -> tuple[np.ndarray, ...]:
+    """Output buffers of :data:`CHUNK` full two-wheel lookups (``interp.lookup_batch``), ``candidates`` per side."""
+    return (np.zeros((CHUNK, 2, candidates, len(interp.FIELDS))), np.zeros((CHUNK, 2), dtype=np.int64),
+            np.zeros((CHUNK, interp.N_POSE)), np.zeros(CHUNK, dtype=np.int64))  # fmt: skip
+
+
+def median_rate(count: int, repeats: int, call) -> float:
+    """``count`` over the median time of ``call()`` [1/s], after one warm-up call."""
     call()  # warm-up
     times = []
     for _ in range(repeats):
@@ -73,17 +80,15 @@ def main() -> int:
     rng = np.random.default_rng(0)
     ys = rng.uniform(-0.0119, 0.0119, args.queries)
     psis = rng.uniform(-0.0299, 0.0299, args.queries)
-    k = table.candidates
-    full = (np.zeros((CHUNK, 2, k, len(interp.FIELDS))), np.zeros((CHUNK, 2), dtype=np.int64),
-            np.zeros((CHUNK, interp.N_POSE)), np.zeros(CHUNK, dtype=np.int64))  # fmt: skip
+    full = full_lookup_outputs(table.candidates)
     active = (np.zeros((CHUNK, 2, len(interp.FIELDS))), np.zeros((CHUNK, 2), dtype=np.int64),
               np.zeros(CHUNK, dtype=np.int64))  # fmt: skip
 
     def lookups(ys, psis):
-        return _in_chunks(interp.lookup_batch, table.packed, ys, psis, full)
+        return in_chunks(interp.lookup_batch, table.packed, ys, psis, full)
 
     def active_lookups(ys, psis):
-        return _in_chunks(interp.lookup_active_batch, table.packed, ys, psis, active)
+        return in_chunks(interp.lookup_active_batch, table.packed, ys, psis, active)
 
     # A simulation's poses follow each other closely: a random walk of 10 um / 10 urad steps.
     walk_ys = np.clip(np.cumsum(rng.normal(0.0, 1e-5, args.queries)), -0.0119, 0.0119)
@@ -114,7 +119,7 @@ def main() -> int:
     contact = CreepContact(6e-3, 4e-3, 4.7, 4.35, 2.1, 0.95, 8.2e10, 0.3, 80e3)
     laws = {name: creep_law(name) for name in CREEP_LAWS}
     creep_rates = {
-        name: _median_rate(
+        name: median_rate(
             creepages.shape[0],
             args.repeats,
             lambda law=law: evaluate_batch(law, contact, 30.0, creepages, forces),
@@ -122,13 +127,13 @@ def main() -> int:
         for name, law in laws.items()
     }
     figures = {
-        "lookups_per_s": _median_rate(ys.size, args.repeats, lookups(ys, psis)),
-        "lookups_per_s_walk": _median_rate(ys.size, args.repeats, lookups(walk_ys, walk_psis)),
-        "lookups_per_s_one_cell": _median_rate(ys.size, args.repeats, lookups(cell_ys, cell_psis)),
-        "active_lookups_per_s": _median_rate(ys.size, args.repeats, active_lookups(ys, psis)),
-        "active_lookups_per_s_walk": _median_rate(ys.size, args.repeats, active_lookups(walk_ys, walk_psis)),
-        "active_lookups_per_s_one_cell": _median_rate(ys.size, args.repeats, active_lookups(cell_ys, cell_psis)),
-        "online_search_per_s": _median_rate(args.searches, args.repeats, searches),
+        "lookups_per_s": median_rate(ys.size, args.repeats, lookups(ys, psis)),
+        "lookups_per_s_walk": median_rate(ys.size, args.repeats, lookups(walk_ys, walk_psis)),
+        "lookups_per_s_one_cell": median_rate(ys.size, args.repeats, lookups(cell_ys, cell_psis)),
+        "active_lookups_per_s": median_rate(ys.size, args.repeats, active_lookups(ys, psis)),
+        "active_lookups_per_s_walk": median_rate(ys.size, args.repeats, active_lookups(walk_ys, walk_psis)),
+        "active_lookups_per_s_one_cell": median_rate(ys.size, args.repeats, active_lookups(cell_ys, cell_psis)),
+        "online_search_per_s": median_rate(args.searches, args.repeats, searches),
         "creep_evals_per_s": creep_rates,
         "threads": 1,
         "queries": int(ys.size),
