@@ -6,6 +6,8 @@ from a 3 mm lateral offset, Polach creep, the default integrator (``"auto"``: th
 Rosenbrock-W method for both, at their default tolerances); median of repeats of the
 whole ``dynamics.simulate`` call (Dataset included), the right-hand side's evaluations per
 simulated second and the mean step. In the same run:
+each model's share of its evaluations spent in the first simulated second (the transient
+from the offset, which holds most of the bogie's work);
 each model with the other adaptive integrator and with RK4 at its automatic step (the
 ratios are the default's gain), the same bogie with the contact searched online at every
 evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
@@ -38,9 +40,13 @@ def _rtf(vehicle, duration: float, repeats: int, **options) -> float:
     return _timed(vehicle, duration, repeats, **options)[0]
 
 
+#: The benchmarked run: straight track at 50 m/s from a 3 mm lateral offset.
+RUN = {"speed": 50.0, "initial": {"lateral_displacement": 3e-3}, "progress": False}
+
+
 def _timed(vehicle, duration: float, repeats: int, **options) -> tuple[float, float, float]:
     """Median real-time factor of ``simulate`` (after one warm-up run), evaluations per simulated second, mean step."""
-    run = dict(speed=50.0, initial={"lateral_displacement": 3e-3}, progress=False, **options)
+    run = {**RUN, **options}
     dynamics.simulate(vehicle, duration=min(duration, 0.5), **run)
     times = []
     for _ in range(repeats):
@@ -70,6 +76,10 @@ def main() -> int:
     figures["bogie_rtf"], figures["bogie_evaluations_per_s"], figures["bogie_mean_step_s"] = _timed(
         bogie, args.duration, args.repeats
     )
+    for name, vehicle in (("wheelset", wheelset), ("bogie", bogie)):
+        first, whole = (dynamics.simulate(vehicle, duration=seconds, **RUN).attrs["evaluations"]
+                        for seconds in (1.0, args.duration))  # fmt: skip
+        figures[f"{name}_first_second_share"] = first / whole
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
     for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rk23")):
