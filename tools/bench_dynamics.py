@@ -77,9 +77,8 @@ def main() -> int:
         bogie, args.duration, args.repeats
     )
     for name, vehicle in (("wheelset", wheelset), ("bogie", bogie)):
-        first, whole = (dynamics.simulate(vehicle, duration=seconds, **RUN).attrs["evaluations"]
-                        for seconds in (1.0, args.duration))  # fmt: skip
-        figures[f"{name}_first_second_share"] = first / whole
+        first = dynamics.simulate(vehicle, duration=1.0, **RUN).attrs["evaluations"]
+        figures[f"{name}_first_second_share"] = first / (figures[f"{name}_evaluations_per_s"] * args.duration)
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
     for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rk23")):
