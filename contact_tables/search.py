@@ -69,7 +69,7 @@ def search_pose(
         solve_roll = assembly.solve_roll if isinstance(assembly, Assembly) else True
     if not (np.isfinite(y) and np.isfinite(psi)):
         raise ContactSearchError(f"pose y={y}, psi={psi} is not finite")
-    gaps = np.empty(packed.wheel.shape[2])
+    gaps = kernels.scan_scratch(packed)
     cand = np.zeros((2, kernels.MAX_SCAN, kernels.N_FIELDS))
     roll, axle_l, axle_r, ncand, _, status = kernels.solve_pose(
         packed, float(y), float(psi), float(roll_guess), bool(solve_roll), float(prominence), gaps, cand

@@ -105,7 +105,7 @@ def main() -> int:
         interp.lookup_batch(table.packed, ys[chunk], psis[chunk], *full)
         out_of_range += int((full[3][: chunk.stop - start] != interp.OK).sum())
     packed = ct.pack(assembly)
-    gaps = np.empty(packed.wheel.shape[2])
+    gaps = search.scan_scratch(packed)
     cand = np.zeros((2, search.MAX_SCAN, search.N_FIELDS))
     # The table's roll at each pose: the warm start a simulation would have.
     rolls = [table.lookup(ys[q], psis[q])["roll_angle"] for q in range(args.searches)]

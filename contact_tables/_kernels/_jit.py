@@ -21,6 +21,7 @@ from numba.misc.appdirs import AppDirs
 __all__ = [
     "jit",
     "jit_borrowing",
+    "jit_vectorising",
     "parallel_jit",
     "prange",
     "thread_count",
@@ -127,6 +128,16 @@ def jit_borrowing(function):
     every gap evaluation. Such a kernel borrows the arrays its caller owns.
     """
     return numba.njit(cache=True, nogil=True, _nrt=False)(function)
+
+
+def jit_vectorising(function):
+    """:func:`jit_borrowing` with numpy's error model: for a loop over arrays that LLVM should vectorise.
+
+    Python's error model checks every division for a zero divisor and raises, a branch out of
+    the loop that keeps LLVM from vectorising it; numpy's gives inf or NaN, which the loop
+    masks itself.
+    """
+    return numba.njit(cache=True, nogil=True, _nrt=False, error_model="numpy")(function)
 
 
 def parallel_jit(function):

@@ -38,7 +38,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import jit, jit_borrowing, parallel_jit, prange
+from ._jit import jit, jit_borrowing, jit_vectorising, parallel_jit, prange
 from .flags import (
     CANDIDATE_EDGE,
     CANDIDATE_ILL_CONDITIONED,
@@ -311,31 +311,58 @@ def gap_at(packed, side, pose, t):
     return _locus_gap(packed, side, eta, r, eta_t, r_t, pose)
 
 
-@jit_borrowing
-def _station_gap(packed, side, k, pose):
-    """Vertical gap at wheel station ``k`` (axle at z = 0)."""
-    wheel = packed.wheel
-    return _locus_gap(packed, side, wheel[side, ETA, k], wheel[side, RAD, k], wheel[side, ET0, k], wheel[side, RT0, k],
-                      pose)  # fmt: skip
+@jit
+def scan_scratch(packed):
+    """Work space for :func:`scan_side` (and :func:`solve_pose`'s ``gaps``) on ``packed``'s profiles."""
+    return np.empty(2 * packed.wheel.shape[2])
+
+
+@jit_vectorising
+def _station_loci(wheel, side, count, pose, low, high, y_track, z):
+    """Track y and height of the contact-locus point of every ``SCAN_STRIDE``-th wheel station.
+
+    :func:`locus_point` without its branches, so that LLVM vectorises the loop: ``y_track[j]``
+    is NaN where that has no point, or where the station's axle coordinate lies outside
+    ``[low, high]`` in track y.
+    """
+    cpsi, spsi, cphi, sphi = pose.cos_yaw, pose.sin_yaw, pose.cos_roll, pose.sin_roll
+    cgam, sgam, rho = pose.cos_gamma, pose.sin_gamma, pose.rho
+    for j in range(count):
+        k = j * SCAN_STRIDE
+        eta, r, eta_t, r_t = wheel[side, ETA, k], wheel[side, RAD, k], wheel[side, ET0, k], wheel[side, RT0, k]
+        y_guess = pose.y + eta
+        arg = -spsi * cphi * r_t / (rho * eta_t)
+        ok = (y_guess >= low) & (y_guess <= high) & (eta_t > 1e-9) & (abs(arg) < 0.999)
+        cb = math.sqrt(max(1.0 - arg * arg, 0.0))
+        stheta = sgam * cb + cgam * arg
+        ctheta = cgam * cb - sgam * arg
+        px, py, pz = r * stheta, eta, -r * ctheta
+        y_track[j] = pose.y + (spsi * px + cpsi * cphi * py - cpsi * sphi * pz) if ok else np.nan
+        z[j] = sphi * py + cphi * pz
 
 
 @jit_borrowing
 def scan_side(packed, side, pose, gaps):
     """Vertical gap at every ``SCAN_STRIDE``-th wheel station over the rail; ``BIG`` elsewhere.
 
-    Writes ``gaps[j]`` for station ``j * SCAN_STRIDE`` and returns the number written.
+    Writes ``gaps[j]`` for station ``j * SCAN_STRIDE`` and returns the number written;
+    ``gaps`` is :func:`scan_scratch`'s (the locus points take its second half). The gaps are
+    :func:`_locus_gap`'s at the stations, bit for bit, computed in two loops: the locus points
+    (vectorised) and the rail heights below them.
     """
-    wheel, rstart = packed.wheel, packed.rail_start[side]
+    rstart = packed.rail_start[side]
     low = rstart - 0.01
     high = rstart + packed.rail_step[side] * (packed.rail_count[side] - 1) + 0.01
     count = (packed.wheel_count[side] - 1) // SCAN_STRIDE + 1
+    y_track = gaps[count : 2 * count]
+    _station_loci(packed.wheel, side, count, pose, low, high, y_track, gaps)
     for j in range(count):
-        k = j * SCAN_STRIDE
-        y_guess = pose.y + wheel[side, ETA, k]
-        if y_guess < low or y_guess > high:
+        y = y_track[j]
+        if math.isnan(y):
             gaps[j] = BIG
-        else:
-            gaps[j] = _station_gap(packed, side, k, pose)
+            continue
+        h, _, flag = rail_height(packed, side, y)
+        gaps[j] = BIG if flag >= 2 else gaps[j] - h
     return count
 
 
@@ -665,8 +692,8 @@ def solve_pose(packed, y, psi, phi_guess, solve_roll, prominence, gaps, cand, n_
         (EN 15302 with 0; a single wheel at its roll).
     prominence : float
         Candidate prominence threshold. [m]
-    gaps : float64 (n_max,)
-        Scratch space.
+    gaps : float64 (2 n_max,)
+        Scratch space (:func:`scan_scratch`).
     n_sides : int
         2 for a wheelset; 1 solves the left side alone (a single wheel, roll not solved).
     cand : float64 (2, MAX_SCAN, N_FIELDS)
@@ -1066,7 +1093,7 @@ def _solve_column_half(packed, settings, ip, downward, out_cand, out_valid, out_
     solve_roll, fixed_roll, n_sides = settings.solve_roll, settings.fixed_roll, settings.sides
     prominence, k_max = settings.prominence, settings.candidates
     ny = y_grid.size
-    gaps = np.empty(packed.wheel.shape[2])
+    gaps = scan_scratch(packed)
     cand = np.zeros((2, MAX_SCAN, N_FIELDS))
     labels = np.empty(MAX_SCAN, dtype=np.int64)
     branches = Branches(np.zeros((2, k_max)), np.zeros((2, k_max), dtype=np.bool_))
@@ -1147,7 +1174,7 @@ def _jumps_and_ends(packed, settings, ip, side, out_cand, out_valid, out_roll, o
     k_max, jump_tol = settings.candidates, settings.jump_tolerance
     ny = y_grid.size
     j_max = out_jumps.shape[2]
-    gaps = np.empty(packed.wheel.shape[2])
+    gaps = scan_scratch(packed)
     cand = np.zeros((2, MAX_SCAN, N_FIELDS))
     count = 0
     for iy in range(1, ny):

@@ -46,6 +46,6 @@ def online_source(
     packed = contact_tables.pack(assembly)
     mean_radius = 0.5 * (assembly.radius("left") + assembly.radius("right"))
     return OnlineSource(
-        packed, float(spec.prominence), hertz_table(assembly), float(mean_radius), np.empty(packed.wheel.shape[2]),
+        packed, float(spec.prominence), hertz_table(assembly), float(mean_radius), search.scan_scratch(packed),
         np.zeros((2, search.MAX_SCAN, search.N_FIELDS)), np.zeros(1), bool(pose_slopes),
     )  # fmt: skip

@@ -252,3 +252,30 @@ def test_a_shallow_minimum_takes_its_share_of_the_load_from_zero(assembly):
     assert 1.0 - gaps[first] / prominence < 0.03
     assert weights[first] < 3 * 0.03**2
     assert np.all(np.diff(weights[first : last + 1]) > 0.0) and weights[last] > 0.99
+
+
+def test_the_scan_gives_the_gap_of_the_continuous_profile_at_each_station(assembly):
+    # The scan computes its station gaps in its own vectorised loop; at a station's arc length
+    # the continuous (Hermite) profile passes through the station's point with its tangent, so
+    # both must give the same gap to rounding, and "no rail" (BIG) at the same stations.
+    # Random poses reach past the flange (|y| up to 15 mm) and yaw the locus off the circles'
+    # bottoms (|psi| up to 40 mrad).
+    from contact_tables._kernels import search
+
+    packed = ct.pack(assembly)
+    gaps = search.scan_scratch(packed)
+    rng = np.random.default_rng(29)
+    far_from_rail = 0
+    for y, psi, phi in zip(rng.uniform(-0.015, 0.015, 20), rng.uniform(-0.04, 0.04, 20), rng.uniform(-0.01, 0.01, 20)):
+        pose = search.make_pose(y, psi, phi)
+        for side in (0, 1):
+            side_pose = search._side_pose(pose, side)
+            count = search.scan_side(packed, side, side_pose, gaps)
+            stations = packed.wheel[side, search.T, : packed.wheel_count[side] : search.SCAN_STRIDE]
+            assert count == stations.size
+            expected = np.array([search.gap_at(packed, side, side_pose, t) for t in stations])
+            big = expected == search.BIG
+            far_from_rail += int(big.sum())
+            np.testing.assert_array_equal(gaps[:count] == search.BIG, big)
+            np.testing.assert_allclose(gaps[:count][~big], expected[~big], rtol=0, atol=1e-13)
+    assert far_from_rail > 0  # the poses reach stations with no rail below
