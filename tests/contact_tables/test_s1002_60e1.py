@@ -13,6 +13,7 @@ from scipy.interpolate import CubicSpline
 from scipy.optimize import fsolve
 
 import contact_tables as ct
+from contact_tables._kernels import search
 from profiles_db import load
 
 Y = np.round(np.arange(-36, 37) * 0.25e-3, 12)
@@ -260,13 +261,11 @@ def test_the_scan_gives_the_gap_of_the_continuous_profile_at_each_station(assemb
     # both must give the same gap to rounding, and "no rail" (BIG) at the same stations.
     # Random poses reach past the flange (|y| up to 15 mm) and yaw the locus off the circles'
     # bottoms (|psi| up to 40 mrad).
-    from contact_tables._kernels import search
-
     packed = ct.pack(assembly)
     gaps = search.scan_scratch(packed)
     rng = np.random.default_rng(29)
     far_from_rail = 0
-    for y, psi, phi in zip(rng.uniform(-0.015, 0.015, 20), rng.uniform(-0.04, 0.04, 20), rng.uniform(-0.01, 0.01, 20)):
+    for y, psi, phi in rng.uniform([-0.015, -0.04, -0.01], [0.015, 0.04, 0.01], (20, 3)):
         pose = search.make_pose(y, psi, phi)
         for side in (0, 1):
             side_pose = search._side_pose(pose, side)
