@@ -197,9 +197,12 @@ def make_pose(y, psi, phi):
 
 @jit_borrowing
 def rail_height(packed, side, y):
-    """Rail height, slope and flag at track ``y`` (cubic Hermite on the uniform grid)."""
+    """Rail height, slope and flag at track ``y`` (cubic Hermite on the uniform grid).
+
+    The grid cell is found by multiplying by the inverse step, which does not wait for ``y``.
+    """
     rail, start, step, count = packed.rail, packed.rail_start[side], packed.rail_step[side], packed.rail_count[side]
-    u = (y - start) / step
+    u = (y - start) * (1.0 / step)
     j = int(math.floor(u))
     if j < 0 or j >= count - 1:
         return -BIG, 0.0, 2
@@ -246,8 +249,12 @@ def _segment(wheel, side, count, t):
 
 
 @jit_borrowing
-def wheel_point(packed, side, t):
-    """Axle coordinate, radius, unit tangent and curvature at arc length ``t`` (Hermite)."""
+def _profile_at(packed, side, t):
+    """Axle coordinate, radius and their derivatives by the segment fraction at arc length ``t`` (Hermite).
+
+    Returns ``(eta, r, d eta/df, d r/df, f, k)``: ``f`` the fraction across segment ``k``;
+    the derivatives are the tangent times the segment's length (not unit).
+    """
     wheel = packed.wheel
     k = _segment(wheel, side, packed.wheel_count[side], t)
     h = wheel[side, T, k + 1] - wheel[side, T, k]
@@ -261,23 +268,32 @@ def wheel_point(packed, side, t):
     te1, tr1 = wheel[side, ET1, k + 1] * h, wheel[side, RT1, k + 1] * h
     eta = a0 * e0 + a1 * te0 + b0 * e1 + b1 * te1
     r = a0 * r0 + a1 * tr0 + b0 * r1 + b1 * tr1
-    eta_t = da0 * e0 + da1 * te0 + db0 * e1 + db1 * te1
-    r_t = da0 * r0 + da1 * tr0 + db0 * r1 + db1 * tr1
-    norm = math.sqrt(eta_t * eta_t + r_t * r_t)
+    eta_f = da0 * e0 + da1 * te0 + db0 * e1 + db1 * te1
+    r_f = da0 * r0 + da1 * tr0 + db0 * r1 + db1 * tr1
+    return eta, r, eta_f, r_f, f, k
+
+
+@jit_borrowing
+def wheel_point(packed, side, t):
+    """Axle coordinate, radius, unit tangent and curvature at arc length ``t`` (Hermite)."""
+    eta, r, eta_f, r_f, f, k = _profile_at(packed, side, t)
+    norm = math.sqrt(eta_f * eta_f + r_f * r_f)
+    wheel = packed.wheel
     kappa = (1.0 - f) * wheel[side, WKAPPA, k] + f * wheel[side, WKAPPA, k + 1]
-    return eta, r, eta_t / norm, r_t / norm, kappa
+    return eta, r, eta_f / norm, r_f / norm, kappa
 
 
 @jit_borrowing
 def locus_point(eta, r, eta_t, r_t, pose):
     """Contact-locus point of one wheel circle, relative to the axle centre, track axes.
 
-    Returns ``(x, y, z, ok)``; ``ok`` is False where no point of the circle has a normal
-    perpendicular to x (the profile is too steep for this yaw, or runs backwards).
+    ``(eta_t, r_t)`` is the profile's tangent, of any length. Returns ``(x, y, z, ok)``;
+    ``ok`` is False where no point of the circle has a normal perpendicular to x (the profile
+    is too steep for this yaw, or runs backwards).
     """
     cpsi, spsi, cphi, sphi = pose.cos_yaw, pose.sin_yaw, pose.cos_roll, pose.sin_roll
     cgam, sgam, rho = pose.cos_gamma, pose.sin_gamma, pose.rho
-    if eta_t <= 1e-9:
+    if eta_t <= 1e-9 * math.sqrt(eta_t * eta_t + r_t * r_t):
         return 0.0, 0.0, 0.0, False
     arg = -spsi * cphi * r_t / (rho * eta_t)
     if abs(arg) >= 0.999:
@@ -306,9 +322,13 @@ def _locus_gap(packed, side, eta, r, eta_t, r_t, pose):
 
 @jit_borrowing
 def gap_at(packed, side, pose, t):
-    """Vertical gap at arc length ``t`` along the wheel profile (axle at z = 0)."""
-    eta, r, eta_t, r_t, _ = wheel_point(packed, side, t)
-    return _locus_gap(packed, side, eta, r, eta_t, r_t, pose)
+    """Vertical gap at arc length ``t`` along the wheel profile (axle at z = 0).
+
+    The locus takes the profile's tangent unnormalised: a square root and two divisions fewer
+    on the path of Brent's sequential evaluations.
+    """
+    eta, r, eta_f, r_f, _, _ = _profile_at(packed, side, t)
+    return _locus_gap(packed, side, eta, r, eta_f, r_f, pose)
 
 
 @jit
