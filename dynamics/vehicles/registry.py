@@ -49,8 +49,8 @@ class VehicleModel:
         The integrator of :func:`dynamics.critical_speed`'s runs, which hunt.
     tolerances : mapping of str to float
         Default tolerance per adaptive integrator: over the first 2 s on straight track from
-        3 mm its runs stay at least as close to RK4 at 0.25 ms as RK4 at its automatic step
-        (docs/validation.md, "Integration"). [1]
+        3 mm its runs stay about as close to RK4 at 0.25 ms as RK4 at its automatic step
+        (docs/simulation.md and docs/validation.md, "Integration"). [1]
     car_body : bool
         It may carry a half car body on its secondary suspension (``Vehicle.car_body``).
     wheels_on_axles : bool
