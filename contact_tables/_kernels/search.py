@@ -342,8 +342,8 @@ def _station_loci(wheel, side, count, pose, low, high, y_track, z):
     """Track y and height of the contact-locus point of every ``SCAN_STRIDE``-th wheel station.
 
     :func:`locus_point` without its branches, so that LLVM vectorises the loop: ``y_track[j]``
-    is NaN where that has no point, or where the station's axle coordinate lies outside
-    ``[low, high]`` in track y.
+    is NaN where the station's circle has no locus point, or where the station's axle
+    coordinate lies outside ``[low, high]`` in track y.
     """
     cpsi, spsi, cphi, sphi = pose.cos_yaw, pose.sin_yaw, pose.cos_roll, pose.sin_roll
     cgam, sgam, rho = pose.cos_gamma, pose.sin_gamma, pose.rho
@@ -367,8 +367,8 @@ def scan_side(packed, side, pose, gaps):
 
     Writes ``gaps[j]`` for station ``j * SCAN_STRIDE`` and returns the number written;
     ``gaps`` is :func:`scan_scratch`'s (the locus points take its second half). The gaps are
-    :func:`_locus_gap`'s at the stations, bit for bit, computed in two loops: the locus points
-    (vectorised) and the rail heights below them.
+    :func:`_locus_gap`'s arithmetic at the stations (whose tangents are unit), in two loops:
+    the locus points (vectorised) and the rail heights below them.
     """
     rstart = packed.rail_start[side]
     low = rstart - 0.01
