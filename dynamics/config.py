@@ -51,7 +51,7 @@ The schema (every value in SI units; paths relative to the config file)::
     stop_on = ["flange_climb"]   # end the run there; also "wheel_unloading" (all are reported)
     unloading_fraction = 0.1     # wheel unloading: load below this fraction of the static load ...
     unloading_time = 0.05        # ... for at least this long [s]
-    integrator = "auto"          # "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
+    integrator = "auto"          # "switching", "rosenbrock", "rk23" (tolerance = ...), or "rk4" (time_step = ... [s])
 
     [comparison]                 # wheelrail compare-bogies (dynamics.analyses.compare)
     bogies = ["BW", "BI", "BA"]  # wheelset, independent-wheel and articulated bogies (and "BA-modified")

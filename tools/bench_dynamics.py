@@ -2,14 +2,14 @@
 
 Builds the default S1002 / 60E1 1:40 table and runs, on one thread after a warm-up, the
 Manchester suspended wheelset and bogie (with half car body) on straight track at 50 m/s
-from a 3 mm lateral offset, Polach creep, the default integrator (``"auto"``: the
-Rosenbrock-W method for both, at their default tolerances); median of repeats of the
+from a 3 mm lateral offset, Polach creep, the default integrator (``"auto"``: ``"switching"``
+for both, at their default tolerances); median of repeats of the
 whole ``dynamics.simulate`` call (Dataset included), the right-hand side's evaluations per
 simulated second and the mean step. In the same run:
 each model's share of its evaluations spent in the first simulated second (the transient
 from the offset, which holds most of the bogie's work);
-each model with the other adaptive integrator and with RK4 at its automatic step (the
-ratios are the default's gain), the same bogie with the contact searched online at every
+each model with the two adaptive integrators the default switches between and with RK4
+at its automatic step (the ratios are the default's gain), the same bogie with the contact searched online at every
 evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
 again with RK4 at a fixed 2 ms step, and the bogie's hunting amplitude at 60 m/s with 2 ms
 against 1 ms steps (RK4's step cap).
@@ -81,10 +81,11 @@ def main() -> int:
         figures[f"{name}_first_second_share"] = first / (figures[f"{name}_evaluations_per_s"] * args.duration)
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
-    for name, vehicle, other in (("wheelset", wheelset, "rk23"), ("bogie", bogie, "rk23")):
-        rtf, evaluations, _ = _timed(vehicle, args.duration, args.repeats, integrator=other)
-        figures[f"{name}_{other}_rtf"], figures[f"{name}_{other}_evaluations_per_s"] = rtf, evaluations
-        figures[f"{name}_default_vs_{other}"] = figures[f"{name}_rtf"] / rtf
+    for name, vehicle in (("wheelset", wheelset), ("bogie", bogie)):
+        for other in ("rk23", "rosenbrock"):
+            rtf, evaluations, _ = _timed(vehicle, args.duration, args.repeats, integrator=other)
+            figures[f"{name}_{other}_rtf"], figures[f"{name}_{other}_evaluations_per_s"] = rtf, evaluations
+            figures[f"{name}_default_vs_{other}"] = figures[f"{name}_rtf"] / rtf
         rtf, evaluations, step = _timed(vehicle, args.duration, args.repeats, integrator="rk4")
         figures[f"{name}_rk4_rtf"], figures[f"{name}_rk4_evaluations_per_s"] = rtf, evaluations
         figures[f"{name}_rk4_time_step_s"] = step

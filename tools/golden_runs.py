@@ -92,7 +92,7 @@ def _cases() -> dict[str, Callable[[], xr.Dataset]]:
 
     cases = {"table": table, "single_wheel_table": single, "lookups": lookups}
     for model in ("wheelset", "bogie", "articulated"):
-        for integrator in ("rk4", "rk23", "rosenbrock"):
+        for integrator in ("rk4", "rk23", "rosenbrock", "switching"):
             cases[f"{model}_{integrator}"] = run(model, integrator)
     cases.update(linear_stability=stability, critical_speed_ramp=ramp, quasi_static=quasi_static)
     return cases
@@ -134,8 +134,11 @@ def main(argv: list[str] | None = None) -> int:
         args.folder.mkdir(parents=True, exist_ok=True)
     failed = 0
     for name in names:
-        result = cases[name]()
         path = args.folder / f"{name}.nc"
+        if args.mode == "compare" and not path.exists():
+            print(f"{name}: not in {args.folder} (a case the recording's tree did not have)")
+            continue
+        result = cases[name]()
         if args.mode == "record":
             dynamics.write_result(result, path)
             print(f"recorded {name}")

@@ -503,13 +503,13 @@ def integration() -> Section:
             run = dict(run, initial={}, track=curve)
         reference = dynamics.simulate(vehicle, dt=2.5e-4, **run)
         cells = []
-        for integrator in ("rk4", "rk23", "rosenbrock"):
+        for integrator in ("rk4", "rk23", "rosenbrock", "switching"):
             result = dynamics.simulate(vehicle, integrator=integrator, **run)
             error = float(np.abs(result["lateral_displacement"] - reference["lateral_displacement"]).max())
             cells.append(f"{result.attrs['evaluations'] / duration:,.0f} ({error * 1e6:.3g} um)".replace(",", " "))
         out.figures[f"integration_{label}"] = cells
         rows.append([label] + cells)
-    out.table(["case", "RK4, automatic step", "RK23, default", "Rosenbrock, default"], rows)
+    out.table(["case", "RK4, automatic step", "RK23, default", "Rosenbrock, default", "switching, default"], rows)
     return out
 
 
@@ -635,7 +635,9 @@ def _bench_lines(name: str, figures: dict) -> list[str]:
                 f"simulated second, {f['wheelset_first_second_share']:.0%} and "
                 f"{f['bogie_first_second_share']:.0%} of them in the first second); the default over RK23 "
                 f"{f['wheelset_default_vs_rk23']:.2f} and "
-                f"{f['bogie_default_vs_rk23']:.2f} times as fast, over RK4 at its automatic step "
+                f"{f['bogie_default_vs_rk23']:.2f} times as fast, over the Rosenbrock method "
+                f"{f['wheelset_default_vs_rosenbrock']:.2f} and {f['bogie_default_vs_rosenbrock']:.2f}, over RK4 at "
+                f"its automatic step "
                 f"{f['wheelset_default_vs_rk4']:.2f} and {f['bogie_default_vs_rk4']:.2f}; the bogie on the "
                 f"table {f['ratio']:.0f} times as fast as with the contact searched online; RK4 at 2 ms: wheelset "
                 f"{f['wheelset_rtf_2ms']:.0f}, bogie {f['bogie_rtf_2ms']:.0f} times real time; the hunting bogie's "

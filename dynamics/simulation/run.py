@@ -1,8 +1,8 @@
 """Time simulation of a vehicle on a track: :func:`simulate` -> ``xarray.Dataset``.
 
 The run integrates the model's equations (:mod:`dynamics._kernels.vehicles.models`) with fixed-step
-RK4, the adaptive Bogacki-Shampine pair or the adaptive Rosenbrock-W method ROS34PW2
-(:mod:`dynamics._kernels.simulation.integrate`, which says when each) and records positions, contact
+RK4, the adaptive Bogacki-Shampine pair, the adaptive Rosenbrock-W method ROS34PW2 or the two
+in turn (:mod:`dynamics._kernels.simulation.integrate`, which says when each) and records positions, contact
 forces per wheel and candidate, creepages, Y/Q with its 2 m sliding mean and Nadal's limit,
 the track-shift force, flange contact, wear number and dissipated power. It watches its
 output rows for wheel unloading and flange climb (:mod:`dynamics._kernels.simulation.events`): each is
@@ -30,6 +30,7 @@ from .._kernels.vehicles import models
 from .._kernels.vehicles.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
 from ..contact.table import OUT_OF_RANGE
 from ..errors import RunInterrupted
+from ..vehicles.registry import TOLERANCES_NEEDED
 from ..vehicles.vehicle import Vehicle
 from .inputs import jacobian, kernel_inputs
 from .track import Track
@@ -75,9 +76,10 @@ _STABLE_FRACTION = 2.0
 MAX_STEP = 1e-3
 
 #: The integrators of :func:`simulate`.
-INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock")
+INTEGRATORS = ("auto", "rk4", "rk23", "rosenbrock", "switching")
 #: The adaptive integrators' codes for :func:`dynamics._kernels.simulation.integrate.run_adaptive`.
-_ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate.ROSENBROCK}
+_ADAPTIVE_METHODS = {"rk23": integrate.BOGACKI_SHAMPINE, "rosenbrock": integrate.ROSENBROCK,
+                     "switching": integrate.SWITCHING}  # fmt: skip
 #: The integrators that size their steps from ``tolerance`` (and refuse ``dt``).
 ADAPTIVE_INTEGRATORS = tuple(_ADAPTIVE_METHODS)
 #: Adaptive integrators: first and smallest step, and the largest. A step up to one output
@@ -272,12 +274,13 @@ def simulate(
         Wheel/rail friction coefficient.
     acceleration : float
         Constant change of speed (a ramp; < 0 slows down). [m s-2]
-    integrator : {"auto", "rk4", "rk23", "rosenbrock"}
+    integrator : {"auto", "rk4", "rk23", "rosenbrock", "switching"}
         ``"rk4"``: the classical Runge-Kutta method at a fixed step (``dt``); ``"rk23"``:
         the Bogacki-Shampine 3(2) pair with error control (``tolerance``);
         ``"rosenbrock"``: the Rosenbrock-W method ROS34PW2 with error control, linearly
-        implicit, so that the stiff spin modes do not bound its step; ``"auto"``: ``"rk4"``
-        with ``dt``, else the ``integrator`` of the vehicle's model (fewest
+        implicit, so that the stiff spin modes do not bound its step; ``"switching"``: the
+        first two, each where the steps' stiffness makes it the cheaper; ``"auto"``:
+        ``"rk4"`` with ``dt``, else the ``integrator`` of the vehicle's model (fewest
         evaluations for the same accuracy, measured: :mod:`dynamics._kernels.simulation.integrate`).
     dt : float, optional
         RK4 step [s]: the classical RK4 at this step, no sub-steps; default
@@ -287,7 +290,9 @@ def simulate(
     tolerance : float, optional
         ``"rk23"``, ``"rosenbrock"``: the largest local error per step, as a fraction of
         each state's :func:`error_scales` (1 m, 1 rad, ...); default
-        the ``tolerances`` of the vehicle's model (``vehicle.description``). [1]
+        the ``tolerances`` of the vehicle's model (``vehicle.description``); ``"switching"``:
+        its ROS34PW2 steps' (default the ``"rosenbrock"`` one), its explicit steps' the same
+        times the model's ``"rk23"`` over ``"rosenbrock"`` defaults. [1]
     output_step : float
         Time between output rows [s] (``"rk4"``: rounded to whole steps). The events are
         watched at these rows: the 2 m climb window wants several (with ``"flange_climb"`` in
@@ -318,8 +323,9 @@ def simulate(
         ``event_detail`` (that event in words: for ``"left_table"`` which wheelset, the
         coordinate outside the table, its value and the table's range; "" without one);
         and the integration's ``integrator``, ``time_step`` (adaptive: the mean step),
-        ``max_substeps``, ``evaluations`` of the right-hand side, ``steps`` and
-        ``rejected_steps``.
+        ``max_substeps``, ``evaluations`` of the right-hand side, ``steps``,
+        ``rejected_steps`` and ``explicit_steps`` (all but ``"rosenbrock"``'s: the steps
+        without a linear solve).
     """
     track = Track() if track is None else track
     if not speed > 0.0 or not duration > 0.0:
@@ -342,8 +348,7 @@ def simulate(
                             unloading_time)  # fmt: skip
     run = _Run(vehicle, inputs, x, speed, acceleration, duration, output_step, watch, progress)
     if integrator in _ADAPTIVE_METHODS:
-        default = vehicle.description.tolerances[integrator]
-        settings = run.adaptive(integrator, default if tolerance is None else tolerance)
+        settings = run.adaptive(integrator, *_tolerance(vehicle, integrator, tolerance))
     else:
         settings = run.rk4(dt, creep, friction)
     settings.update(creep_law=creep, friction=friction)
@@ -351,6 +356,26 @@ def simulate(
     if run.event == models.EVENT_INTERRUPTED:
         raise RunInterrupted(result)
     return result
+
+
+def _tolerance(vehicle: Vehicle, integrator: str, tolerance: float | None) -> tuple[float, float]:
+    """An adaptive integrator's tolerance (default: the model's), and ``"switching"``'s explicit-step ratio.
+
+    ``"switching"`` takes the ``"rosenbrock"`` tolerance in its ROS34PW2 steps and, in its
+    Bogacki-Shampine steps, that times the model's ``"rk23"`` over ``"rosenbrock"`` defaults.
+    """
+    defaults = vehicle.description.tolerances
+    needed = TOLERANCES_NEEDED.get(integrator, (integrator,))
+    missing = [name for name in needed if name not in defaults]
+    if missing and (tolerance is None or integrator == "switching"):
+        raise ValueError(
+            f"the {vehicle.description.name} model has no default {' or '.join(missing)} tolerance for integrator "
+            f"{integrator!r}: choose another integrator, or give the model its tolerances"
+        )
+    if integrator != "switching":
+        return (defaults[integrator] if tolerance is None else tolerance), 1.0
+    ratio = defaults["rk23"] / defaults["rosenbrock"]
+    return (defaults["rosenbrock"] if tolerance is None else tolerance), ratio
 
 
 def _watch_settings(vehicle, friction, speed, final_speed, output_step, stop_on, unloading_fraction, unloading_time):
@@ -393,7 +418,7 @@ class _Run:
         self.unloading = np.full((vehicle.wheelsets, 2, 2), np.nan)  # per wheel: since when, lowest load
         self.out_events = np.full((len(events.WATCHED), vehicle.wheelsets, 2, events.N_EVENT_FIELDS), np.nan)
         self.show = duration > 20.0 if progress is None else progress
-        self.counts = np.zeros(3, dtype=np.int64)  # evaluations of the right-hand side, steps, rejected steps
+        self.counts = np.zeros(4, dtype=np.int64)  # right-hand sides evaluated, steps, steps rejected, explicit steps
         self.stop = np.zeros(1, dtype=np.int64)  # set to end the run at its next row (Ctrl-C)
         self.written = 0
 
@@ -471,15 +496,20 @@ class _Run:
         )  # fmt: skip
         return self._settings("rk4", dt, int(substeps.max()))
 
-    def adaptive(self, integrator: str, tolerance: float) -> dict:
-        """``"rk23"`` or ``"rosenbrock"`` (``integrate.run_adaptive``); returns the settings."""
+    def adaptive(self, integrator: str, tolerance: float, explicit_ratio: float) -> dict:
+        """``"rk23"``, ``"rosenbrock"`` or ``"switching"`` (``integrate.run_adaptive``); returns the settings.
+
+        ``"switching"`` takes ``tolerance`` in its ROS34PW2 steps and ``explicit_ratio`` times
+        it in its Bogacki-Shampine steps.
+        """
         if not tolerance > 0.0:
             raise ValueError(f"tolerance must be > 0, got {tolerance}")
         n_records = math.ceil(self.duration / self.output_step - 1e-9)
         self._allocate(n_records + 1)
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
-        control = integrate.AdaptiveControl(_ADAPTIVE_METHODS[integrator], scale, perturbation)
+        explicit_scale = scale * explicit_ratio if integrator == "switching" else scale
+        control = integrate.AdaptiveControl(_ADAPTIVE_METHODS[integrator], scale, perturbation, explicit_scale)
         self.written, self.event, self.event_time, _ = self._call(
             integrate.run_adaptive, self.inputs, self.x, self._ramp(), ADAPTIVE_FIRST_STEP, control, ADAPTIVE_MIN_STEP,
             ADAPTIVE_MAX_STEP, self.output_step, n_records, self._watched(), self._records(),
@@ -504,7 +534,9 @@ class _Run:
         return {
             "speed": self.speed, "acceleration": self.acceleration, "integrator": integrator, "time_step": time_step,
             "max_substeps": max_substeps, "evaluations": int(self.counts[0]), "steps": int(self.counts[1]),
-            "rejected_steps": int(self.counts[2]), "event": self.event, "event_time": self.event_time,
+            "rejected_steps": int(self.counts[2]),
+            "explicit_steps": int(self.counts[1] if integrator == "rk4" else self.counts[3]),
+            "event": self.event, "event_time": self.event_time,
         }  # fmt: skip
 
     def events(self) -> list[dict]:
@@ -641,6 +673,7 @@ def _dataset(vehicle, time, state, candidates, wheels, run_events, run, track):
         evaluations=run["evaluations"],
         steps=run["steps"],
         rejected_steps=run["rejected_steps"],
+        explicit_steps=run["explicit_steps"],
         event=EVENTS[run["event"]],
         event_time=run["event_time"],
         event_distance=speed * run["event_time"] + 0.5 * acceleration * run["event_time"] ** 2,

@@ -18,7 +18,11 @@ import numpy as np
 
 from .._kernels.vehicles import models
 
-__all__ = ["VehicleModel", "VEHICLE_MODELS", "register_vehicle_model", "vehicle_model"]
+__all__ = ["VehicleModel", "VEHICLE_MODELS", "TOLERANCES_NEEDED", "register_vehicle_model", "vehicle_model"]
+
+#: The ``tolerances`` an adaptive integrator takes, where not only its own: ``"switching"``
+#: steps with both of its methods (``dynamics.simulate``).
+TOLERANCES_NEEDED = {"switching": ("rk23", "rosenbrock")}
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,7 @@ class VehicleModel:
         The adaptive integrator ``integrator="auto"`` takes without ``dt``: the one with the
         fewest evaluations at RK4's accuracy over runs that settle (10 s on straight track from
         3 mm, a curve onto the flange, the tram comparison); docs/validation.md, "Integration".
+        ``"switching"`` needs both the ``"rk23"`` and the ``"rosenbrock"`` tolerance.
     ramp_integrator : str
         The integrator of :func:`dynamics.critical_speed`'s runs, which hunt.
     tolerances : mapping of str to float
@@ -105,7 +110,7 @@ VEHICLE_MODELS: dict[str, VehicleModel] = {
             wheelsets=1,
             table_kind="wheelset",
             unit="wheelset",
-            integrator="rosenbrock",
+            integrator="switching",
             ramp_integrator="rosenbrock",
             tolerances=MappingProxyType({"rk23": 3e-7, "rosenbrock": 1e-7}),
             car_body=False,
@@ -118,7 +123,7 @@ VEHICLE_MODELS: dict[str, VehicleModel] = {
             wheelsets=2,
             table_kind="wheelset",
             unit="wheelset",
-            integrator="rosenbrock",
+            integrator="switching",
             ramp_integrator="rk23",
             tolerances=MappingProxyType({"rk23": 4e-7, "rosenbrock": 2e-7}),
             car_body=True,
@@ -175,8 +180,10 @@ def register_vehicle_model(model: VehicleModel) -> VehicleModel:
     if model.table_kind not in ("wheelset", "single_wheel"):
         problems.append(f"table_kind {model.table_kind!r}: 'wheelset' or 'single_wheel'")
     for integrator in (model.integrator, model.ramp_integrator):
-        if integrator not in model.tolerances:
-            problems.append(f"integrator {integrator!r} needs its tolerance in tolerances (rk23, rosenbrock)")
+        missing = [name for name in TOLERANCES_NEEDED.get(integrator, (integrator,)) if name not in model.tolerances]
+        if missing:
+            whose = "its tolerance" if missing == [integrator] else f"the {' and '.join(missing)} tolerances"
+            problems.append(f"integrator {integrator!r} needs {whose} in tolerances (rk23, rosenbrock)")
     if problems:
         raise ValueError(f"vehicle model {model.name!r}: " + "; ".join(problems))
     VEHICLE_MODELS[model.name] = model

@@ -1,5 +1,5 @@
-"""The integrators of ``dynamics.simulate``: fixed-step RK4, the adaptive Bogacki-Shampine pair
-and the adaptive Rosenbrock-W method ROS34PW2.
+"""The integrators of ``dynamics.simulate``: fixed-step RK4, the adaptive Bogacki-Shampine pair,
+the adaptive Rosenbrock-W method ROS34PW2, and the switching between the last two.
 
 Manchester benchmark vehicle 1 (reference/dynamics-parameters.md (b)) on S1002 / 60E1 1:40.
 The reference solution of each case is RK4 at 0.25 ms, a quarter of its automatic step.
@@ -50,8 +50,8 @@ def _auto_against_rk4(vehicle, duration=1.0):
 
 
 def test_the_lone_wheelset_runs_adaptive_closer_to_the_reference_with_fewer_evaluations(wheelset):
-    # "auto" takes ROS34PW2 for the wheelset: measured here 1 169 evaluations against RK4's
-    # 4 001 in this 1 s run, 0.019 against 0.029 um. What must hold is why: as close to the
+    # "auto" takes "switching" for the wheelset: measured here 690 evaluations against RK4's
+    # 4 001 in this 1 s run, 0.017 against 0.029 um. What must hold is why: as close to the
     # reference, in under half the evaluations.
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(wheelset)
     assert adaptive_error <= fixed_error
@@ -145,12 +145,14 @@ def test_the_rosenbrock_tableau_is_a_w_method_of_order_3_with_an_order_2_embeddi
 
 
 def test_the_bogie_runs_adaptive_as_close_to_the_reference_with_fewer_evaluations(table):
-    # "auto" takes the Rosenbrock method for the bogie, at 2e-7: over 2 s at 30, 50 and 60 m/s
-    # it stays within half RK4's error of the reference (0.057, 0.46, 1.25 um against 0.107,
-    # 1.19, 2.71). 3e-7 and 4e-7 meet RK4's error too, but not reliably: how close an adaptive
-    # run ends is erratic in the tolerance (a change of rounding in the creep law moved 3e-7's
-    # 50 m/s error from 0.66 to 1.35 um). Over these 10 s at 50 m/s, as the motion settles, it
-    # takes 18 637 evaluations against RK4's 40 001. What must hold is why "auto" picks it.
+    # "auto" takes "switching" for the bogie: its ROS34PW2 steps at the Rosenbrock method's
+    # 2e-7, chosen when it was the default: over 2 s at 30, 50 and 60 m/s that stayed within
+    # half RK4's error of the reference (0.057, 0.46, 1.25 um against 0.107, 1.19, 2.71); 3e-7
+    # and 4e-7 met RK4's error too, but not reliably: how close an adaptive run ends is
+    # erratic in the tolerance (a change of rounding in the creep law moved 3e-7's 50 m/s
+    # error from 0.66 to 1.35 um). Over these 10 s at 50 m/s, as the motion settles,
+    # "switching" takes 8 558 evaluations against RK4's 40 001 (0.084 against 1.19 um). What
+    # must hold is why "auto" picks it.
     bogie = dynamics.presets.bogie("manchester-1", table)
     adaptive, fixed, adaptive_error, fixed_error = _auto_against_rk4(bogie, duration=10.0)
     assert adaptive_error <= fixed_error
@@ -168,7 +170,57 @@ def test_critical_speed_ramps_take_rk23_where_a_bogie_hunts(table):
     assert bogie.description.ramp_integrator == "rk23"
 
 
-@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])
+def test_the_bogie_switches_from_rk23_in_its_transient_to_rosenbrock_once_it_settles(table):
+    # From 3 mm at 50 m/s the wheelsets swing through the contact jumps near 0.23 mm for about
+    # 2 s; steps there are set by accuracy at well under RK23's stability limit for the spin
+    # modes (about 2.5 / 950 s-1), where its explicit steps cost 3 evaluations and ROS34PW2's 4
+    # and a Jacobian. Once the motion settles the steps grow until the spin modes would bound
+    # RK23's. "switching" must take each where it is cheaper: fewer evaluations than either
+    # alone, with both kinds of step, and as close to RK4 at 0.25 ms as RK4 at its own step.
+    # Measured over these 4 s: 7 418 evaluations (1 898 of 2 097 steps explicit) against
+    # RK23's 9 430 and ROS34PW2's 14 703; 0.084 um from the reference, RK4 at its step 1.19 um.
+    bogie = dynamics.presets.bogie("manchester-1", table)
+    run = dict(speed=50.0, duration=4.0, initial=START)
+    reference = dynamics.simulate(bogie, dt=2.5e-4, **run)
+    switching, rk23, rosenbrock, rk4 = (
+        dynamics.simulate(bogie, integrator=name, **run) for name in ("switching", "rk23", "rosenbrock", "rk4")
+    )
+    assert 0 < switching.attrs["explicit_steps"] < switching.attrs["steps"]
+    assert switching.attrs["evaluations"] < min(rk23.attrs["evaluations"], rosenbrock.attrs["evaluations"])
+    assert _lateral_error(switching, reference) <= _lateral_error(rk4, reference)
+    assert rk23.attrs["explicit_steps"] == rk23.attrs["steps"] and rosenbrock.attrs["explicit_steps"] == 0
+
+
+def test_the_spectral_radius_is_the_largest_eigenvalue_magnitude():
+    # Power iteration against LAPACK's eigenvalues, on a matrix shaped like a model's Jacobian:
+    # a fast real mode (the spin) well apart from slower complex pairs.
+    rng = np.random.default_rng(1)
+    basis = rng.normal(size=(6, 6))
+    blocks = np.zeros((6, 6))
+    blocks[0, 0] = -950.0
+    blocks[1:3, 1:3] = [[-79.0, 277.0], [-277.0, -79.0]]
+    blocks[3:5, 3:5] = [[-20.0, 60.0], [-60.0, -20.0]]
+    blocks[5, 5] = -5.0
+    matrix = basis @ blocks @ np.linalg.inv(basis)
+    expected = np.abs(np.linalg.eigvals(matrix)).max()
+    assert integrate.spectral_radius(matrix, np.empty(6), np.empty(6)) == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_explicit_steps_stiffness_estimate_is_h_times_the_rate_of_a_linear_mode():
+    # For x' = lambda x the stages' derivatives are lambda times their points, so the estimate
+    # |f(x_new) - f(x_3)| / |x_new - x_3| is |lambda| whatever the step.
+    rate, h, x = -950.0, 1e-3, np.array([2e-3])
+    vectors = np.zeros((8, 1))
+    k1 = rate * x
+    k2 = rate * (x + 0.5 * h * k1)
+    x3 = x + 0.75 * h * k2
+    k3 = rate * x3
+    x_new = x + h * (2 / 9 * k1 + 1 / 3 * k2 + 4 / 9 * k3)
+    vectors[0], vectors[2], vectors[3], vectors[4], vectors[1] = k1, k2, k3, x3, rate * x_new
+    assert integrate._bs_stiffness(x_new, h, vectors, np.ones(1)) == pytest.approx(h * abs(rate), rel=1e-12)
+
+
+@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock", "switching"])
 def test_the_adaptive_error_falls_with_the_tolerance(wheelset, integrator):
     # At 20 m/s the step is set by accuracy, not stability: a tighter tolerance costs more
     # evaluations and must give a closer solution (measured from 1e-6 to 1e-7: 0.035 to
@@ -180,7 +232,7 @@ def test_the_adaptive_error_falls_with_the_tolerance(wheelset, integrator):
     assert tight.attrs["evaluations"] > loose.attrs["evaluations"]
 
 
-@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock"])
+@pytest.mark.parametrize("integrator", ["rk23", "rosenbrock", "switching"])
 def test_the_adaptive_run_of_a_bogie_keeps_its_rows_and_stops_where_it_leaves_the_table(table, integrator):
     # The left-table case of test_bogie (a leading wheelset thrown at its flange at 2 m/s),
     # adaptive: the steps shorten onto the flange, the rows stay on the output times, and the
@@ -200,7 +252,7 @@ def test_integrator_options_are_checked(wheelset):
     run = dict(speed=30.0, duration=0.1)
     with pytest.raises(ValueError, match="unknown integrator 'euler'; choose one of auto, rk4, rk23, rosenbrock"):
         dynamics.simulate(wheelset, integrator="euler", **run)
-    for integrator in ("rk23", "rosenbrock"):
+    for integrator in ("rk23", "rosenbrock", "switching"):
         with pytest.raises(ValueError, match=f"dt is the rk4 step; the {integrator} integrator sizes its steps"):
             dynamics.simulate(wheelset, integrator=integrator, dt=1e-3, **run)
         with pytest.raises(ValueError, match="tolerance must be > 0, got 0.0"):
@@ -209,7 +261,7 @@ def test_integrator_options_are_checked(wheelset):
     assert dynamics.simulate(wheelset, dt=1e-3, **run).attrs["integrator"] == "rk4"
 
 
-@pytest.mark.parametrize("integrator", ["rk4", "rk23", "rosenbrock"])
+@pytest.mark.parametrize("integrator", ["rk4", "rk23", "rosenbrock", "switching"])
 def test_a_run_is_the_same_bit_for_bit_with_and_without_its_progress_bar(table, integrator, capsys):
     # The bar follows the rows the kernel writes from another thread; the integration itself is
     # one kernel call either way (it used to run in chunks with the bar, each restarting the

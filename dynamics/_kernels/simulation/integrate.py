@@ -9,23 +9,32 @@ the contact's kinks at jumps and two-point zones, not stability, set the accurac
 where the contact is laterally stiff a step is split into sub-steps. A fixed step gives
 reproducible, evenly sampled output and no step-size chatter at contact jumps.
 
-:func:`run_adaptive`, with error control and a PI step controller, by one of two methods:
+:func:`run_adaptive`, with error control and a PI step controller, by one of two methods or
+by both in turn:
 
 - the Bogacki-Shampine 3(2) pair (explicit; the articulated bogie's default in
   ``dynamics.simulate``, and the bogies' in the critical-speed ramps).
   A lone wheelset's step with it is bounded by its spin mode's stability, not by accuracy;
   a bogie's steps follow the accuracy its tolerance asks for;
 - ROS34PW2 (Rang & Angermann 2005), a Rosenbrock-W method of order 3 with an embedded
-  order-2 solution (the default of the lone wheelset and the bogie): each stage solves a
+  order-2 solution: each stage solves a
   linear system with ``I - gamma h J``, where ``J`` is a finite-difference Jacobian of the
   whole state kept for :data:`JACOBIAN_STEPS` steps. A W-method keeps its order for any
   ``J``; a rejected step is retried shorter with the same ``J``, and a second rejection
   running (where an old ``J`` no longer matches the model's stiffness) computes it again.
   The spin mode no longer bounds the step: over 10 s at 50 m/s a wheelset's mean step is
-  23 ms, against 2.6 ms with RK23.
+  23 ms, against 2.6 ms with RK23;
+- :data:`SWITCHING` (the default of the lone wheelset and the bogie): Bogacki-Shampine steps
+  where the step is short against the spin modes' time scale, ROS34PW2 steps where they
+  would bound it (:data:`STIFF_LIMITS`), as codes for non-stiff and stiff problems switch
+  (LSODA: Petzold 1983, SIAM J. Sci. Stat. Comput. 4, 136-148; the explicit steps' stiffness
+  estimate: Hairer & Wanner, Solving ODEs II, IV.2). A transient through the contact jumps
+  and a hunting cycle need steps of about 0.5 ms for accuracy, where an explicit step costs
+  3 evaluations and ROS34PW2's 4 with a Jacobian every few steps; once the motion settles
+  the implicit steps grow to tens of milliseconds.
 
-:func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`)
-rather than its step function, which numba's on-disk cache could not key on.
+:func:`run_adaptive` takes the method's code (:data:`BOGACKI_SHAMPINE`, :data:`ROSENBROCK`,
+:data:`SWITCHING`) rather than its step function, which numba's on-disk cache could not key on.
 
 Measurements: ``docs/validation.md``, "Integration".
 """
@@ -45,20 +54,23 @@ from .events import distance, watch_row
 class AdaptiveControl(NamedTuple):
     """An adaptive method and its error control (:func:`run_adaptive`)."""
 
-    method: int  # BOGACKI_SHAMPINE or ROSENBROCK
+    method: int  # BOGACKI_SHAMPINE, ROSENBROCK or SWITCHING
     scale: np.ndarray  # (n,) the local error per step allowed in each state
     perturbation: np.ndarray  # (n,) the forward-difference step of each state in the Jacobian
+    explicit_scale: np.ndarray  # (n,) SWITCHING: the error allowed in its Bogacki-Shampine steps
 
 
 class AdaptiveWork(NamedTuple):
     """Work arrays of the adaptive steps (:func:`rosenbrock_step` says what each holds)."""
 
-    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_state (2,) int64
+    # vectors (8, n), matrices (2, n, n), pivots (n,) int64, jacobian_state (2,) int64,
+    # stiffness (1,): the spectral radius of the last Jacobian [s-1] (0 before the first)
 
     vectors: np.ndarray
     matrices: np.ndarray
     pivots: np.ndarray
     jacobian_state: np.ndarray
+    stiffness: np.ndarray
 
 
 @jit_borrowing
@@ -264,6 +276,56 @@ _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian
 JACOBIAN_STEPS = 50
 
 
+#: Power iterations of :func:`spectral_radius`: the models' fastest modes (the wheels' spin,
+#: real) stand apart from the rest by a factor of three or more at any speed. [1]
+POWER_ITERATIONS = 30
+
+
+@jit_borrowing
+def spectral_radius(a, v, w):
+    """The largest eigenvalue magnitude of ``a`` (n, n) by power iteration (``v``, ``w`` (n,): work). [1/unit of a]"""
+    n = a.shape[0]
+    for i in range(n):
+        v[i] = 1.0
+    radius = 0.0
+    for _ in range(POWER_ITERATIONS):
+        norm = 0.0
+        for i in range(n):
+            total = 0.0
+            for j in range(n):
+                total += a[i, j] * v[j]
+            w[i] = total
+            norm += total * total
+        norm = math.sqrt(norm)
+        if not norm > 0.0 or not math.isfinite(norm):
+            return 0.0 if norm == 0.0 else math.inf
+        previous = 0.0
+        for i in range(n):
+            previous += v[i] * v[i]
+        radius = norm / math.sqrt(previous)
+        for i in range(n):
+            v[i] = w[i] / norm
+    return radius
+
+
+@jit_borrowing
+def _bs_stiffness(x_new, h, vectors, scale):
+    """``h`` times the local Lipschitz estimate of a Bogacki-Shampine step just taken (Hairer & Wanner II, IV.2).
+
+    ``|f(x_new) - f(x_3)| / |x_new - x_3|`` (``k4``, ``k3``: :func:`bs_step`'s ``vectors[1]``
+    and ``vectors[3]``; ``x_3``, the third stage's point, its ``vectors[4]``), in the norm of
+    ``scale``: about the step's stiffness ``h rho`` where the stiff modes set the step, less
+    where they are at rest.
+    """
+    k4, k3, x3 = vectors[1], vectors[3], vectors[4]
+    rates = moves = 0.0
+    for i in range(x_new.size):
+        moved = x_new[i] - x3[i]
+        rates += ((k4[i] - k3[i]) / scale[i]) ** 2
+        moves += (moved / scale[i]) ** 2
+    return h * math.sqrt(rates / moves) if moves > 0.0 else 0.0
+
+
 @jit_borrowing
 def _lu_factor(a, pivots):
     """LU factorisation of ``a`` (n, n) in place, with partial pivoting (row swaps in ``pivots``).
@@ -326,8 +388,9 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
     computed first (``control.perturbation[j]``: the difference step of state ``j``) when
     the age reaches :data:`JACOBIAN_STEPS`, and marked for computing again when a stage
     fails or a second step running is rejected (a first rejection retries the step shorter
-    with the same Jacobian). Returns ``(code, error, evaluations)`` as :func:`bs_step` (the
-    Jacobian's evaluations included).
+    with the same Jacobian); ``stiffness`` receives each new Jacobian's spectral radius.
+    Returns ``(code, error, evaluations)`` as :func:`bs_step` (the Jacobian's evaluations
+    included).
     """
     n = x.size
     vectors, pivots, state = work.vectors, work.pivots, work.jacobian_state
@@ -347,6 +410,7 @@ def rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, whee
             for i in range(n):
                 jacobian[i, j] = (f_new[i] - f[i]) / perturbation[j]
         state[0] = 0
+        work.stiffness[0] = spectral_radius(jacobian, trial, coupled)
     for i in range(n):
         for j in range(n):
             lu[i, j] = (1.0 if i == j else 0.0) - h * _RW_GAMMA * jacobian[i, j]
@@ -413,15 +477,24 @@ def _hermite(x0, f0, x1, f1, h, theta, out):
 
 
 #: Codes of the adaptive methods, as :func:`run_adaptive` takes them.
-BOGACKI_SHAMPINE, ROSENBROCK = range(2)
+BOGACKI_SHAMPINE, ROSENBROCK, SWITCHING = range(3)
+#: :data:`SWITCHING` takes Bogacki-Shampine steps while ``h rho`` stays below
+#: ``STIFF_LIMITS[1]`` (its stability interval on the negative real axis reaches 2.51) and
+#: ROS34PW2 steps once it exceeds it; it goes back to Bogacki-Shampine once ROS34PW2's steps
+#: fall below ``STIFF_LIMITS[0]``; each switch after :data:`SWITCH_STEPS` steps running on
+#: the other side of its limit. ``rho``: the spectral radius of the last Jacobian, or the
+#: Bogacki-Shampine step's own estimate (:func:`_bs_stiffness`) where larger. [1]
+STIFF_LIMITS = (1.0, 2.0)
+SWITCH_STEPS = 3
 
 
 @jit_borrowing
-def _adaptive_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels):
-    """:func:`bs_step` or :func:`rosenbrock_step` by ``control.method``."""
-    if control.method == ROSENBROCK:
+def _adaptive_step(model, t, x, h, ramp, control, implicit, work, x_new, candidates, wheels):
+    """:func:`rosenbrock_step` if ``implicit``, else :func:`bs_step` (with :data:`SWITCHING`'s ``explicit_scale``)."""
+    if implicit:
         return rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels)
-    return bs_step(model, t, x, h, ramp, control.scale, work.vectors, x_new, candidates, wheels)
+    scale = control.explicit_scale if control.method == SWITCHING else control.scale
+    return bs_step(model, t, x, h, ramp, scale, work.vectors, x_new, candidates, wheels)
 
 
 @jit
@@ -429,12 +502,15 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     """Integrate ``n_records`` record steps of ``record_step`` [s] from ``(ramp.t0, x)`` with an adaptive step.
 
     ``control.method``: :data:`BOGACKI_SHAMPINE` (:func:`bs_step`), the explicit
-    Bogacki-Shampine 3(2) pair, its third-order solution carried on (local extrapolation); or
+    Bogacki-Shampine 3(2) pair, its third-order solution carried on (local extrapolation);
     :data:`ROSENBROCK` (:func:`rosenbrock_step`), ROS34PW2 with a forward-difference Jacobian
-    (state ``j`` perturbed by ``control.perturbation[j]``). A step is kept when every state's
-    estimated local error is within its ``control.scale`` (the same units as
-    the state), and the next step is sized from that estimate. A step up to ``record_step``
-    long ends on the next record it reaches; a longer one runs past records, which take their
+    (state ``j`` perturbed by ``control.perturbation[j]``); or :data:`SWITCHING`, the two in
+    turn by :data:`STIFF_LIMITS`, starting with ROS34PW2 (its first Jacobian gives the
+    stiffness). A step is kept when every state's estimated local error is within its
+    ``control.scale`` (the same units as the state; ``control.explicit_scale`` in
+    :data:`SWITCHING`'s explicit steps), and the next step is sized from that estimate. A
+    step up to ``record_step`` long ends on the next record it reaches; a longer one runs
+    past records, which take their
     state from the cubic Hermite interpolant of the step's end states and derivatives (its
     error is of the step's own order) and their contact details from one more evaluation
     there; the call's last step ends on its last record. A step whose stage leaves the table
@@ -442,7 +518,7 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     ``min_step``; below that the event stops the run. ``h`` is the first step to try [s], at
     most ``max_step``. Records and events as in :func:`run` (row 0 is ``(ramp.t0, x)``);
     ``records.counts`` gains the evaluations (the Jacobian's and the passed records' too), the
-    steps kept and the steps rejected.
+    steps kept, the steps rejected and the explicit steps kept.
 
     Returns
     -------
@@ -457,7 +533,10 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     t0 = ramp.t0
     vectors, x_new = np.empty((8, n)), np.empty(n)
     # the Jacobian is computed before the first step (its age starts at JACOBIAN_STEPS)
-    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.array([JACOBIAN_STEPS, 0]))
+    work = AdaptiveWork(vectors, np.zeros((2, n, n)), np.empty(n, dtype=np.int64), np.array([JACOBIAN_STEPS, 0]),
+                        np.zeros(1))  # fmt: skip
+    implicit = control.method != BOGACKI_SHAMPINE  # SWITCHING starts with ROS34PW2: its Jacobian gives rho
+    across = 0  # SWITCHING: steps running beyond the current method's limit
     candidates, wheels = np.empty_like(out_candidates[0]), np.empty_like(out_wheels[0])  # between records
     code = _stage(model, t0, x, vectors[0], ramp, out_candidates[0], out_wheels[0])
     out_counts[0] += 1
@@ -479,7 +558,8 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
         ends_on_record = h >= remaining * (1.0 - 1e-9)
         h_step = remaining if ends_on_record else h
         into_c, into_w = (out_candidates[end_row], out_wheels[end_row]) if ends_on_record else (candidates, wheels)
-        code, error, evaluations = _adaptive_step(model, t, x, h_step, ramp, control, work, x_new, into_c, into_w)
+        code, error, evaluations = _adaptive_step(model, t, x, h_step, ramp, control, implicit, work, x_new, into_c,
+                                                  into_w)  # fmt: skip
         out_counts[0] += evaluations
         if code != EVENT_NONE or not error < math.inf:  # a stage left the table or did not evaluate
             if h_step <= min_step:
@@ -496,6 +576,20 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
         factor = min(_GROW, max(_SHRINK, _SAFETY * error**-_PI_ERROR * previous_error**_PI_PREVIOUS))
         previous_error = error
         out_counts[1] += 1
+        if not implicit:
+            out_counts[3] += 1
+        h_next = max(h, h_step * factor) if ends_on_record else h_step * factor  # a step cut short keeps its size
+        if control.method == SWITCHING:
+            stiffness = min(h_next, max_step) * work.stiffness[0]
+            if implicit:
+                across = across + 1 if stiffness < STIFF_LIMITS[0] else 0
+            else:
+                stiffness = max(stiffness, _bs_stiffness(x_new, h_step, vectors, control.explicit_scale))
+                across = across + 1 if stiffness > STIFF_LIMITS[1] else 0
+            if across >= SWITCH_STEPS:
+                implicit, across = not implicit, 0
+                if implicit:  # a Jacobian of the state reached
+                    work.jacobian_state[0] = JACOBIAN_STEPS
         t_next = t0 + end_row * record_step if ends_on_record else t + h_step
         # Records the step passed: the state from the step's cubic Hermite interpolant, the
         # contact details from one more evaluation there.
@@ -516,7 +610,7 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
         t = t_next
         x[:] = x_new
         vectors[0] = vectors[1]
-        h = max(h, h_step * factor) if ends_on_record else h_step * factor  # a step cut short keeps its size
+        h = h_next
         if ends_on_record:
             out_time[end_row] = t
             out_state[end_row] = x
