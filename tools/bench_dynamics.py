@@ -9,7 +9,8 @@ simulated second and the mean step. In the same run:
 each model's share of its evaluations spent in the first simulated second (the transient
 from the offset, which holds most of the bogie's work);
 each model with the two adaptive integrators the default switches between and with RK4
-at its automatic step (the ratios are the default's gain), the same bogie with the contact searched online at every
+at its automatic step (the ratios are the default's gain, each the median over pairs of
+runs timed in turn), the same bogie with the contact searched online at every
 evaluation instead of the table (shorter runs: it is slow), and that ratio; both models
 again with RK4 at a fixed 2 ms step, and the bogie's hunting amplitude at 60 m/s with 2 ms
 against 1 ms steps (RK4's step cap).
@@ -56,6 +57,18 @@ def _timed(vehicle, duration: float, repeats: int, **options) -> tuple[float, fl
     return duration / statistics.median(times), result.attrs["evaluations"] / duration, result.attrs["time_step"]
 
 
+def _speed_up(vehicle, duration: float, repeats: int, **options) -> float:
+    """Median over pairs of runs, the default's and one with ``options`` timed in turn, of their time ratio.
+
+    Taken in turn, a spell of load on this shared machine slows both runs of a pair alike.
+    """
+    ratios = []
+    for _ in range(repeats):
+        other, default = (_timed(vehicle, duration, 1, **run)[0] for run in (options, {}))
+        ratios.append(default / other)
+    return statistics.median(ratios)
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--duration", type=float, default=20.0, help="simulated seconds per table run")
@@ -82,14 +95,11 @@ def main() -> int:
     figures["bogie_online_rtf"] = _rtf(online, args.online_duration, max(1, args.repeats // 2))
     figures["ratio"] = figures["bogie_rtf"] / figures["bogie_online_rtf"]
     for name, vehicle in (("wheelset", wheelset), ("bogie", bogie)):
-        for other in ("rk23", "rosenbrock"):
-            rtf, evaluations, _ = _timed(vehicle, args.duration, args.repeats, integrator=other)
+        for other in ("rk23", "rosenbrock", "rk4"):
+            rtf, evaluations, step = _timed(vehicle, args.duration, args.repeats, integrator=other)
             figures[f"{name}_{other}_rtf"], figures[f"{name}_{other}_evaluations_per_s"] = rtf, evaluations
-            figures[f"{name}_default_vs_{other}"] = figures[f"{name}_rtf"] / rtf
-        rtf, evaluations, step = _timed(vehicle, args.duration, args.repeats, integrator="rk4")
-        figures[f"{name}_rk4_rtf"], figures[f"{name}_rk4_evaluations_per_s"] = rtf, evaluations
+            figures[f"{name}_default_vs_{other}"] = _speed_up(vehicle, args.duration, args.repeats, integrator=other)
         figures[f"{name}_rk4_time_step_s"] = step
-        figures[f"{name}_default_vs_rk4"] = figures[f"{name}_rtf"] / rtf
     # RK4 at a fixed 2 ms step (no sub-steps): what its accuracy cap costs (see dynamics.simulation.run.MAX_STEP).
     figures["wheelset_rtf_2ms"] = _rtf(wheelset, args.duration, args.repeats, dt=2e-3)
     figures["bogie_rtf_2ms"] = _rtf(bogie, args.duration, args.repeats, dt=2e-3)
@@ -98,7 +108,7 @@ def main() -> int:
     amplitude = [np.abs(r["lateral_displacement"].values[-200:, 0]).max() for r in (coarse, fine)]
     figures["amplitude_2ms_vs_1ms"] = float(amplitude[0] / amplitude[1] - 1.0)
     figures["threads"] = 1
-    report(figures, args.json, width=32)
+    report(figures, args.json, width=38)
     return 0
 
 

@@ -191,6 +191,16 @@ def test_the_bogie_switches_from_rk23_in_its_transient_to_rosenbrock_once_it_set
     assert rk23.attrs["explicit_steps"] == rk23.attrs["steps"] and rosenbrock.attrs["explicit_steps"] == 0
 
 
+@pytest.mark.parametrize("speed", [50.0, 120.0])
+def test_the_spectral_radius_of_the_bogies_linearisation_is_its_spin_modes_rate(table, speed):
+    # At 120 m/s the spin mode (rates fall as 1 / V) is only 1.26 times the hunting mode's
+    # magnitude: power iteration converges slowest there.
+    matrix = dynamics.jacobian(dynamics.presets.bogie("manchester-1", table), speed)
+    expected = np.abs(np.linalg.eigvals(matrix)).max()
+    n = matrix.shape[0]
+    assert integrate.spectral_radius(matrix, np.empty(n), np.empty(n)) == pytest.approx(expected, rel=1e-3)
+
+
 def test_the_spectral_radius_is_the_largest_eigenvalue_magnitude():
     # Power iteration against LAPACK's eigenvalues, on a matrix shaped like a model's Jacobian:
     # a fast real mode (the spin) well apart from slower complex pairs.

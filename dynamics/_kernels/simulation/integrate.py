@@ -276,8 +276,9 @@ _RW_C = _RW_ALPHA.sum(axis=1)  # a W-method takes the time derivative's Jacobian
 JACOBIAN_STEPS = 50
 
 
-#: Power iterations of :func:`spectral_radius`: the models' fastest modes (the wheels' spin,
-#: real) stand apart from the rest by a factor of three or more at any speed. [1]
+#: Power iterations of :func:`spectral_radius`. The models' fastest mode is the wheels' spin
+#: (real): on the Manchester bogie linearised at 10 to 120 m/s it is 3.8 to 1.26 times the
+#: next in magnitude, and 30 iterations find it within 0.1 % (against LAPACK's eigenvalues). [1]
 POWER_ITERATIONS = 30
 
 
