@@ -324,8 +324,8 @@ def simulate(
         coordinate outside the table, its value and the table's range; "" without one);
         and the integration's ``integrator``, ``time_step`` (adaptive: the mean step),
         ``max_substeps``, ``evaluations`` of the right-hand side, ``steps``,
-        ``rejected_steps`` and ``explicit_steps`` (all but ``"rosenbrock"``'s: the steps
-        without a linear solve).
+        ``rejected_steps`` and ``explicit_steps`` (the steps without a linear solve: every
+        step of ``"rk4"`` and ``"rk23"``, none of ``"rosenbrock"``).
     """
     track = Track() if track is None else track
     if not speed > 0.0 or not duration > 0.0:

@@ -166,6 +166,17 @@ def test_a_registered_vehicle_model_runs_through_the_driver_as_the_built_in_one_
     np.testing.assert_allclose(got["creep_force_y"], expected["creep_force_y"], rtol=1e-9, atol=1e-6)
 
 
+def test_switching_asks_for_both_tolerances_of_a_model_that_gives_one(table):
+    # The check comes before the run, so the toy's equations are never compiled here.
+    register_vehicle_model(dataclasses.replace(TOY_MODEL, tolerances={"rosenbrock": 1e-7}))
+    try:
+        toy = dataclasses.replace(dynamics.presets.wheelset("manchester-1", table), model="toy_wheelset")
+        with pytest.raises(ValueError, match="toy_wheelset model has no default rk23 tolerance for integrator 'swi"):
+            dynamics.simulate(toy, speed=30.0, duration=0.1, integrator="switching", tolerance=1e-7)
+    finally:
+        VEHICLE_MODELS.pop("toy_wheelset")
+
+
 def test_the_model_registry_refuses_what_the_driver_could_not_run():
     with pytest.raises(ValueError, match="'wheelset' is registered already"):
         register_vehicle_model(dataclasses.replace(TOY_MODEL, name="wheelset"))
