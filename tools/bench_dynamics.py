@@ -45,10 +45,11 @@ def _rtf(vehicle, duration: float, repeats: int, **options) -> float:
 RUN = {"speed": 50.0, "initial": {"lateral_displacement": 3e-3}, "progress": False}
 
 
-def _timed(vehicle, duration: float, repeats: int, **options) -> tuple[float, float, float]:
-    """Median real-time factor of ``simulate`` (after one warm-up run), evaluations per simulated second, mean step."""
+def _timed(vehicle, duration: float, repeats: int, warm_up: bool = True, **options) -> tuple[float, float, float]:
+    """Median real-time factor of ``simulate`` (after a warm-up run), evaluations per simulated second, mean step."""
     run = {**RUN, **options}
-    dynamics.simulate(vehicle, duration=min(duration, 0.5), **run)
+    if warm_up:
+        dynamics.simulate(vehicle, duration=min(duration, 0.5), **run)
     times = []
     for _ in range(repeats):
         started = time.perf_counter()
@@ -62,9 +63,11 @@ def _speed_up(vehicle, duration: float, repeats: int, **options) -> float:
 
     Taken in turn, a spell of load on this shared machine slows both runs of a pair alike.
     """
+    for run in (options, {}):
+        dynamics.simulate(vehicle, duration=min(duration, 0.5), **RUN, **run)
     ratios = []
     for _ in range(repeats):
-        other, default = (_timed(vehicle, duration, 1, **run)[0] for run in (options, {}))
+        other, default = (_timed(vehicle, duration, 1, warm_up=False, **run)[0] for run in (options, {}))
         ratios.append(default / other)
     return statistics.median(ratios)
 

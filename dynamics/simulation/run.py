@@ -30,7 +30,7 @@ from .._kernels.vehicles import models
 from .._kernels.vehicles.wheelset_forces import CANDIDATE_FIELDS, WHEEL_FIELDS
 from ..contact.table import OUT_OF_RANGE
 from ..errors import RunInterrupted
-from ..vehicles.registry import TOLERANCES_NEEDED
+from ..vehicles.registry import missing_tolerances
 from ..vehicles.vehicle import Vehicle
 from .inputs import jacobian, kernel_inputs
 from .track import Track
@@ -365,8 +365,7 @@ def _tolerance(vehicle: Vehicle, integrator: str, tolerance: float | None) -> tu
     Bogacki-Shampine steps, that times the model's ``"rk23"`` over ``"rosenbrock"`` defaults.
     """
     defaults = vehicle.description.tolerances
-    needed = TOLERANCES_NEEDED.get(integrator, (integrator,))
-    missing = [name for name in needed if name not in defaults]
+    missing = missing_tolerances(vehicle.description, integrator)
     if missing and (tolerance is None or integrator == "switching"):
         raise ValueError(
             f"the {vehicle.description.name} model has no default {' or '.join(missing)} tolerance for integrator "
@@ -499,8 +498,7 @@ class _Run:
     def adaptive(self, integrator: str, tolerance: float, explicit_ratio: float) -> dict:
         """``"rk23"``, ``"rosenbrock"`` or ``"switching"`` (``integrate.run_adaptive``); returns the settings.
 
-        ``"switching"`` takes ``tolerance`` in its ROS34PW2 steps and ``explicit_ratio`` times
-        it in its Bogacki-Shampine steps.
+        Bogacki-Shampine steps take ``explicit_ratio`` times ``tolerance`` (1 but in ``"switching"``).
         """
         if not tolerance > 0.0:
             raise ValueError(f"tolerance must be > 0, got {tolerance}")
@@ -508,8 +506,7 @@ class _Run:
         self._allocate(n_records + 1)
         units = error_scales(self.vehicle)
         scale, perturbation = tolerance * units, _JACOBIAN_PERTURBATION * units
-        explicit_scale = scale * explicit_ratio if integrator == "switching" else scale
-        control = integrate.AdaptiveControl(_ADAPTIVE_METHODS[integrator], scale, perturbation, explicit_scale)
+        control = integrate.AdaptiveControl(_ADAPTIVE_METHODS[integrator], scale, perturbation, scale * explicit_ratio)
         self.written, self.event, self.event_time, _ = self._call(
             integrate.run_adaptive, self.inputs, self.x, self._ramp(), ADAPTIVE_FIRST_STEP, control, ADAPTIVE_MIN_STEP,
             ADAPTIVE_MAX_STEP, self.output_step, n_records, self._watched(), self._records(),

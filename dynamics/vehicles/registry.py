@@ -18,11 +18,11 @@ import numpy as np
 
 from .._kernels.vehicles import models
 
-__all__ = ["VehicleModel", "VEHICLE_MODELS", "TOLERANCES_NEEDED", "register_vehicle_model", "vehicle_model"]
+__all__ = ["VehicleModel", "VEHICLE_MODELS", "missing_tolerances", "register_vehicle_model", "vehicle_model"]
 
 #: The ``tolerances`` an adaptive integrator takes, where not only its own: ``"switching"``
 #: steps with both of its methods (``dynamics.simulate``).
-TOLERANCES_NEEDED = {"switching": ("rk23", "rosenbrock")}
+_TOLERANCES_NEEDED = {"switching": ("rk23", "rosenbrock")}
 
 
 @dataclass(frozen=True)
@@ -158,6 +158,11 @@ def vehicle_model(name: str) -> VehicleModel:
         raise ValueError(f"unknown vehicle model {name!r}; choose one of {', '.join(VEHICLE_MODELS)}") from None
 
 
+def missing_tolerances(model: VehicleModel, integrator: str) -> list[str]:
+    """The default tolerances ``integrator`` takes that ``model.tolerances`` lacks (empty: none)."""
+    return [name for name in _TOLERANCES_NEEDED.get(integrator, (integrator,)) if name not in model.tolerances]
+
+
 def register_vehicle_model(model: VehicleModel) -> VehicleModel:
     """Add a model with equations of its own to :data:`VEHICLE_MODELS`; usable by name from then on.
 
@@ -180,7 +185,7 @@ def register_vehicle_model(model: VehicleModel) -> VehicleModel:
     if model.table_kind not in ("wheelset", "single_wheel"):
         problems.append(f"table_kind {model.table_kind!r}: 'wheelset' or 'single_wheel'")
     for integrator in (model.integrator, model.ramp_integrator):
-        missing = [name for name in TOLERANCES_NEEDED.get(integrator, (integrator,)) if name not in model.tolerances]
+        missing = missing_tolerances(model, integrator)
         if missing:
             whose = "its tolerance" if missing == [integrator] else f"the {' and '.join(missing)} tolerances"
             problems.append(f"integrator {integrator!r} needs {whose} in tolerances (rk23, rosenbrock)")

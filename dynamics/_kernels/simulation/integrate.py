@@ -57,7 +57,7 @@ class AdaptiveControl(NamedTuple):
     method: int  # BOGACKI_SHAMPINE, ROSENBROCK or SWITCHING
     scale: np.ndarray  # (n,) the local error per step allowed in each state
     perturbation: np.ndarray  # (n,) the forward-difference step of each state in the Jacobian
-    explicit_scale: np.ndarray  # (n,) SWITCHING: the error allowed in its Bogacki-Shampine steps
+    explicit_scale: np.ndarray  # (n,) the error allowed in Bogacki-Shampine steps (``scale`` but in SWITCHING)
 
 
 class AdaptiveWork(NamedTuple):
@@ -491,11 +491,10 @@ SWITCH_STEPS = 3
 
 @jit_borrowing
 def _adaptive_step(model, t, x, h, ramp, control, implicit, work, x_new, candidates, wheels):
-    """:func:`rosenbrock_step` if ``implicit``, else :func:`bs_step` (with :data:`SWITCHING`'s ``explicit_scale``)."""
+    """:func:`rosenbrock_step` if ``implicit``, else :func:`bs_step` (to ``control.explicit_scale``)."""
     if implicit:
         return rosenbrock_step(model, t, x, h, ramp, control, work, x_new, candidates, wheels)
-    scale = control.explicit_scale if control.method == SWITCHING else control.scale
-    return bs_step(model, t, x, h, ramp, scale, work.vectors, x_new, candidates, wheels)
+    return bs_step(model, t, x, h, ramp, control.explicit_scale, work.vectors, x_new, candidates, wheels)
 
 
 @jit
@@ -509,7 +508,7 @@ def run_adaptive(model, x, ramp, h, control, min_step, max_step, record_step, n_
     turn by :data:`STIFF_LIMITS`, starting with ROS34PW2 (its first Jacobian gives the
     stiffness). A step is kept when every state's estimated local error is within its
     ``control.scale`` (the same units as the state; ``control.explicit_scale`` in
-    :data:`SWITCHING`'s explicit steps), and the next step is sized from that estimate. A
+    Bogacki-Shampine steps), and the next step is sized from that estimate. A
     step up to ``record_step`` long ends on the next record it reaches; a longer one runs
     past records, which take their
     state from the cubic Hermite interpolant of the step's end states and derivatives (its
