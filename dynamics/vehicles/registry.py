@@ -187,7 +187,8 @@ def register_vehicle_model(model: VehicleModel) -> VehicleModel:
     for integrator in (model.integrator, model.ramp_integrator):
         missing = missing_tolerances(model, integrator)
         if missing:
-            whose = "its tolerance" if missing == [integrator] else f"the {' and '.join(missing)} tolerances"
+            whose = "its tolerance" if missing == [integrator] else f"the {' and '.join(missing)} tolerance"
+            whose += "s" if len(missing) > 1 else ""
             problems.append(f"integrator {integrator!r} needs {whose} in tolerances (rk23, rosenbrock)")
     if problems:
         raise ValueError(f"vehicle model {model.name!r}: " + "; ".join(problems))

@@ -186,7 +186,7 @@ def test_the_model_registry_refuses_what_the_driver_could_not_run():
         register_vehicle_model(dataclasses.replace(TOY_MODEL, equations=textbook_wheelset.py_func))
     with pytest.raises(ValueError, match="integrator 'euler' needs its tolerance"):
         register_vehicle_model(dataclasses.replace(TOY_MODEL, integrator="euler"))
-    with pytest.raises(ValueError, match="integrator 'switching' needs the rk23 tolerances"):
+    with pytest.raises(ValueError, match="integrator 'switching' needs the rk23 tolerance in tolerances"):
         register_vehicle_model(dataclasses.replace(TOY_MODEL, integrator="switching", tolerances={"rosenbrock": 1e-7}))
     assert "toy_wheelset" not in VEHICLE_MODELS
     with pytest.raises(ValueError, match="unknown vehicle model 'toy_wheelset'; choose one of wheelset, bogie"):
