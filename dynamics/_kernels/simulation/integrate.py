@@ -287,8 +287,8 @@ def spectral_radius(a, v, w):
     """The largest eigenvalue magnitude of ``a`` (n, n) by power iteration (``v``, ``w`` (n,): work). [1/unit of a]"""
     n = a.shape[0]
     for i in range(n):
-        v[i] = 1.0
-    radius = 0.0
+        v[i] = 1.0 / math.sqrt(n)  # a unit vector, as every iterate after it
+    norm = 0.0
     for _ in range(POWER_ITERATIONS):
         norm = 0.0
         for i in range(n):
@@ -297,16 +297,12 @@ def spectral_radius(a, v, w):
                 total += a[i, j] * v[j]
             w[i] = total
             norm += total * total
-        norm = math.sqrt(norm)
+        norm = math.sqrt(norm)  # |a v| with |v| = 1
         if not norm > 0.0 or not math.isfinite(norm):
             return 0.0 if norm == 0.0 else math.inf
-        previous = 0.0
-        for i in range(n):
-            previous += v[i] * v[i]
-        radius = norm / math.sqrt(previous)
         for i in range(n):
             v[i] = w[i] / norm
-    return radius
+    return norm
 
 
 @jit_borrowing
